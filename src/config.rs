@@ -1,0 +1,96 @@
+//! Loading of the plain-text TOML files (tracks, cars, runs) with errors that name the file, the
+//! field and what was expected. Every file struct uses `#[serde(deny_unknown_fields)]`, so an
+//! unknown key is an error, never silently ignored.
+
+use serde::de::DeserializeOwned;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// An error in a configuration file: which file, which field, what was expected.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigError {
+    /// The file the value came from (or `<inline>` for text parsed from memory).
+    pub file: PathBuf,
+    /// Dotted path of the offending field, e.g. `segment[3] "curve12".radius_start_m`.
+    pub field: String,
+    /// What was expected and what was found.
+    pub message: String,
+}
+
+impl ConfigError {
+    pub fn new(file: impl Into<PathBuf>, field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { file: file.into(), field: field.into(), message: message.into() }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() {
+            write!(f, "{}: {}", self.file.display(), self.message)
+        } else {
+            write!(f, "{}: field `{}`: {}", self.file.display(), self.field, self.message)
+        }
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// Parses TOML text into `T`; `file` is only used for the error message.
+pub fn parse_toml<T: DeserializeOwned>(text: &str, file: &Path) -> Result<T, ConfigError> {
+    toml::from_str(text).map_err(|e| {
+        // toml's message names the key ("unknown field `x`, expected one of ...") and the line.
+        let span = e.span().map(|s| line_col(text, s.start));
+        let msg = e.message().trim().to_string();
+        let at = span.map(|(l, c)| format!(" (line {l}, column {c})")).unwrap_or_default();
+        ConfigError::new(file, "", format!("invalid TOML{at}: {msg}"))
+    })
+}
+
+/// Reads and parses a TOML file into `T`.
+pub fn load_toml<T: DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ConfigError::new(path, "", format!("cannot read file: {e}")))?;
+    parse_toml(&text, path)
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map(|l| l.chars().count()).unwrap_or(0) + 1;
+    (line, col)
+}
+
+/// Helpers for range checks that produce [`ConfigError`]s.
+pub struct Check<'a> {
+    pub file: &'a Path,
+}
+
+impl Check<'_> {
+    /// `value` must be finite and strictly positive.
+    pub fn positive(&self, field: &str, value: f64) -> Result<(), ConfigError> {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(ConfigError::new(self.file, field, format!("expected a finite value > 0, got {value}")))
+        }
+    }
+    /// `value` must be finite and ≥ 0.
+    pub fn non_negative(&self, field: &str, value: f64) -> Result<(), ConfigError> {
+        if value.is_finite() && value >= 0.0 {
+            Ok(())
+        } else {
+            Err(ConfigError::new(self.file, field, format!("expected a finite value >= 0, got {value}")))
+        }
+    }
+    /// `value` must lie in `[lo, hi]`.
+    pub fn range(&self, field: &str, value: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+        if value.is_finite() && value >= lo && value <= hi {
+            Ok(())
+        } else {
+            Err(ConfigError::new(self.file, field, format!("expected a value in [{lo}, {hi}], got {value}")))
+        }
+    }
+    pub fn fail(&self, field: &str, message: impl Into<String>) -> ConfigError {
+        ConfigError::new(self.file, field, message)
+    }
+}

@@ -1,0 +1,111 @@
+//! Per-control-step telemetry and its CSV writer (written to a temporary file, renamed on finish,
+//! so a telemetry file on disk is always complete).
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// One telemetry sample (SI units; the unit is in each name).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sample {
+    pub time_s: f64,
+    /// 1-based lap being driven.
+    pub lap: usize,
+    /// Lap distance along the centreline, m.
+    pub s_m: f64,
+    /// Distance along the centreline since the start, m.
+    pub distance_m: f64,
+    /// Lateral offset / half width: +1 left edge, −1 right edge.
+    pub track_pos: f64,
+    pub lateral_m: f64,
+    /// Track direction minus car yaw, rad.
+    pub heading_error_rad: f64,
+    pub speed_mps: f64,
+    /// Body-frame velocity: forward and left, m/s.
+    pub vx_mps: f64,
+    pub vy_mps: f64,
+    /// Wheel spin speeds FL, FR, RL, RR, rad/s.
+    pub wheel_radps: [f64; 4],
+    /// Body-frame acceleration: longitudinal and lateral, m/s².
+    pub ax_mps2: f64,
+    pub ay_mps2: f64,
+    /// Steering input in [−1, 1] (+ left) and the road-wheel angle, rad.
+    pub steer: f64,
+    pub steer_rad: f64,
+    pub throttle: f64,
+    pub brake: f64,
+    pub gear: usize,
+    pub rpm: f64,
+    pub damage: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub z_m: f64,
+    pub yaw_rad: f64,
+    /// Tire normal loads FL, FR, RL, RR, N.
+    pub wheel_load_n: [f64; 4],
+}
+
+/// Column names of the CSV, in order.
+pub const COLUMNS: [&str; 32] = [
+    "time_s", "lap", "s_m", "distance_m", "track_pos", "lateral_m", "heading_error_rad", "speed_mps", "vx_mps", "vy_mps",
+    "wheel_fl_radps", "wheel_fr_radps", "wheel_rl_radps", "wheel_rr_radps", "ax_mps2", "ay_mps2", "steer", "steer_rad",
+    "throttle", "brake", "gear", "rpm", "damage", "x_m", "y_m", "z_m", "yaw_rad", "load_fl_n", "load_fr_n", "load_rl_n",
+    "load_rr_n", "throttle_brake",
+];
+
+impl Sample {
+    /// Values in the order of [`COLUMNS`].
+    pub fn values(&self) -> [f64; 32] {
+        [
+            self.time_s, self.lap as f64, self.s_m, self.distance_m, self.track_pos, self.lateral_m, self.heading_error_rad,
+            self.speed_mps, self.vx_mps, self.vy_mps, self.wheel_radps[0], self.wheel_radps[1], self.wheel_radps[2],
+            self.wheel_radps[3], self.ax_mps2, self.ay_mps2, self.steer, self.steer_rad, self.throttle, self.brake,
+            self.gear as f64, self.rpm, self.damage, self.x_m, self.y_m, self.z_m, self.yaw_rad, self.wheel_load_n[0],
+            self.wheel_load_n[1], self.wheel_load_n[2], self.wheel_load_n[3], self.throttle - self.brake,
+        ]
+    }
+}
+
+/// Writes samples to `path` via `path.tmp`; [`CsvWriter::finish`] renames it into place.
+pub struct CsvWriter {
+    out: BufWriter<File>,
+    tmp: PathBuf,
+    path: PathBuf,
+}
+
+impl CsvWriter {
+    pub fn create(path: &Path) -> std::io::Result<Self> {
+        if let Some(dir) = path.parent() {
+            if !dir.as_os_str().is_empty() {
+                std::fs::create_dir_all(dir)?;
+            }
+        }
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(".tmp");
+        let tmp = PathBuf::from(tmp);
+        let mut out = BufWriter::new(File::create(&tmp)?);
+        writeln!(out, "{}", COLUMNS.join(","))?;
+        Ok(Self { out, tmp, path: path.to_path_buf() })
+    }
+
+    pub fn write(&mut self, s: &Sample) -> std::io::Result<()> {
+        let v = s.values();
+        let mut line = String::with_capacity(400);
+        for (i, x) in v.iter().enumerate() {
+            if i > 0 {
+                line.push(',');
+            }
+            // shortest representation that round-trips exactly
+            line.push_str(&format!("{x}"));
+        }
+        writeln!(self.out, "{line}")
+    }
+
+    /// Flushes, syncs and renames the file into place.
+    pub fn finish(mut self) -> std::io::Result<PathBuf> {
+        self.out.flush()?;
+        self.out.get_ref().sync_all()?;
+        std::fs::rename(&self.tmp, &self.path)?;
+        Ok(self.path)
+    }
+}

@@ -1,0 +1,11 @@
+//! The car: file format, tire model, drivetrain and the Rapier multibody.
+
+pub mod car;
+pub mod powertrain;
+pub mod spec;
+pub mod tire;
+
+pub use car::{Car, Controls, Wheel};
+pub use powertrain::Powertrain;
+pub use spec::CarSpec;
+pub use tire::{PacejkaCoefficients, TireForce};
