@@ -13,3 +13,4 @@ pub mod sim;
 pub mod telemetry;
 pub mod vehicle;
 pub mod driver;
+pub mod bench;

@@ -1,11 +1,193 @@
+//! The `griplimit` command line.
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand, ValueEnum};
+use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
+use griplimit::sim::{Sim, SimConfig, StartState};
+use griplimit::telemetry::CsvWriter;
+use griplimit::track::Track;
+use griplimit::vehicle::CarSpec;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+#[derive(Parser)]
+#[command(name = "griplimit", version, about = "A racing sandbox: Rapier multibody car, Pacejka tires, TORCS-style tracks")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Drive laps with a driver; prints each lap time, exits non-zero if a lap is not completed.
+    Drive {
+        #[arg(long, default_value = "tracks/brondehach.toml")]
+        track: PathBuf,
+        #[arg(long, default_value = "configs/cars/155-dtm.toml")]
+        car: PathBuf,
+        /// Physics stepping file.
+        #[arg(long, default_value = "configs/sim.toml")]
+        sim: PathBuf,
+        #[arg(long, value_enum, default_value_t = DriverKind::Baseline)]
+        driver: DriverKind,
+        #[arg(long, default_value_t = 1)]
+        laps: usize,
+        /// Telemetry CSV to write (one row per control step).
+        #[arg(long)]
+        telemetry: Option<PathBuf>,
+        /// Give up after this much simulated time per lap, s.
+        #[arg(long, default_value_t = 300.0)]
+        max_lap_time_s: f64,
+    },
+    /// Print facts about a track file (length, corners, closure, mesh).
+    Track {
+        #[arg(long)]
+        track: PathBuf,
+    },
+    /// Benchmarks.
+    Bench {
+        #[command(subcommand)]
+        what: BenchKind,
+    },
+}
+
+#[derive(Subcommand)]
+enum BenchKind {
+    /// Control steps per second (25 substeps each) for one car and for many cars across the cores.
+    Physics {
+        #[arg(long, default_value = "tracks/brondehach.toml")]
+        track: PathBuf,
+        #[arg(long, default_value = "configs/cars/155-dtm.toml")]
+        car: PathBuf,
+        #[arg(long, default_value = "configs/sim.toml")]
+        sim: PathBuf,
+        /// Control steps per car.
+        #[arg(long, default_value_t = 2000)]
+        steps: u64,
+        /// Number of cars of the many-car row.
+        #[arg(long, default_value_t = 32)]
+        cars: usize,
+        /// Threads of the many-car row (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DriverKind {
+    /// Pure pursuit on the centreline with a grip-limited speed profile.
+    Baseline,
+}
+
 fn main() {
-    let t = griplimit::track::Track::load(std::path::Path::new(&std::env::args().nth(1).unwrap()));
-    match t {
-        Ok(t) => {
-            println!("{} {:.2} m corners {} closure {:.3} deg {:.3} m", t.name, t.length_m, t.corner_sequence(), t.closure_heading_error_rad.to_degrees(), t.closure_position_error_m);
-            let ch = t.mesh_chunks();
-            println!("chunks {} tris {}", ch.len(), ch.iter().map(|c| c.triangles.len()).sum::<usize>());
+    if let Err(e) = run(Cli::parse()) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Drive { track, car, sim, driver, laps, telemetry, max_lap_time_s } => {
+            let track = Arc::new(Track::load(&track)?);
+            let car = CarSpec::load(&car)?;
+            let sim_cfg = SimConfig::load(&sim)?;
+            if laps == 0 {
+                bail!("--laps: expected at least 1");
+            }
+            let mut driver: Box<dyn Driver> = match driver {
+                DriverKind::Baseline => Box::new(BaselineDriver::new(&track, &car, BaselineConfig::default(), sim_cfg.gravity_mps2)),
+            };
+            let mut sim = Sim::new(track.clone(), &car, sim_cfg, StartState::at(0.0));
+            let mut writer = match &telemetry {
+                Some(p) => Some(CsvWriter::create(p).with_context(|| format!("cannot write telemetry to {}", p.display()))?),
+                None => None,
+            };
+            let total = track.length_m * laps as f64;
+            let bar = ProgressBar::new(total as u64);
+            bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} m  {msg}").expect("valid template"));
+            let mut max_track_pos = 0.0f64;
+            let mut lap_start = 0.0;
+            let mut completed = 0usize;
+            let mut failure = None;
+            while completed < laps {
+                let c = driver.act(&sim);
+                let lap = sim.step(c);
+                let s = sim.sample();
+                max_track_pos = max_track_pos.max(s.track_pos.abs());
+                if let Some(w) = writer.as_mut() {
+                    w.write(&s)?;
+                }
+                bar.set_position(s.distance_m.clamp(0.0, total) as u64);
+                bar.set_message(format!("{:5.1} km/h  gear {}", s.speed_mps * 3.6, s.gear));
+                if let Some(l) = lap {
+                    completed = l.lap;
+                    lap_start = s.time_s;
+                    bar.println(format!("lap {} {:.3} s", l.lap, l.lap_time_s));
+                }
+                if s.track_pos.abs() > 3.0 {
+                    failure = Some(format!("the car left the track at s = {:.0} m (track_pos {:.2})", s.s_m, s.track_pos));
+                } else if s.damage >= car.damage.max_damage {
+                    failure = Some(format!("the car is destroyed (damage {:.0})", s.damage));
+                } else if s.time_s - lap_start > max_lap_time_s {
+                    failure = Some(format!("lap {} not finished within {max_lap_time_s} s", completed + 1));
+                }
+                if failure.is_some() {
+                    break;
+                }
+            }
+            bar.finish_and_clear();
+            if let Some(w) = writer {
+                let p = w.finish()?;
+                println!("telemetry: {}", p.display());
+            }
+            for (i, t) in sim.laps.iter().enumerate() {
+                println!("lap {} time {:.3} s", i + 1, t);
+            }
+            let clean = max_track_pos <= 1.0 && sim.car.damage == 0.0;
+            println!(
+                "max |track_pos| {:.2}, damage {:.0}, impacts {}: {}",
+                max_track_pos,
+                sim.car.damage,
+                sim.car.impacts,
+                if clean { "clean" } else { "not clean" }
+            );
+            if let Some(f) = failure {
+                bail!("{f}");
+            }
+            Ok(())
         }
-        Err(e) => println!("error: {e}"),
+        Command::Track { track } => {
+            let t = Track::load(&track)?;
+            let chunks = t.mesh_chunks();
+            let zs: Vec<f64> = t.samples.iter().map(|s| s.pos_m[2]).collect();
+            let (zmin, zmax) = zs.iter().fold((f64::MAX, f64::MIN), |(a, b), &z| (a.min(z), b.max(z)));
+            let rmin = t.samples.iter().map(|s| s.curvature_1pm.abs()).fold(0.0, f64::max);
+            println!("{}: {:.2} m, {} segments, {}", t.name, t.length_m, t.segments.len(), if t.direction < 0.0 { "clockwise" } else { "counter-clockwise" });
+            println!("corners (runs of same-direction curves): {}", t.corner_sequence());
+            println!("tightest radius {:.1} m, elevation {:.1} .. {:.1} m", 1.0 / rmin, zmin, zmax);
+            println!("closure corrected: heading {:.4}°, position {:.3} m", t.closure_heading_error_rad.to_degrees(), t.closure_position_error_m);
+            println!(
+                "mesh: {} chunks, {} triangles",
+                chunks.len(),
+                chunks.iter().map(|c| c.triangles.len()).sum::<usize>()
+            );
+            Ok(())
+        }
+        Command::Bench { what: BenchKind::Physics { track, car, sim, steps, cars, threads } } => {
+            let track = Arc::new(Track::load(&track)?);
+            let car = CarSpec::load(&car)?;
+            let sim_cfg = SimConfig::load(&sim)?;
+            let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+            let threads = threads.unwrap_or(cores);
+            println!("bench physics: {} ({:.0} m), {}, {} substeps of {} s, {} solver iteration(s), {} cores", track.name, track.length_m, car.name, sim_cfg.substeps, sim_cfg.physics_dt_s, sim_cfg.solver_iterations, cores);
+            println!("{:>5} {:>8} {:>14} {:>18} {:>22}", "cars", "threads", "control steps", "control steps/s", "control steps/s/core");
+            for (n, t) in [(1usize, 1usize), (cars, threads)] {
+                let row = griplimit::bench::physics(track.clone(), &car, &sim_cfg, n, t, steps);
+                println!("{:>5} {:>8} {:>14} {:>18.0} {:>22.0}", row.cars, row.threads, row.control_steps, row.steps_per_s(), row.steps_per_s_per_core());
+            }
+            Ok(())
+        }
     }
 }

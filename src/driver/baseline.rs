@@ -4,8 +4,9 @@
 //! Speed profile (computed once per track and car): the cornering limit
 //! m·v²·|κ| = μ·(m·g + ½ρ·ClA·v²) on the largest
 //! centreline curvature |κ| within ±`smooth_m`, with
-//! μ = `grip_fraction` × tire peak × road friction, then a backward pass with a braking deceleration
-//! of `brake_fraction`·μ·g so every corner is reached at its limit speed.
+//! μ = `grip_fraction` × tire peak × road friction, then a backward pass braking at `brake_fraction`
+//! of what the friction ellipse leaves after the lateral demand, so every corner is reached at its
+//! limit speed.
 //! Control: throttle/brake proportional to the speed error against the profile `preview_s` ahead;
 //! steering by pure pursuit (Coulter 1992) on a point `lookahead_s`·v (at least `min_lookahead_m`)
 //! ahead on the centreline: δ = atan(2·L·y / d²), L the wheelbase, (x, y) the point in the car frame.

@@ -431,7 +431,18 @@ impl Track {
                 out = (dist, self.samples[a].s_m + t * self.ds_m);
             }
         }
-        let s = out.1.rem_euclid(self.length_m);
+        // Newton steps on the interpolated frame, so `project` inverts `surface_point` exactly.
+        let mut s = out.1.rem_euclid(self.length_m);
+        for _ in 0..2 {
+            let f = self.frame(s);
+            let (sp, cp) = f.heading_rad.sin_cos();
+            let (ex, ey) = (p[0] - f.pos_m[0], p[1] - f.pos_m[1]);
+            let along = ex * cp + ey * sp;
+            let lat = -ex * sp + ey * cp;
+            let (i, _, _) = self.locate(s);
+            let k = self.samples[i].curvature_1pm;
+            s = (s + along / (1.0 - k * lat).max(0.1)).rem_euclid(self.length_m);
+        }
         let f = self.frame(s);
         let (sp, cp) = f.heading_rad.sin_cos();
         let lat_plan = (p[0] - f.pos_m[0]) * -sp + (p[1] - f.pos_m[1]) * cp;

@@ -302,8 +302,9 @@ impl Car {
             let mu = surf.friction;
             let tire = &spec.tire.pacejka;
             let kappa0 = (w.omega_radps * r - vx) / v_ref;
-            if b.abs && brake_nm > 0.0 && kappa0 < -b.abs_slip {
-                brake_nm = 0.0;
+            if b.abs && brake_nm > 0.0 && vx.abs() > b.abs_min_speed_mps && kappa0 < -b.abs_slip {
+                // release progressively: fully open at twice the target slip
+                brake_nm *= (1.0 - (-kappa0 - b.abs_slip) / b.abs_slip).max(0.0);
             }
             if spec.traction_control.enabled && drive_nm > 0.0 && kappa0 > spec.traction_control.slip {
                 drive_nm = 0.0;
@@ -392,15 +393,16 @@ impl Car {
         let com = world.bodies[self.chassis].center_of_mass();
         for pair in world.narrow_phase.contact_pairs_with(self.chassis_collider) {
             let other = if pair.collider1 == self.chassis_collider { pair.collider2 } else { pair.collider1 };
-            if !track.is_barrier(other) || !pair.has_any_active_contact() {
+            if !track.is_barrier(other) {
                 continue;
             }
-            touching = true;
             let sign = if pair.collider1 == self.chassis_collider { 1.0 } else { -1.0 };
+            let c1 = world.colliders[pair.collider1].position();
             for m in pair.manifolds() {
                 let n = m.data.normal * sign; // from the chassis towards the barrier
-                let c1 = world.colliders[pair.collider1].position();
-                for pt in m.points.iter().filter(|pt| pt.dist <= 0.01) {
+                // points actually touching (the narrow phase also reports predicted contacts)
+                for pt in m.points.iter().filter(|pt| pt.dist <= 0.005) {
+                    touching = true;
                     let p = c1.transform_point(pt.local_p1);
                     let v = self.pre_linvel + self.pre_angvel.cross(p - com);
                     impact = impact.max(v.dot(n) as f64);

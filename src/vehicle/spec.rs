@@ -149,9 +149,11 @@ pub struct BrakeSpec {
     pub max_torque_nm: f64,
     /// Fraction of the brake torque on the front axle.
     pub front_bias: f64,
-    /// Anti-lock: release a wheel's brake while its slip is below −`abs_slip`.
+    /// Anti-lock: below a slip of −`abs_slip` a wheel's brake torque is reduced linearly, to zero at −2·`abs_slip`.
     pub abs: bool,
     pub abs_slip: f64,
+    /// ABS works above this wheel speed over ground (like real systems, it lets the wheels stop), m/s.
+    pub abs_min_speed_mps: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -295,6 +297,7 @@ impl CarSpec {
         ck.positive("brakes.max_torque_nm", self.brakes.max_torque_nm)?;
         ck.range("brakes.front_bias", self.brakes.front_bias, 0.0, 1.0)?;
         ck.range("brakes.abs_slip", self.brakes.abs_slip, 0.01, 1.0)?;
+        ck.non_negative("brakes.abs_min_speed_mps", self.brakes.abs_min_speed_mps)?;
         ck.range("traction_control.slip", self.traction_control.slip, 0.01, 1.0)?;
         let a = &self.aero;
         ck.positive("aero.air_density_kg_m3", a.air_density_kg_m3)?;

@@ -9,6 +9,7 @@
 //! Combined slip by the MF 5.2 weighting functions (§4.3.2, eq. 4.E50–4.E64, shifts zero):
 //!   Fx = Fx0·cos(rCx1·atan(Bxα·α)),  Bxα = rBx1·cos(atan(rBx2·κ))
 //!   Fy = Fy0·cos(rCy1·atan(Byκ·κ)),  Byκ = rBy1·cos(atan(rBy2·α))
+//! and the resultant capped on the ellipse (Fx/Dx)² + (Fy/Dy)² ≤ 1 of the pure-slip peaks.
 //!
 //! Sign conventions (ISO 8855 wheel frame): κ = (ω·r − vx)/max(|vx|, v_low) is positive when driving;
 //! α = atan(vy / max(|vx|, v_low)) is the direction of the lateral slip velocity; the returned Fy
@@ -81,7 +82,17 @@ impl PacejkaCoefficients {
         let gxa = (self.rcx1 * (bxa * alpha_rad).atan()).cos();
         let byk = self.rby1 * (self.rby2 * alpha_rad).atan().cos();
         let gyk = (self.rcy1 * (byk * kappa).atan()).cos();
-        TireForce { fx_n: fx0 * gxa, fy_n: -fy0 * gyk }
+        let (mut fx, mut fy) = (fx0 * gxa, fy0 * gyk);
+        // MF 5.2's weighting functions can overshoot the ellipse of the pure-slip peaks by ~10 %
+        // with race-tire stiffnesses; cap the resultant on that ellipse so the tire never gives more
+        // than the friction available.
+        let e = (fx / dx).powi(2) + (fy / dy).powi(2);
+        if e > 1.0 {
+            let k = 1.0 / e.sqrt();
+            fx *= k;
+            fy *= k;
+        }
+        TireForce { fx_n: fx, fy_n: -fy }
     }
 
     /// Peak longitudinal friction coefficient (pure slip) at load `fz_n` on a surface of scale `mu_scale`.

@@ -1,0 +1,62 @@
+//! The `griplimit` binary: drive prints lap times and writes telemetry; bad files fail clearly.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_griplimit"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+#[test]
+fn drive_oval_prints_the_lap_and_writes_telemetry() {
+    let dir = std::env::temp_dir().join(format!("griplimit-cli-{}", std::process::id()));
+    let csv = dir.join("oval.csv");
+    let out = bin()
+        .args(["drive", "--track", "tracks/oval.toml", "--car", "configs/cars/155-dtm.toml", "--driver", "baseline", "--laps", "1", "--telemetry"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("lap 1 time") && stdout.contains("clean"), "{stdout}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header, griplimit::telemetry::COLUMNS);
+    for col in ["time_s", "s_m", "distance_m", "track_pos", "heading_error_rad", "speed_mps", "wheel_fl_radps", "wheel_rr_radps", "ax_mps2", "ay_mps2", "steer", "throttle", "brake", "gear", "rpm", "damage", "x_m", "y_m", "z_m"] {
+        assert!(header.contains(&col), "missing {col}");
+    }
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert!(rows.len() > 300, "{} rows", rows.len());
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    // time advances by the control period
+    assert!((rows[1][0] - rows[0][0] - 0.05).abs() < 1e-9);
+    assert!(!dir.join("oval.csv.tmp").exists(), "the temporary file is renamed away");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn drive_with_a_bad_track_file_fails_with_its_name() {
+    let dir = std::env::temp_dir().join(format!("griplimit-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tracks/oval.toml")).unwrap().replace("radius_start_m = 60.0", "radius_start_m = -60.0");
+    std::fs::write(&bad, text).unwrap();
+    let out = bin().args(["drive", "--track"]).arg(&bad).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml") && err.contains("turn1") && err.contains("radius_start_m"), "{err}");
+    let out = bin().args(["drive", "--track", "tracks/oval.toml", "--car", "configs/cars/missing.toml"]).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.toml"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn track_info_reports_length_and_corners() {
+    let out = bin().args(["track", "--track", "tracks/brondehach.toml"]).output().unwrap();
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    assert!(s.contains("3919.3") && s.contains("clockwise") && s.contains("RRRRLLLLRRRRRRLRLR"), "{s}");
+}

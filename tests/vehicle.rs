@@ -1,0 +1,221 @@
+//! The car: static loads, rest, braking and wheel lock, ABS, damage, determinism, the baseline lap,
+//! malformed car files.
+
+use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
+use griplimit::sim::{Sim, SimConfig, StartState};
+use griplimit::track::Track;
+use griplimit::vehicle::{CarSpec, Controls};
+use std::path::Path;
+use std::sync::Arc;
+
+fn root(p: &str) -> String {
+    format!("{}/{p}", env!("CARGO_MANIFEST_DIR"))
+}
+fn track(name: &str) -> Arc<Track> {
+    Arc::new(Track::load(Path::new(&root(&format!("tracks/{name}.toml")))).unwrap())
+}
+fn car() -> CarSpec {
+    CarSpec::load(Path::new(&root("configs/cars/155-dtm.toml"))).unwrap()
+}
+
+#[test]
+fn static_wheel_loads_sum_to_weight() {
+    let spec = car();
+    let mut sim = Sim::new(track("oval"), &spec, SimConfig::default(), StartState::at(20.0));
+    for _ in 0..40 {
+        sim.step(Controls::default());
+    }
+    let loads: Vec<f64> = sim.car.wheels.iter().map(|w| w.fz_n).collect();
+    let total: f64 = loads.iter().sum();
+    let weight = spec.total_mass_kg() * 9.81;
+    assert!((total - weight).abs() / weight < 0.01, "loads {loads:?} sum {total} vs m·g {weight}");
+    // 50/50 distribution: each wheel within 2 % of a quarter
+    for l in &loads {
+        assert!((l - weight / 4.0).abs() / (weight / 4.0) < 0.02, "{loads:?}");
+    }
+}
+
+#[test]
+fn car_at_rest_stays_at_rest() {
+    let spec = car();
+    let mut sim = Sim::new(track("oval"), &spec, SimConfig::default(), StartState::at(20.0));
+    let p0 = sim.position();
+    for _ in 0..200 {
+        sim.step(Controls::default());
+    }
+    let p1 = sim.position();
+    let s = sim.sample();
+    assert!(s.speed_mps < 1e-3, "speed {}", s.speed_mps);
+    let drift = ((p1[0] - p0[0]).powi(2) + (p1[1] - p0[1]).powi(2)).sqrt();
+    assert!(drift < 0.01, "drifted {drift} m");
+    assert!(s.wheel_radps.iter().all(|w| w.abs() < 1e-3));
+}
+
+#[test]
+fn a_rolling_car_coasts_to_rest_and_stays() {
+    let spec = car();
+    let mut sim = Sim::new(track("oval"), &spec, SimConfig::default(), StartState { speed_mps: 8.0, ..StartState::at(5.0) });
+    for _ in 0..100 {
+        sim.step(Controls::new(-0.3, 0.0));
+    }
+    for _ in 0..100 {
+        sim.step(Controls::default());
+    }
+    assert!(sim.sample().speed_mps < 1e-3, "speed {}", sim.sample().speed_mps);
+}
+
+/// Brakes from `v0` on the oval's straight; returns (any wheel locked while moving fast, distance).
+fn brake_test(spec: &CarSpec, v0: f64) -> (bool, f64) {
+    let mut sim = Sim::new(track("oval"), spec, SimConfig::default(), StartState { speed_mps: v0, ..StartState::at(0.0) });
+    sim.step(Controls::default());
+    let d0 = sim.distance_m;
+    let mut locked = false;
+    for _ in 0..200 {
+        sim.step(Controls::new(-1.0, 0.0));
+        let s = sim.sample();
+        if s.speed_mps > 5.0 && s.wheel_radps.iter().any(|w| w.abs() < 0.5) {
+            locked = true;
+        }
+        if s.speed_mps < 0.05 {
+            break;
+        }
+    }
+    (locked, sim.distance_m - d0)
+}
+
+#[test]
+fn wheels_lock_when_brake_torque_exceeds_grip() {
+    let spec = car();
+    // 10 kN·m in all: 3 kN·m per front wheel against ~1.8 kN·m of grip torque at 25 m/s
+    let (locked, _) = brake_test(&spec, 25.0);
+    assert!(locked, "full brake should lock a wheel");
+    // a quarter of it stays below the grip torque: no lock
+    let mut weak = spec.clone();
+    weak.brakes.max_torque_nm = 2500.0;
+    let (locked, _) = brake_test(&weak, 25.0);
+    assert!(!locked, "weak brakes must not lock");
+}
+
+#[test]
+fn abs_prevents_locking_and_brakes_shorter() {
+    let spec = car();
+    let (locked, d_locked) = brake_test(&spec, 25.0);
+    assert!(locked);
+    let mut abs = spec.clone();
+    abs.brakes.abs = true;
+    let (locked, d_abs) = brake_test(&abs, 25.0);
+    assert!(!locked, "ABS locked a wheel");
+    assert!(d_abs < d_locked, "ABS {d_abs} m vs locked {d_locked} m");
+    // friction-limited: from 25 m/s at ~1.6 g the distance is about v²/(2·μ·g) ≈ 20 m
+    assert!(d_abs > 15.0 && d_abs < 30.0, "ABS distance {d_abs}");
+}
+
+#[test]
+fn barrier_impact_adds_damage_by_speed_squared() {
+    let spec = car();
+    for v in [6.0, 10.0] {
+        // pointed straight at the inside barrier of the oval's main straight, 13 m to the left
+        let start = StartState { s_m: 40.0, lateral_m: 0.0, heading_offset_rad: std::f64::consts::FRAC_PI_2, speed_mps: v };
+        let mut sim = Sim::new(track("oval"), &spec, SimConfig::default(), start);
+        let mut vn = 0.0;
+        for _ in 0..40 {
+            if sim.car.impacts == 0 {
+                vn = sim.sample().speed_mps; // approach speed, perpendicular to the barrier
+            }
+            sim.step(Controls::default());
+        }
+        assert!(sim.car.impacts >= 1, "no impact at {v} m/s");
+        // TORCS-like: damage = 0.75 · vn²
+        let want = spec.damage.barrier_per_mps2 * vn * vn;
+        assert!((sim.car.damage - want).abs() / want < 0.15, "v {v}: damage {} vs {want}", sim.car.damage);
+    }
+}
+
+fn drive_baseline(track_name: &str, steps: usize) -> (Vec<griplimit::telemetry::Sample>, Vec<f64>) {
+    let t = track(track_name);
+    let spec = car();
+    let mut sim = Sim::new(t.clone(), &spec, SimConfig::default(), StartState::at(0.0));
+    let mut d = BaselineDriver::new(&t, &spec, BaselineConfig::default(), 9.81);
+    let mut out = Vec::new();
+    for _ in 0..steps {
+        let c = d.act(&sim);
+        let lap = sim.step(c);
+        out.push(sim.sample());
+        if lap.is_some() {
+            break;
+        }
+    }
+    (out, sim.laps.clone())
+}
+
+#[test]
+fn same_inputs_give_bit_identical_telemetry() {
+    let (a, _) = drive_baseline("brondehach", 300);
+    let (b, _) = drive_baseline("brondehach", 300);
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        let (vx, vy) = (x.values(), y.values());
+        for (p, q) in vx.iter().zip(&vy) {
+            assert_eq!(p.to_bits(), q.to_bits());
+        }
+    }
+}
+
+fn assert_clean_lap(track_name: &str, max_steps: usize) {
+    let (samples, laps) = drive_baseline(track_name, max_steps);
+    assert_eq!(laps.len(), 1, "{track_name}: no lap in {} steps", samples.len());
+    let max_tp = samples.iter().map(|s| s.track_pos.abs()).fold(0.0, f64::max);
+    assert!(max_tp < 1.0, "{track_name}: left the road, max |track_pos| {max_tp}");
+    assert!(samples.iter().all(|s| s.damage == 0.0), "{track_name}: damaged");
+    let top = samples.iter().map(|s| s.speed_mps).fold(0.0, f64::max);
+    assert!(top > 30.0, "{track_name}: top speed only {top} m/s");
+}
+
+#[test]
+fn baseline_completes_a_clean_lap_of_the_oval() {
+    assert_clean_lap("oval", 1000);
+}
+
+#[test]
+fn baseline_completes_a_clean_lap_of_brondehach() {
+    assert_clean_lap("brondehach", 4000);
+}
+
+fn car_err(edit: impl Fn(String) -> String) -> String {
+    let text = std::fs::read_to_string(root("configs/cars/155-dtm.toml")).unwrap();
+    CarSpec::from_toml_str(&edit(text), Path::new("configs/cars/bad.toml")).unwrap_err().to_string()
+}
+
+#[test]
+fn malformed_car_files_name_the_field() {
+    let e = car_err(|t| t.replace("spring_n_per_m = 150000.0", "spring_n_per_m = -5.0"));
+    assert!(e.contains("configs/cars/bad.toml") && e.contains("suspension.front.spring_n_per_m") && e.contains("> 0"), "{e}");
+    let e = car_err(|t| t.replace("lock_deg = 45.0", "lock_deg = 45.0\nlock_rate = 3.0"));
+    assert!(e.contains("unknown field") && e.contains("lock_rate"), "{e}");
+    let e = car_err(|t| t.replace("final_drive = 6.0\n", ""));
+    assert!(e.contains("missing field") && e.contains("final_drive"), "{e}");
+    let e = car_err(|t| t.replace("front_bias = 0.6", "front_bias = 1.6"));
+    assert!(e.contains("brakes.front_bias") && e.contains("[0, 1]"), "{e}");
+    let e = car_err(|t| t.replace("[2000.0, 310.0]", "[500.0, 310.0]"));
+    assert!(e.contains("engine.torque_curve[2]") && e.contains("increasing"), "{e}");
+    let e = car_err(|t| t.replace("type = \"open\"", "type = \"spool\""));
+    assert!(e.contains("spool") && e.contains("open"), "{e}");
+}
+
+#[test]
+fn malformed_sim_config_names_the_field() {
+    let e = SimConfig::from_toml_str("physics_dt_s = 0.5\nsubsteps = 25\nsolver_iterations = 1\ngravity_mps2 = 9.81", Path::new("configs/sim.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("physics_dt_s"), "{e}");
+    let e = SimConfig::from_toml_str("physics_dt_s = 0.002\nsubsteps = 25\nsolver_iterations = 1", Path::new("configs/sim.toml")).unwrap_err().to_string();
+    assert!(e.contains("missing field") && e.contains("gravity_mps2"), "{e}");
+}
+
+#[test]
+fn out_of_range_controls_are_clipped() {
+    let c = Controls::new(3.0, -7.0).clipped();
+    assert_eq!((c.throttle_brake, c.steer), (1.0, -1.0));
+    let c = Controls::new(f64::NAN, 0.5).clipped();
+    assert_eq!((c.throttle_brake, c.steer), (0.0, 0.5));
+}
