@@ -219,3 +219,29 @@ fn out_of_range_controls_are_clipped() {
     let c = Controls::new(f64::NAN, 0.5).clipped();
     assert_eq!((c.throttle_brake, c.steer), (0.0, 0.5));
 }
+
+/// Largest slip of the driven wheels during a full-throttle launch.
+fn launch_max_slip(spec: &CarSpec) -> f64 {
+    let mut sim = Sim::new(track("oval"), spec, SimConfig::default(), StartState::at(0.0));
+    let mut max = 0.0f64;
+    for _ in 0..60 {
+        sim.step(Controls::new(1.0, 0.0));
+        if sim.sample().speed_mps > 3.0 {
+            max = sim.car.wheels.iter().map(|w| w.kappa).fold(max, f64::max);
+        }
+    }
+    max
+}
+
+#[test]
+fn traction_control_limits_wheel_spin() {
+    let mut spec = car();
+    // twice the engine torque makes the launch spin the wheels
+    spec.engine.torque_curve.iter_mut().for_each(|p| p[1] *= 2.0);
+    let free = launch_max_slip(&spec);
+    spec.traction_control.enabled = true;
+    let tc = launch_max_slip(&spec);
+    assert!(free > 0.2, "no wheel spin without TC: {free}");
+    // TC cuts the torque fully at twice its target slip; one substep's delay lets the slip overshoot a little
+    assert!(tc < 0.15 * free && tc < 2.5 * spec.traction_control.slip, "TC {tc} vs free {free}");
+}

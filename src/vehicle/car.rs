@@ -239,7 +239,17 @@ impl Car {
 
         // drivetrain torques from the wheel speeds at the start of the substep
         let omegas = [self.wheels[0].omega_radps, self.wheels[1].omega_radps, self.wheels[2].omega_radps, self.wheels[3].omega_radps];
-        let drive = self.powertrain.update(spec, c.throttle(), omegas, dt_s);
+        // traction control cuts engine torque (as real systems do) while a driven wheel's slip from
+        // the last substep exceeds the target: linearly, to zero at twice the target
+        let mut torque_scale = 1.0;
+        if spec.traction_control.enabled {
+            let target = spec.traction_control.slip;
+            let worst = self.wheels.iter().map(|w| w.kappa).fold(0.0, f64::max);
+            if worst > target {
+                torque_scale = (1.0 - (worst - target) / target).max(0.0);
+            }
+        }
+        let drive = self.powertrain.update(spec, c.throttle(), torque_scale, omegas, dt_s);
         let b = &spec.brakes;
         let brake_total = c.brake() * b.max_torque_nm;
         let brake_axle = [0.5 * b.front_bias * brake_total, 0.5 * (1.0 - b.front_bias) * brake_total];
@@ -273,7 +283,7 @@ impl Car {
             let w = &mut self.wheels[i];
             w.travel_m = travel[i];
             let inertia = spec.tire.spin_inertia_kgm2 + drive.reflected_inertia_kgm2[i];
-            let mut drive_nm = drive.torque_nm[i];
+            let drive_nm = drive.torque_nm[i];
             let mut brake_nm = brake_axle[axle];
             let Some((toi, n, mat)) = hits[i] else {
                 // in the air: spin from drive and brake only
@@ -305,9 +315,6 @@ impl Car {
             if b.abs && brake_nm > 0.0 && vx.abs() > b.abs_min_speed_mps && kappa0 < -b.abs_slip {
                 // release progressively: fully open at twice the target slip
                 brake_nm *= (1.0 - (-kappa0 - b.abs_slip) / b.abs_slip).max(0.0);
-            }
-            if spec.traction_control.enabled && drive_nm > 0.0 && kappa0 > spec.traction_control.slip {
-                drive_nm = 0.0;
             }
             // linearly implicit spin update
             let f0 = tire.force(fz, kappa0, alpha, mu).fx_n;

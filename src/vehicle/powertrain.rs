@@ -90,8 +90,9 @@ impl Powertrain {
         (1.0 - fr) * front + fr * rear
     }
 
-    /// Advances shifting by `dt_s` and returns the wheel torques for `throttle` in [0, 1].
-    pub fn update(&mut self, spec: &CarSpec, throttle: f64, wheel_radps: [f64; 4], dt_s: f64) -> DriveOutput {
+    /// Advances shifting by `dt_s` and returns the wheel torques for the pedal `throttle` in [0, 1];
+    /// `torque_scale` in [0, 1] scales the engine's drive torque (traction control).
+    pub fn update(&mut self, spec: &CarSpec, throttle: f64, torque_scale: f64, wheel_radps: [f64; 4], dt_s: f64) -> DriveOutput {
         let e = &spec.engine;
         let g = &spec.gearbox;
         let w_in = self.input_speed(spec, wheel_radps);
@@ -123,7 +124,7 @@ impl Powertrain {
             -e.engine_brake_nm
         } else {
             let drag = e.engine_brake_nm * self.rpm / e.rev_limit_rpm;
-            let t = throttle * full_torque_nm(spec, self.rpm) - (1.0 - throttle) * drag;
+            let t = torque_scale * throttle * full_torque_nm(spec, self.rpm) - (1.0 - throttle) * drag;
             if clutch_locked { t } else { t.max(0.0) }
         };
         let t_in = engine_nm * ratio * g.efficiency;

@@ -159,7 +159,7 @@ pub struct BrakeSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TractionControlSpec {
-    /// Cut a driven wheel's drive torque while its slip exceeds `slip`.
+    /// Cut engine torque while a wheel's slip exceeds `slip` (linearly, to none at twice `slip`).
     pub enabled: bool,
     pub slip: f64,
 }
