@@ -22,13 +22,8 @@ struct Cli {
 enum Command {
     /// Drive laps with a driver; prints each lap time, exits non-zero if a lap is not completed.
     Drive {
-        #[arg(long, default_value = "tracks/brondehach.toml")]
-        track: PathBuf,
-        #[arg(long, default_value = "configs/cars/155-dtm.toml")]
-        car: PathBuf,
-        /// Physics stepping file.
-        #[arg(long, default_value = "configs/sim.toml")]
-        sim: PathBuf,
+        #[command(flatten)]
+        files: Files,
         #[arg(long, value_enum, default_value_t = DriverKind::Baseline)]
         driver: DriverKind,
         #[arg(long, default_value_t = 1)]
@@ -56,12 +51,8 @@ enum Command {
 enum BenchKind {
     /// Control steps per second (25 substeps each) for one car and for many cars across the cores.
     Physics {
-        #[arg(long, default_value = "tracks/brondehach.toml")]
-        track: PathBuf,
-        #[arg(long, default_value = "configs/cars/155-dtm.toml")]
-        car: PathBuf,
-        #[arg(long, default_value = "configs/sim.toml")]
-        sim: PathBuf,
+        #[command(flatten)]
+        files: Files,
         /// Control steps per car.
         #[arg(long, default_value_t = 2000)]
         steps: u64,
@@ -72,6 +63,24 @@ enum BenchKind {
         #[arg(long)]
         threads: Option<usize>,
     },
+}
+
+/// The track, car and physics-stepping files of a run.
+#[derive(clap::Args)]
+struct Files {
+    #[arg(long, default_value = "tracks/brondehach.toml")]
+    track: PathBuf,
+    #[arg(long, default_value = "configs/cars/155-dtm.toml")]
+    car: PathBuf,
+    /// Physics stepping file.
+    #[arg(long, default_value = "configs/sim.toml")]
+    sim: PathBuf,
+}
+
+impl Files {
+    fn load(&self) -> Result<(Arc<Track>, CarSpec, SimConfig)> {
+        Ok((Arc::new(Track::load(&self.track)?), CarSpec::load(&self.car)?, SimConfig::load(&self.sim)?))
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -89,10 +98,8 @@ fn main() {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Drive { track, car, sim, driver, laps, telemetry, max_lap_time_s } => {
-            let track = Arc::new(Track::load(&track)?);
-            let car = CarSpec::load(&car)?;
-            let sim_cfg = SimConfig::load(&sim)?;
+        Command::Drive { files, driver, laps, telemetry, max_lap_time_s } => {
+            let (track, car, sim_cfg) = files.load()?;
             if laps == 0 {
                 bail!("--laps: expected at least 1");
             }
@@ -175,10 +182,8 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
-        Command::Bench { what: BenchKind::Physics { track, car, sim, steps, cars, threads } } => {
-            let track = Arc::new(Track::load(&track)?);
-            let car = CarSpec::load(&car)?;
-            let sim_cfg = SimConfig::load(&sim)?;
+        Command::Bench { what: BenchKind::Physics { files, steps, cars, threads } } => {
+            let (track, car, sim_cfg) = files.load()?;
             let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
             let threads = threads.unwrap_or(cores);
             println!("bench physics: {} ({:.0} m), {}, {} substeps of {} s, {} solver iteration(s), {} cores", track.name, track.length_m, car.name, sim_cfg.substeps, sim_cfg.physics_dt_s, sim_cfg.solver_iterations, cores);

@@ -343,12 +343,8 @@ impl Track {
         let (i, j, t) = self.locate(s);
         let (a, b) = (&self.samples[i], &self.samples[j]);
         let lerp = |p: f64, q: f64| p + (q - p) * t;
-        let mut pb = b.pos_m;
-        if j == 0 {
-            // the last interval wraps back to the start
-            pb = self.samples[0].pos_m;
-        }
-        let pos = [lerp(a.pos_m[0], pb[0]), lerp(a.pos_m[1], pb[1]), lerp(a.pos_m[2], pb[2])];
+        // (the last interval wraps back to sample 0)
+        let pos = [lerp(a.pos_m[0], b.pos_m[0]), lerp(a.pos_m[1], b.pos_m[1]), lerp(a.pos_m[2], b.pos_m[2])];
         let dpsi = wrap_angle(b.heading_rad - a.heading_rad);
         let psi = a.heading_rad + dpsi * t;
         let slope = lerp(a.slope, b.slope);
