@@ -60,3 +60,11 @@ fn track_info_reports_length_and_corners() {
     assert!(out.status.success());
     assert!(s.contains("3919.3") && s.contains("clockwise") && s.contains("RRRRLLLLRRRRRRLRLR"), "{s}");
 }
+
+#[test]
+fn drive_exits_non_zero_when_the_lap_is_not_completed() {
+    let out = bin().args(["drive", "--track", "tracks/oval.toml", "--max-lap-time-s", "5"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("lap 1 not finished within 5 s"), "{err}");
+}
