@@ -245,3 +245,25 @@ fn traction_control_limits_wheel_spin() {
     // TC cuts the torque fully at twice its target slip; one substep's delay lets the slip overshoot a little
     assert!(tc < 0.15 * free && tc < 2.5 * spec.traction_control.slip, "TC {tc} vs free {free}");
 }
+
+/// Largest rear left/right wheel-speed difference under power out of a left corner.
+fn rear_speed_split(spec: &CarSpec) -> f64 {
+    let start = StartState { speed_mps: 12.0, ..StartState::at(160.0) };
+    let mut sim = Sim::new(track("oval"), spec, SimConfig::default(), start);
+    let mut max = 0.0f64;
+    for _ in 0..30 {
+        sim.step(Controls::new(1.0, 0.25));
+        let w = sim.sample().wheel_radps;
+        max = max.max((w[2] - w[3]).abs());
+    }
+    max
+}
+
+#[test]
+fn limited_slip_rear_differential_resists_inside_wheel_spin() {
+    let mut spec = car();
+    let lsd = rear_speed_split(&spec);
+    spec.drivetrain.rear_diff = griplimit::vehicle::spec::DiffSpec::Open;
+    let open = rear_speed_split(&spec);
+    assert!(lsd < 0.8 * open, "LSD split {lsd} rad/s vs open {open} rad/s");
+}
