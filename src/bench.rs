@@ -57,3 +57,93 @@ pub fn physics(track: Arc<Track>, car: &CarSpec, sim: &SimConfig, cars: usize, t
     });
     PhysicsBenchRow { cars, threads, control_steps: steps * cars as u64, wall_s: t0.elapsed().as_secs_f64() }
 }
+
+/// CPU time of this process (all threads, the software rasteriser's included), s. Linux only;
+/// `None` elsewhere.
+pub fn process_cpu_time_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the command name (which is in parentheses and may contain spaces)
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = f.get(11)?.parse().ok()?;
+    let stime: f64 = f.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
+}
+
+/// One row of `bench render`.
+#[derive(Debug, Clone)]
+pub struct RenderBenchRow {
+    pub renderers: usize,
+    pub batch: usize,
+    pub views: u64,
+    pub wall_s: f64,
+    pub cpu_s: Option<f64>,
+}
+
+/// Camera poses along the centreline of `track` at the driver's eye height, every `step_m`.
+pub fn centreline_cameras(track: &Track, cam: &crate::vehicle::spec::CameraSpec, count: usize, step_m: f64) -> Vec<crate::render::CameraPose> {
+    (0..count)
+        .map(|i| {
+            let s = (i as f64 * step_m) % track.length_m;
+            let f = track.frame(s);
+            let h = 0.8;
+            let pitch = cam.pitch_deg.to_radians();
+            let fwd = [f.tangent[0] * pitch.cos() - f.up[0] * pitch.sin(), f.tangent[1] * pitch.cos() - f.up[1] * pitch.sin(), f.tangent[2] * pitch.cos() - f.up[2] * pitch.sin()];
+            let up = [f.up[0] * pitch.cos() + f.tangent[0] * pitch.sin(), f.up[1] * pitch.cos() + f.tangent[1] * pitch.sin(), f.up[2] * pitch.cos() + f.tangent[2] * pitch.sin()];
+            let c = |a: [f64; 3]| [a[0] as f32, a[1] as f32, a[2] as f32];
+            crate::render::CameraPose {
+                eye_m: c([f.pos_m[0] + h * f.up[0], f.pos_m[1] + h * f.up[1], f.pos_m[2] + h * f.up[2]]),
+                forward: c(fwd),
+                left: c(f.left),
+                up: c(up),
+                fov_rad: cam.fov_deg.to_radians() as f32,
+            }
+        })
+        .collect()
+}
+
+/// Renders `views` views with `renderers` renderers on as many threads, `batch` views per call.
+pub fn render(track: &Track, cam: &crate::vehicle::spec::CameraSpec, renderers: usize, batch: usize, views: usize) -> Result<RenderBenchRow, crate::render::RenderError> {
+    use crate::render::{RenderConfig, Renderer};
+    let mut rs: Vec<Renderer> = (0..renderers).map(|_| Renderer::new(track, RenderConfig::agent(batch as u32))).collect::<Result<_, _>>()?;
+    let poses = centreline_cameras(track, cam, views.max(batch), 3.7);
+    // warm up (shader compilation, first upload)
+    for r in rs.iter_mut() {
+        r.render(&poses[..batch])?;
+    }
+    let per = views / renderers;
+    let cpu0 = process_cpu_time_s();
+    let t0 = Instant::now();
+    let result: Result<(), crate::render::RenderError> = std::thread::scope(|scope| {
+        let handles: Vec<_> = rs
+            .iter_mut()
+            .enumerate()
+            .map(|(k, r)| {
+                let poses = &poses;
+                scope.spawn(move || {
+                    let mut done = 0;
+                    let mut i = k * 7;
+                    while done < per {
+                        let n = batch.min(per - done);
+                        let start = i % (poses.len() - n + 1);
+                        r.render(&poses[start..start + n])?;
+                        done += n;
+                        i += n;
+                    }
+                    Ok(())
+                })
+            })
+            .collect();
+        for h in handles {
+            h.join().expect("render thread")?;
+        }
+        Ok(())
+    });
+    result?;
+    let wall = t0.elapsed().as_secs_f64();
+    let cpu = match (cpu0, process_cpu_time_s()) {
+        (Some(a), Some(b)) => Some(b - a),
+        _ => None,
+    };
+    Ok(RenderBenchRow { renderers, batch, views: (per * renderers) as u64, wall_s: wall, cpu_s: cpu })
+}

@@ -14,3 +14,4 @@ pub mod telemetry;
 pub mod vehicle;
 pub mod driver;
 pub mod bench;
+pub mod render;

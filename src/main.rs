@@ -40,6 +40,23 @@ enum Command {
         #[arg(long)]
         track: PathBuf,
     },
+    /// Render the camera views at given distances along the track, or a recorded drive.
+    Render {
+        #[command(flatten)]
+        files: Files,
+        /// Lap distances to render, m (repeatable).
+        #[arg(long)]
+        at: Vec<f64>,
+        /// A telemetry CSV (from `drive --telemetry`) to render as a sequence and an animated GIF.
+        #[arg(long)]
+        episode: Option<PathBuf>,
+        /// Render every N-th step of the episode.
+        #[arg(long, default_value_t = 2)]
+        every: usize,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -62,6 +79,14 @@ enum BenchKind {
         /// Threads of the many-car row (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+    },
+    /// Views per second and per CPU-second of the 84x84 grayscale camera, single and batched.
+    Render {
+        #[command(flatten)]
+        files: Files,
+        /// Views per row.
+        #[arg(long, default_value_t = 960)]
+        views: usize,
     },
 }
 
@@ -90,6 +115,15 @@ enum DriverKind {
 }
 
 fn main() {
+    // lavapipe: one rasteriser thread per renderer is fastest with one renderer per core (measured)
+    if std::env::var_os("LP_NUM_THREADS").is_none() {
+        // SAFETY: no other thread exists yet
+        unsafe { std::env::set_var("LP_NUM_THREADS", "1") };
+    }
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // SAFETY: as above; silences Mesa's harmless warning on headless machines
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir()) };
+    }
     if let Err(e) = run(Cli::parse()) {
         eprintln!("error: {e:#}");
         std::process::exit(1);
@@ -180,6 +214,68 @@ fn run(cli: Cli) -> Result<()> {
                 chunks.len(),
                 chunks.iter().map(|c| c.triangles.len()).sum::<usize>()
             );
+            Ok(())
+        }
+        Command::Render { files, at, episode, every, out } => {
+            use griplimit::render::{ImageFormat, RenderConfig, Renderer, camera_pose, camera_pose_from_sample, output};
+            let (track, car, sim_cfg) = files.load()?;
+            if at.is_empty() && episode.is_none() {
+                bail!("nothing to render: give --at S (repeatable) and/or --episode FILE.csv");
+            }
+            std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+            let mut agent = Renderer::new(&track, RenderConfig::agent(1))?;
+            let people_cfg = RenderConfig { width: 336, height: 336, format: ImageFormat::Rgb, ..RenderConfig::agent(1) };
+            let mut people = Renderer::new(&track, people_cfg)?;
+            println!("adapter: {}", agent.adapter());
+            let write = |name: &str, agent_img: &[u8], rgb: &[u8]| -> Result<()> {
+                output::write_png(&out.join(format!("{name}_agent.png")), 84, 84, 1, agent_img)?;
+                output::write_png(&out.join(format!("{name}_agent_x4.png")), 336, 336, 1, &output::upscale(84, 84, 1, agent_img, 4))?;
+                output::write_png(&out.join(format!("{name}_view.png")), 336, 336, 3, rgb)?;
+                Ok(())
+            };
+            for s in &at {
+                let sim = Sim::new(track.clone(), &car, sim_cfg.clone(), StartState::at(*s));
+                let pose = camera_pose(&sim, &car.camera);
+                let name = format!("s{:05.0}", s.rem_euclid(track.length_m));
+                write(&name, &agent.render(&[pose])?, &people.render(&[pose])?)?;
+                println!("wrote {}/{name}_{{agent,agent_x4,view}}.png", out.display());
+            }
+            if let Some(ep) = episode {
+                let samples = griplimit::telemetry::read_csv(&ep)?;
+                let every = every.max(1);
+                let dir = out.join("episode");
+                std::fs::create_dir_all(&dir)?;
+                let gif_cfg = RenderConfig { width: 168, height: 168, format: ImageFormat::Rgb, ..RenderConfig::agent(1) };
+                let mut gif_r = Renderer::new(&track, gif_cfg)?;
+                let mut gif = output::GifWriter::create(&out.join("episode.gif"), 168, 168, sim_cfg.control_dt_s() * every as f64)?;
+                let bar = ProgressBar::new(samples.len().div_ceil(every) as u64);
+                for (k, smp) in samples.iter().step_by(every).enumerate() {
+                    let pose = camera_pose_from_sample(smp, &car.camera);
+                    output::write_png(&dir.join(format!("agent_{k:05}.png")), 84, 84, 1, &agent.render(&[pose])?)?;
+                    gif.push_rgb(&gif_r.render(&[pose])?)?;
+                    bar.inc(1);
+                }
+                bar.finish_and_clear();
+                println!("wrote {} frames to {} and {}", samples.len().div_ceil(every), dir.display(), out.join("episode.gif").display());
+            }
+            Ok(())
+        }
+        Command::Bench { what: BenchKind::Render { files, views } } => {
+            let (track, car, _) = files.load()?;
+            let probe = griplimit::render::Renderer::new(&track, griplimit::render::RenderConfig::agent(1))?;
+            let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+            println!("bench render: {} 84x84 grayscale, adapter {}, {} cores, LP_NUM_THREADS={}", track.name, probe.adapter(), cores, std::env::var("LP_NUM_THREADS").unwrap_or_default());
+            drop(probe);
+            println!("{:>9} {:>6} {:>7} {:>11} {:>15} {:>13}", "renderers", "batch", "views", "views/s", "views/CPU-s", "ms/view");
+            let mut rows = vec![(1usize, 1usize), (1, 16), (1, 32)];
+            if cores > 1 {
+                rows.push((cores, 16));
+            }
+            for (r, b) in rows {
+                let row = griplimit::bench::render(&track, &car.camera, r, b, views)?;
+                let per_cpu = row.cpu_s.map(|c| format!("{:.0}", row.views as f64 / c)).unwrap_or_else(|| "n/a".into());
+                println!("{:>9} {:>6} {:>7} {:>11.0} {:>15} {:>13.3}", row.renderers, row.batch, row.views, row.views as f64 / row.wall_s, per_cpu, 1000.0 * row.wall_s * row.renderers as f64 / row.views as f64);
+            }
             Ok(())
         }
         Command::Bench { what: BenchKind::Physics { files, steps, cars, threads } } => {

@@ -68,3 +68,31 @@ fn drive_exits_non_zero_when_the_lap_is_not_completed() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("lap 1 not finished within 5 s"), "{err}");
 }
+
+#[test]
+fn render_writes_the_agent_and_people_views_and_an_episode_gif() {
+    let dir = std::env::temp_dir().join(format!("griplimit-render-{}", std::process::id()));
+    let out = bin().args(["render", "--track", "tracks/oval.toml", "--at", "30", "--out"]).arg(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in ["s00030_agent.png", "s00030_agent_x4.png", "s00030_view.png"] {
+        let bytes = std::fs::read(dir.join(f)).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG", "{f}");
+    }
+    // a recorded drive, rendered every 40th step
+    let csv = dir.join("drive.csv");
+    let out = bin().args(["drive", "--track", "tracks/oval.toml", "--telemetry"]).arg(&csv).output().unwrap();
+    assert!(out.status.success());
+    let out = bin().args(["render", "--track", "tracks/oval.toml", "--every", "40", "--episode"]).arg(&csv).arg("--out").arg(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let gif = std::fs::read(dir.join("episode.gif")).unwrap();
+    assert_eq!(&gif[..6], b"GIF89a");
+    assert!(dir.join("episode/agent_00000.png").exists() && dir.join("episode/agent_00005.png").exists());
+    // a telemetry file without the pose columns is refused with the column's name
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "time_s,s_m\n0.0,1.0\n").unwrap();
+    let out = bin().args(["render", "--track", "tracks/oval.toml", "--episode"]).arg(&bad).arg("--out").arg(&dir).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.csv") && err.contains("missing column"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

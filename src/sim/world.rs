@@ -176,6 +176,15 @@ impl Sim {
         (fwd.y as f64).atan2(fwd.x as f64)
     }
 
+    /// Pitch (+ nose down) and roll (+ right side down) of the chassis, rad (ISO 8855, z-y-x).
+    pub fn attitude_rad(&self) -> (f64, f64) {
+        let rot = *self.world.bodies[self.car.chassis].rotation();
+        let f = rot * Vector::X;
+        let l = rot * Vector::Y;
+        let u = rot * Vector::Z;
+        ((-f.z as f64).clamp(-1.0, 1.0).asin(), (l.z as f64).atan2(u.z as f64))
+    }
+
     /// Track direction minus car yaw, rad in (−π, π] (TORCS/SCR `angle`).
     pub fn heading_error_rad(&self) -> f64 {
         wrap_angle(self.last_coord.heading_rad - self.yaw_rad())
@@ -186,6 +195,7 @@ impl Sim {
         let (v, vb) = self.car.velocity(&self.world);
         let p = self.position();
         let c = self.car.controls;
+        let att = self.attitude_rad();
         Sample {
             time_s: self.time_s,
             lap: self.laps.len() + 1,
@@ -211,6 +221,8 @@ impl Sim {
             y_m: p[1],
             z_m: p[2],
             yaw_rad: self.yaw_rad(),
+            pitch_rad: att.0,
+            roll_rad: att.1,
             wheel_load_n: [self.car.wheels[0].fz_n, self.car.wheels[1].fz_n, self.car.wheels[2].fz_n, self.car.wheels[3].fz_n],
         }
     }

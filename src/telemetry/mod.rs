@@ -41,27 +41,31 @@ pub struct Sample {
     pub y_m: f64,
     pub z_m: f64,
     pub yaw_rad: f64,
+    /// Body attitude (ISO 8855, z-y-x order): pitch (+ nose down) and roll (+ right side down), rad.
+    pub pitch_rad: f64,
+    pub roll_rad: f64,
     /// Tire normal loads FL, FR, RL, RR, N.
     pub wheel_load_n: [f64; 4],
 }
 
 /// Column names of the CSV, in order.
-pub const COLUMNS: [&str; 32] = [
+pub const COLUMNS: [&str; 34] = [
     "time_s", "lap", "s_m", "distance_m", "track_pos", "lateral_m", "heading_error_rad", "speed_mps", "vx_mps", "vy_mps",
     "wheel_fl_radps", "wheel_fr_radps", "wheel_rl_radps", "wheel_rr_radps", "ax_mps2", "ay_mps2", "steer", "steer_rad",
     "throttle", "brake", "gear", "rpm", "damage", "x_m", "y_m", "z_m", "yaw_rad", "load_fl_n", "load_fr_n", "load_rl_n",
-    "load_rr_n", "throttle_brake",
+    "load_rr_n", "throttle_brake", "pitch_rad", "roll_rad",
 ];
 
 impl Sample {
     /// Values in the order of [`COLUMNS`].
-    pub fn values(&self) -> [f64; 32] {
+    pub fn values(&self) -> [f64; 34] {
         [
             self.time_s, self.lap as f64, self.s_m, self.distance_m, self.track_pos, self.lateral_m, self.heading_error_rad,
             self.speed_mps, self.vx_mps, self.vy_mps, self.wheel_radps[0], self.wheel_radps[1], self.wheel_radps[2],
             self.wheel_radps[3], self.ax_mps2, self.ay_mps2, self.steer, self.steer_rad, self.throttle, self.brake,
             self.gear as f64, self.rpm, self.damage, self.x_m, self.y_m, self.z_m, self.yaw_rad, self.wheel_load_n[0],
-            self.wheel_load_n[1], self.wheel_load_n[2], self.wheel_load_n[3], self.throttle - self.brake,
+            self.wheel_load_n[1], self.wheel_load_n[2], self.wheel_load_n[3], self.throttle - self.brake, self.pitch_rad,
+            self.roll_rad,
         ]
     }
 }
@@ -107,5 +111,73 @@ impl CsvWriter {
         self.out.get_ref().sync_all()?;
         std::fs::rename(&self.tmp, &self.path)?;
         Ok(self.path)
+    }
+}
+
+/// Reads a telemetry CSV written by [`CsvWriter`]. Errors name the file, the column or row, and
+/// what was expected.
+pub fn read_csv(path: &Path) -> Result<Vec<Sample>, crate::config::ConfigError> {
+    use crate::config::ConfigError;
+    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::new(path, "", format!("cannot read file: {e}")))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().filter(|h| !h.trim().is_empty()).ok_or_else(|| ConfigError::new(path, "", "empty file: expected a header row"))?.split(',').map(str::trim).collect();
+    let mut index = [0usize; COLUMNS.len()];
+    for (k, name) in COLUMNS.iter().enumerate() {
+        index[k] = header.iter().position(|h| h == name).ok_or_else(|| ConfigError::new(path, *name, "missing column"))?;
+    }
+    let mut out = Vec::new();
+    for (r, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != header.len() {
+            return Err(ConfigError::new(path, format!("row {}", r + 2), format!("expected {} values, got {}", header.len(), cells.len())));
+        }
+        let mut v = [0f64; COLUMNS.len()];
+        for k in 0..COLUMNS.len() {
+            let cell = cells[index[k]].trim();
+            v[k] = cell.parse().map_err(|_| ConfigError::new(path, format!("row {} column {}", r + 2, COLUMNS[k]), format!("expected a number, got {cell:?}")))?;
+        }
+        out.push(Sample::from_values(&v));
+    }
+    if out.is_empty() {
+        return Err(ConfigError::new(path, "", "no data rows"));
+    }
+    Ok(out)
+}
+
+impl Sample {
+    /// The inverse of [`Sample::values`].
+    pub fn from_values(v: &[f64; COLUMNS.len()]) -> Self {
+        Sample {
+            time_s: v[0],
+            lap: v[1] as usize,
+            s_m: v[2],
+            distance_m: v[3],
+            track_pos: v[4],
+            lateral_m: v[5],
+            heading_error_rad: v[6],
+            speed_mps: v[7],
+            vx_mps: v[8],
+            vy_mps: v[9],
+            wheel_radps: [v[10], v[11], v[12], v[13]],
+            ax_mps2: v[14],
+            ay_mps2: v[15],
+            steer: v[16],
+            steer_rad: v[17],
+            throttle: v[18],
+            brake: v[19],
+            gear: v[20] as usize,
+            rpm: v[21],
+            damage: v[22],
+            x_m: v[23],
+            y_m: v[24],
+            z_m: v[25],
+            yaw_rad: v[26],
+            wheel_load_n: [v[27], v[28], v[29], v[30]],
+            pitch_rad: v[32],
+            roll_rad: v[33],
+        }
     }
 }

@@ -21,6 +21,19 @@ pub struct CarSpec {
     pub aero: AeroSpec,
     pub steering: SteeringSpec,
     pub damage: DamageSpec,
+    pub camera: CameraSpec,
+}
+
+/// The camera fixed to the chassis (it follows the body's pitch and roll).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// Position in the body frame (x forward, y left, z up) from the sprung centre of mass, m.
+    pub position_m: [f64; 3],
+    /// Downward pitch of the view from the body's x axis, degrees.
+    pub pitch_deg: f64,
+    /// Vertical field of view, degrees.
+    pub fov_deg: f64,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -309,6 +322,11 @@ impl CarSpec {
         ck.non_negative("damage.min_impact_speed_mps", self.damage.min_impact_speed_mps)?;
         ck.positive("damage.max_damage", self.damage.max_damage)?;
         ck.positive("damage.drag_damage_scale", self.damage.drag_damage_scale)?;
+        for (i, v) in self.camera.position_m.iter().enumerate() {
+            ck.range(&format!("camera.position_m[{i}]"), *v, -10.0, 10.0)?;
+        }
+        ck.range("camera.pitch_deg", self.camera.pitch_deg, -45.0, 45.0)?;
+        ck.range("camera.fov_deg", self.camera.fov_deg, 10.0, 150.0)?;
         Ok(())
     }
 
