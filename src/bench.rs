@@ -147,3 +147,32 @@ pub fn render(track: &Track, cam: &crate::vehicle::spec::CameraSpec, renderers: 
     };
     Ok(RenderBenchRow { renderers, batch, views: (per * renderers) as u64, wall_s: wall, cpu_s: cpu })
 }
+
+/// One row of `bench env`.
+#[derive(Debug, Clone)]
+pub struct EnvBenchRow {
+    pub instances: usize,
+    pub threads: usize,
+    pub steps: u64,
+    pub wall_s: f64,
+    pub cpu_s: Option<f64>,
+}
+
+/// Steps a VecEnv of `instances` for `steps` vector steps with a fixed scripted policy (throttle
+/// with a slow steering sweep; episodes end and auto-reset as they would in training).
+pub fn env(shared: std::sync::Arc<crate::env::Shared>, instances: usize, threads: usize, steps: u64) -> anyhow::Result<EnvBenchRow> {
+    let mut v = crate::env::VecEnv::new(shared, instances, threads)?;
+    v.reset(0)?;
+    let cpu0 = process_cpu_time_s();
+    let t0 = Instant::now();
+    for k in 0..steps {
+        let acts: Vec<[f64; 2]> = (0..instances).map(|i| [0.6, 0.15 * ((k as f64) * 0.05 + i as f64).sin()]).collect();
+        v.step(&acts)?;
+    }
+    let wall_s = t0.elapsed().as_secs_f64();
+    let cpu_s = match (cpu0, process_cpu_time_s()) {
+        (Some(a), Some(b)) => Some(b - a),
+        _ => None,
+    };
+    Ok(EnvBenchRow { instances, threads: threads.min(instances), steps: steps * instances as u64, wall_s, cpu_s })
+}

@@ -15,3 +15,4 @@ pub mod vehicle;
 pub mod driver;
 pub mod bench;
 pub mod render;
+pub mod env;

@@ -4,7 +4,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
 use griplimit::sim::{Sim, SimConfig, StartState};
-use griplimit::telemetry::CsvWriter;
+use griplimit::telemetry::{EpisodeSummary, Recorder};
 use griplimit::track::Track;
 use griplimit::vehicle::CarSpec;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -80,6 +80,18 @@ enum BenchKind {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Environment steps per second (physics + camera + reward) for 1 and for N instances.
+    Env {
+        /// Run file with `[env]` and `[reward]`.
+        #[arg(long, default_value = "configs/train/paper.toml")]
+        config: PathBuf,
+        /// Vector steps per row.
+        #[arg(long, default_value_t = 200)]
+        steps: u64,
+        /// Instances of the second row (default: the run file's `env.instances`).
+        #[arg(long)]
+        instances: Option<usize>,
+    },
     /// Views per second and per CPU-second of the 84x84 grayscale camera, single and batched.
     Render {
         #[command(flatten)]
@@ -141,8 +153,8 @@ fn run(cli: Cli) -> Result<()> {
                 DriverKind::Baseline => Box::new(BaselineDriver::new(&track, &car, BaselineConfig::default(), sim_cfg.gravity_mps2)),
             };
             let mut sim = Sim::new(track.clone(), &car, sim_cfg, StartState::at(0.0));
-            let mut writer = match &telemetry {
-                Some(p) => Some(CsvWriter::create(p).with_context(|| format!("cannot write telemetry to {}", p.display()))?),
+            let mut recorder = match &telemetry {
+                Some(p) => Some(Recorder::create(&p.with_extension("")).with_context(|| format!("cannot write telemetry to {}", p.display()))?),
                 None => None,
             };
             let total = track.length_m * laps as f64;
@@ -154,11 +166,13 @@ fn run(cli: Cli) -> Result<()> {
             let mut failure = None;
             while completed < laps {
                 let c = driver.act(&sim);
+                let d0 = sim.distance_m;
                 let lap = sim.step(c);
                 let s = sim.sample();
                 max_track_pos = max_track_pos.max(s.track_pos.abs());
-                if let Some(w) = writer.as_mut() {
-                    w.write(&s)?;
+                if let Some(r) = recorder.as_mut() {
+                    // a drive has no reward: the column holds the paper's progress signal
+                    r.record(&s, [c.throttle_brake, c.steer], sim.distance_m - d0)?;
                 }
                 bar.set_position(s.distance_m.clamp(0.0, total) as u64);
                 bar.set_message(format!("{:5.1} km/h  gear {}", s.speed_mps * 3.6, s.gear));
@@ -179,9 +193,18 @@ fn run(cli: Cli) -> Result<()> {
                 }
             }
             bar.finish_and_clear();
-            if let Some(w) = writer {
-                let p = w.finish()?;
-                println!("telemetry: {}", p.display());
+            if let Some(r) = recorder {
+                let summary = EpisodeSummary {
+                    steps: sim.steps,
+                    distance_m: sim.distance_m,
+                    lap_time_s: sim.laps.first().copied(),
+                    termination: failure.clone().unwrap_or_else(|| "laps_done".into()),
+                    episode_return: sim.distance_m,
+                    max_abs_track_pos: max_track_pos,
+                    damage: sim.car.damage,
+                };
+                let p = r.finish(&summary)?;
+                println!("telemetry: {} (+ .json summary)", p.display());
             }
             for (i, t) in sim.laps.iter().enumerate() {
                 println!("lap {} time {:.3} s", i + 1, t);
@@ -275,6 +298,20 @@ fn run(cli: Cli) -> Result<()> {
                 let row = griplimit::bench::render(&track, &car.camera, r, b, views)?;
                 let per_cpu = row.cpu_s.map(|c| format!("{:.0}", row.views as f64 / c)).unwrap_or_else(|| "n/a".into());
                 println!("{:>9} {:>6} {:>7} {:>11.0} {:>15} {:>13.3}", row.renderers, row.batch, row.views, row.views as f64 / row.wall_s, per_cpu, 1000.0 * row.wall_s * row.renderers as f64 / row.views as f64);
+            }
+            Ok(())
+        }
+        Command::Bench { what: BenchKind::Env { config, steps, instances } } => {
+            let file = griplimit::env::EnvFile::load(&config)?;
+            let shared = file.shared()?;
+            let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+            let n = instances.unwrap_or(file.env.instances);
+            println!("bench env: {} ({:?} observations, {} frames of {}x{}), {}, {} cores", shared.track.name, file.env.observation, file.env.frame_stack, file.env.width, file.env.height, shared.car.name, cores);
+            println!("{:>9} {:>8} {:>8} {:>10} {:>16} {:>15}", "instances", "threads", "steps", "steps/s", "steps/s/core", "steps/CPU-s");
+            for (n, t) in [(1usize, 1usize), (n, cores)] {
+                let row = griplimit::bench::env(shared.clone(), n, t, if n == 1 { steps * 4 } else { steps })?;
+                let per_cpu = row.cpu_s.map(|c| format!("{:.0}", row.steps as f64 / c)).unwrap_or_else(|| "n/a".into());
+                println!("{:>9} {:>8} {:>8} {:>10.0} {:>16.0} {:>15}", row.instances, row.threads, row.steps, row.steps as f64 / row.wall_s, row.steps as f64 / row.wall_s / row.threads as f64, per_cpu);
             }
             Ok(())
         }

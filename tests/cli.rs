@@ -23,7 +23,9 @@ fn drive_oval_prints_the_lap_and_writes_telemetry() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(header, griplimit::telemetry::COLUMNS);
+    let mut want: Vec<&str> = griplimit::telemetry::COLUMNS.to_vec();
+    want.extend(griplimit::telemetry::RECORDER_COLUMNS);
+    assert_eq!(header, want);
     for col in ["time_s", "s_m", "distance_m", "track_pos", "heading_error_rad", "speed_mps", "wheel_fl_radps", "wheel_rr_radps", "ax_mps2", "ay_mps2", "steer", "throttle", "brake", "gear", "rpm", "damage", "x_m", "y_m", "z_m"] {
         assert!(header.contains(&col), "missing {col}");
     }
@@ -33,6 +35,9 @@ fn drive_oval_prints_the_lap_and_writes_telemetry() {
     // time advances by the control period
     assert!((rows[1][0] - rows[0][0] - 0.05).abs() < 1e-9);
     assert!(!dir.join("oval.csv.tmp").exists(), "the temporary file is renamed away");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("oval.json")).unwrap()).unwrap();
+    assert_eq!(summary["termination"], "laps_done");
+    assert!(summary["lap_time_s"].as_f64().unwrap() > 15.0);
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -79,6 +79,11 @@ pub struct CsvWriter {
 
 impl CsvWriter {
     pub fn create(path: &Path) -> std::io::Result<Self> {
+        Self::create_with_extra(path, &[])
+    }
+
+    /// A writer with `extra` columns after [`COLUMNS`] (filled by [`CsvWriter::write_with_extra`]).
+    pub fn create_with_extra(path: &Path, extra: &[&str]) -> std::io::Result<Self> {
         if let Some(dir) = path.parent() {
             if !dir.as_os_str().is_empty() {
                 std::fs::create_dir_all(dir)?;
@@ -88,14 +93,23 @@ impl CsvWriter {
         tmp.push(".tmp");
         let tmp = PathBuf::from(tmp);
         let mut out = BufWriter::new(File::create(&tmp)?);
-        writeln!(out, "{}", COLUMNS.join(","))?;
+        let mut header = COLUMNS.join(",");
+        for e in extra {
+            header.push(',');
+            header.push_str(e);
+        }
+        writeln!(out, "{header}")?;
         Ok(Self { out, tmp, path: path.to_path_buf() })
     }
 
     pub fn write(&mut self, s: &Sample) -> std::io::Result<()> {
-        let v = s.values();
+        self.write_with_extra(s, &[])
+    }
+
+    /// Writes a row with values for the extra columns.
+    pub fn write_with_extra(&mut self, s: &Sample, extra: &[f64]) -> std::io::Result<()> {
         let mut line = String::with_capacity(400);
-        for (i, x) in v.iter().enumerate() {
+        for (i, x) in s.values().iter().chain(extra).enumerate() {
             if i > 0 {
                 line.push(',');
             }
@@ -180,4 +194,70 @@ impl Sample {
             roll_rad: v[33],
         }
     }
+}
+
+/// What ended a recorded episode and how far it got (the JSON summary next to the CSV).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EpisodeSummary {
+    pub steps: u64,
+    /// Distance along the centreline from the start, m.
+    pub distance_m: f64,
+    /// Lap time when the lap was finished, s.
+    pub lap_time_s: Option<f64>,
+    /// `finished`, `off_track`, `turned_back`, `damaged`, `backwards`, `low_progress`,
+    /// `truncated`, or (for `griplimit drive`) `laps_done` / the failure.
+    pub termination: String,
+    /// Sum of rewards (0 for drives without a reward).
+    pub episode_return: f64,
+    pub max_abs_track_pos: f64,
+    pub damage: f64,
+}
+
+/// Records an episode: per-step telemetry plus the raw action and the reward (CSV, atomic), and a
+/// JSON summary at the end (atomic). `griplimit drive`, the environment and the trainer's test
+/// episodes all use it.
+pub struct Recorder {
+    csv: CsvWriter,
+    json: PathBuf,
+}
+
+/// Extra columns the recorder adds after [`COLUMNS`].
+pub const RECORDER_COLUMNS: [&str; 3] = ["action_0", "action_1", "reward"];
+
+impl Recorder {
+    /// Writes `PREFIX.csv` and, on finish, `PREFIX.json`.
+    pub fn create(prefix: &Path) -> std::io::Result<Self> {
+        let csv = CsvWriter::create_with_extra(&prefix.with_extension("csv"), &RECORDER_COLUMNS)?;
+        Ok(Self { csv, json: prefix.with_extension("json") })
+    }
+
+    pub fn record(&mut self, s: &Sample, raw_action: [f64; 2], reward: f64) -> std::io::Result<()> {
+        self.csv.write_with_extra(s, &[raw_action[0], raw_action[1], reward])
+    }
+
+    /// Completes both files; returns the CSV path.
+    pub fn finish(self, summary: &EpisodeSummary) -> std::io::Result<PathBuf> {
+        let csv = self.csv.finish()?;
+        let text = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
+        write_atomic(&self.json, text.as_bytes())?;
+        Ok(csv)
+    }
+}
+
+/// Writes `bytes` to `path` via a temporary file and a rename, so readers never see half a file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir)?;
+        }
+    }
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    {
+        let mut f = File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
 }

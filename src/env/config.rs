@@ -1,0 +1,134 @@
+//! The environment's configuration: the `[env]` and `[reward]` tables of `configs/train/*.toml`.
+
+use crate::config::{Check, ConfigError};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// What the agent observes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObservationKind {
+    /// The last `frame_stack` camera frames, 84x84 grayscale each (the paper's 84x84x4).
+    Pixels,
+    /// TORCS/SCR-like sensors: 19 track-edge range finders, speed, heading error, track_pos,
+    /// wheel spin speeds, rpm (see `observation.rs`).
+    State,
+}
+
+/// Where episodes start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StartKind {
+    /// At `start_s_m` from rest (the paper).
+    Line,
+    /// Anywhere along the track, at `start_speed_mps` capped by the baseline driver's grip-limited
+    /// speed there, so every corner is practised from the first iteration.
+    Random,
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EnvConfig {
+    /// Track, car and physics-stepping files (relative to the working directory).
+    pub track: PathBuf,
+    pub car: PathBuf,
+    pub sim: PathBuf,
+    pub observation: ObservationKind,
+    /// Frames per pixel observation (oldest first).
+    pub frame_stack: usize,
+    /// Camera resolution (the paper: 84x84).
+    pub width: u32,
+    pub height: u32,
+    /// Episodes are truncated after this many control steps.
+    pub max_steps: u64,
+    pub start: StartKind,
+    /// Lap distance of a `line` start, m.
+    pub start_s_m: f64,
+    /// Speed of a `random` start, m/s.
+    pub start_speed_mps: f64,
+    /// The lap counts as finished this far before a full lap (Brondehach: 3919.3 − 19.3 = 3900 m).
+    pub finish_margin_m: f64,
+    /// Number of parallel instances (the paper: 24).
+    pub instances: usize,
+}
+
+/// Which per-step progress signal the reward uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RewardKind {
+    /// Centreline progress per step, m (the paper's eq. 1).
+    Progress,
+    /// Change of the time difference to the baseline driver's reference lap, scaled by the
+    /// reference speed to metres: v_ref·(t_ref(s_t) − t_ref(s_{t−1}) − Δt).
+    TimeDifference,
+}
+
+/// The reward of the paper's eq. 1–3 and Table 1.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RewardConfig {
+    pub kind: RewardKind,
+    /// Reference speed v_ref, m/s (Table 1: 20).
+    pub reference_speed_mps: f64,
+    /// Action scaling p_sc (Table 1: 15) and bound p_bnd (Table 1: 1.2); see `reward.rs`.
+    pub action_scale: f64,
+    pub action_bound: f64,
+    /// Termination rewards.
+    pub finish: f64,
+    pub off_track: f64,
+    /// |track_pos| beyond which the car has left the track (Table 1: 1.2).
+    pub off_track_limit: f64,
+    pub turn_back: f64,
+    /// Heading error beyond which the car has turned back, degrees.
+    pub turn_back_deg: f64,
+    pub damage: f64,
+    pub backwards: f64,
+    /// A step whose progress is below −this is progress backwards, m (a small tolerance for a car
+    /// settling at rest).
+    pub backwards_tolerance_m: f64,
+    pub low_progress: f64,
+    /// Low progress: more than this many steps and the episode reward still < 0 (Table 1: 500).
+    pub low_progress_steps: u64,
+}
+
+impl EnvConfig {
+    pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        let ck = Check { file };
+        if self.frame_stack == 0 || self.frame_stack > 16 {
+            return Err(ck.fail("env.frame_stack", format!("expected 1..=16, got {}", self.frame_stack)));
+        }
+        for (k, v) in [("env.width", self.width), ("env.height", self.height)] {
+            if !(8..=1024).contains(&v) {
+                return Err(ck.fail(k, format!("expected 8..=1024 pixels, got {v}")));
+            }
+        }
+        if self.max_steps == 0 {
+            return Err(ck.fail("env.max_steps", "expected at least 1"));
+        }
+        if self.instances == 0 || self.instances > 1024 {
+            return Err(ck.fail("env.instances", format!("expected 1..=1024, got {}", self.instances)));
+        }
+        ck.non_negative("env.start_s_m", self.start_s_m)?;
+        ck.range("env.start_speed_mps", self.start_speed_mps, 0.0, 100.0)?;
+        ck.non_negative("env.finish_margin_m", self.finish_margin_m)?;
+        Ok(())
+    }
+}
+
+impl RewardConfig {
+    pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        let ck = Check { file };
+        ck.positive("reward.reference_speed_mps", self.reference_speed_mps)?;
+        ck.non_negative("reward.action_scale", self.action_scale)?;
+        ck.range("reward.action_bound", self.action_bound, 1.0, 10.0)?;
+        ck.positive("reward.off_track_limit", self.off_track_limit)?;
+        ck.range("reward.turn_back_deg", self.turn_back_deg, 1.0, 180.0)?;
+        ck.non_negative("reward.backwards_tolerance_m", self.backwards_tolerance_m)?;
+        for (k, v) in [("finish", self.finish), ("off_track", self.off_track), ("turn_back", self.turn_back), ("damage", self.damage), ("backwards", self.backwards), ("low_progress", self.low_progress)] {
+            if !v.is_finite() {
+                return Err(ck.fail(&format!("reward.{k}"), "expected a finite number"));
+            }
+        }
+        Ok(())
+    }
+}

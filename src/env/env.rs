@@ -1,0 +1,327 @@
+//! One racing environment instance: Gymnasium's `reset(seed)` / `step(action)` contract.
+
+use super::config::{EnvConfig, ObservationKind, RewardConfig, RewardKind, StartKind};
+use super::observation::{BoxSpace, STATE_LEN, state_vector};
+use super::reward::{StepFacts, Termination, action_penalty, termination};
+use crate::driver::{BaselineConfig, BaselineDriver};
+use crate::render::{CameraPose, RenderConfig, Renderer, camera_pose};
+use crate::sim::{Sim, SimConfig, StartState};
+use crate::telemetry::{EpisodeSummary, Recorder, Sample};
+use crate::track::Track;
+use crate::vehicle::{CarSpec, Controls};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::VecDeque;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// An observation: stacked frames (frame_stack × height × width bytes, oldest first) or the state
+/// vector.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Observation {
+    Pixels(Vec<u8>),
+    State(Vec<f32>),
+}
+
+/// Side information of a step. The privileged state (full telemetry) lives here, never in the
+/// pixel observation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Info {
+    pub sample: Sample,
+    /// Centreline progress of this step, m.
+    pub progress_m: f64,
+    /// The action-bound penalty of this step.
+    pub action_penalty: f64,
+    pub termination: Option<Termination>,
+    /// Set when the episode ended in this step.
+    pub episode: Option<EpisodeSummary>,
+    /// With auto-reset (VecEnv): the last observation of the episode that just ended; the step's
+    /// observation is then the first one of the next episode.
+    pub final_observation: Option<Observation>,
+}
+
+/// What `step` returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepResult {
+    pub observation: Observation,
+    pub reward: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+    pub info: Info,
+}
+
+/// Everything the instances of one configuration share, built once.
+pub struct Shared {
+    pub track: Arc<Track>,
+    pub car: CarSpec,
+    pub sim: SimConfig,
+    pub env: EnvConfig,
+    pub reward: RewardConfig,
+    /// The baseline driver: its speed profile caps random start speeds and gives the reference lap.
+    pub baseline: BaselineDriver,
+    /// Reference lap time at every track sample, s (from the baseline speed profile).
+    pub reference_time_s: Vec<f64>,
+}
+
+impl Shared {
+    pub fn new(track: Arc<Track>, car: CarSpec, sim: SimConfig, env: EnvConfig, reward: RewardConfig) -> Arc<Self> {
+        let baseline = BaselineDriver::new(&track, &car, BaselineConfig::default(), sim.gravity_mps2);
+        let n = track.samples.len();
+        let mut t = vec![0.0; n];
+        for i in 1..n {
+            let v = 0.5 * (baseline.profile_mps[i - 1] + baseline.profile_mps[i]);
+            t[i] = t[i - 1] + track.ds_m / v.max(1.0);
+        }
+        Arc::new(Self { track, car, sim, env, reward, baseline, reference_time_s: t })
+    }
+
+    /// Reference time at distance `x` along the loop from the start line (laps unwrapped, so
+    /// `x` may exceed the lap length or be negative), s; linear between samples.
+    pub fn reference_time(&self, x: f64) -> f64 {
+        let n = self.reference_time_s.len();
+        let lap = self.reference_lap_time_s();
+        let laps = (x / self.track.length_m).floor();
+        let u = (x - laps * self.track.length_m) / self.track.ds_m;
+        let i = (u.floor() as usize).min(n - 1);
+        let next = if i + 1 < n { self.reference_time_s[i + 1] } else { lap };
+        laps * lap + self.reference_time_s[i] + (u - i as f64) * (next - self.reference_time_s[i])
+    }
+
+    /// Lap time of the reference lap, s.
+    pub fn reference_lap_time_s(&self) -> f64 {
+        let n = self.reference_time_s.len();
+        let v = 0.5 * (self.baseline.profile_mps[n - 1] + self.baseline.profile_mps[0]);
+        self.reference_time_s[n - 1] + self.track.ds_m / v.max(1.0)
+    }
+
+    pub fn finish_distance_m(&self) -> f64 {
+        self.track.length_m - self.env.finish_margin_m
+    }
+
+    /// The render configuration of the agent's camera.
+    pub fn render_config(&self, max_batch: u32) -> RenderConfig {
+        RenderConfig { width: self.env.width, height: self.env.height, ..RenderConfig::agent(max_batch) }
+    }
+
+    pub fn observation_space(&self) -> BoxSpace {
+        match self.env.observation {
+            ObservationKind::Pixels => BoxSpace { shape: vec![self.env.frame_stack, self.env.height as usize, self.env.width as usize], low: 0.0, high: 255.0, dtype: "u8" },
+            ObservationKind::State => BoxSpace { shape: vec![STATE_LEN], low: -f64::INFINITY, high: f64::INFINITY, dtype: "f32" },
+        }
+    }
+
+    /// Two reals in [−1, 1]: throttle (+) / brake (−), steering (+ left). Values outside are clipped
+    /// before they reach the car, and penalised.
+    pub fn action_space(&self) -> BoxSpace {
+        BoxSpace { shape: vec![2], low: -1.0, high: 1.0, dtype: "f32" }
+    }
+}
+
+/// One instance without its renderer (a VecEnv renders the instances of a thread in one batch).
+pub struct EnvCore {
+    pub shared: Arc<Shared>,
+    pub sim: Sim,
+    rng: ChaCha8Rng,
+    steps: u64,
+    episode_return: f64,
+    max_abs_track_pos: f64,
+    frames: VecDeque<Vec<u8>>,
+    record_dir: Option<PathBuf>,
+    recorder: Option<Recorder>,
+    episodes: u64,
+}
+
+impl EnvCore {
+    pub fn new(shared: Arc<Shared>, seed: u64) -> Self {
+        let sim = Sim::new(shared.track.clone(), &shared.car, shared.sim.clone(), StartState::at(shared.env.start_s_m));
+        Self {
+            shared,
+            sim,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            steps: 0,
+            episode_return: 0.0,
+            max_abs_track_pos: 0.0,
+            frames: VecDeque::new(),
+            record_dir: None,
+            recorder: None,
+            episodes: 0,
+        }
+    }
+
+    /// Records every following episode to `dir/episode_NNNNN.{csv,json}`.
+    pub fn record_to(&mut self, dir: Option<PathBuf>) {
+        self.record_dir = dir;
+    }
+
+    /// Starts a new episode (the physics part of `reset`). With `seed` the random generator is
+    /// re-seeded first.
+    pub fn begin_episode(&mut self, seed: Option<u64>) -> std::io::Result<()> {
+        if let Some(s) = seed {
+            self.rng = ChaCha8Rng::seed_from_u64(s);
+        }
+        let sh = &self.shared;
+        let start = match sh.env.start {
+            StartKind::Line => StartState::at(sh.env.start_s_m),
+            StartKind::Random => {
+                let s = self.rng.random_range(0.0..sh.track.length_m);
+                StartState { speed_mps: sh.env.start_speed_mps.min(sh.baseline.target_speed(s)), ..StartState::at(s) }
+            }
+        };
+        self.sim.reset(start);
+        self.steps = 0;
+        self.episode_return = 0.0;
+        self.max_abs_track_pos = 0.0;
+        self.frames.clear();
+        self.recorder = match &self.record_dir {
+            Some(d) => Some(Recorder::create(&d.join(format!("episode_{:05}", self.episodes)))?),
+            None => None,
+        };
+        self.episodes += 1;
+        Ok(())
+    }
+
+    /// The physics part of `step`: applies the (clipped) action for one control step, computes the
+    /// reward and the termination.
+    pub fn physics_step(&mut self, raw_action: [f64; 2]) -> std::io::Result<(f64, bool, bool, Info)> {
+        let sh = self.shared.clone();
+        let cfg = &sh.reward;
+        let d0 = self.sim.distance_m;
+        self.sim.step(Controls::new(raw_action[0], raw_action[1]));
+        self.steps += 1;
+        let progress = self.sim.distance_m - d0;
+        let signal = match cfg.kind {
+            RewardKind::Progress => progress,
+            RewardKind::TimeDifference => {
+                let start = self.sim.start_s_m();
+                let dt_ref = sh.reference_time(start + self.sim.distance_m) - sh.reference_time(start + d0);
+                cfg.reference_speed_mps * (dt_ref - sh.sim.control_dt_s())
+            }
+        };
+        let penalty = action_penalty(raw_action, cfg);
+        let mut reward = signal - penalty;
+        let sample = self.sim.sample();
+        self.max_abs_track_pos = self.max_abs_track_pos.max(sample.track_pos.abs());
+        let facts = StepFacts {
+            distance_m: self.sim.distance_m,
+            finish_distance_m: sh.finish_distance_m(),
+            progress_m: progress,
+            track_pos: sample.track_pos,
+            heading_error_rad: sample.heading_error_rad,
+            damage: sample.damage,
+            steps: self.steps,
+            episode_reward: self.episode_return + reward,
+        };
+        let term = termination(&facts, cfg);
+        if let Some(t) = term {
+            reward += t.reward(cfg);
+        }
+        self.episode_return += reward;
+        let terminated = term.is_some();
+        let truncated = !terminated && self.steps >= sh.env.max_steps;
+        if let Some(r) = self.recorder.as_mut() {
+            r.record(&sample, raw_action, reward)?;
+        }
+        let episode = (terminated || truncated).then(|| EpisodeSummary {
+            steps: self.steps,
+            distance_m: self.sim.distance_m,
+            lap_time_s: (term == Some(Termination::Finished)).then_some(self.sim.time_s),
+            termination: term.map(|t| t.name().to_string()).unwrap_or_else(|| "truncated".into()),
+            episode_return: self.episode_return,
+            max_abs_track_pos: self.max_abs_track_pos,
+            damage: sample.damage,
+        });
+        if let Some(ep) = &episode {
+            if let Some(r) = self.recorder.take() {
+                r.finish(ep)?;
+            }
+        }
+        let info = Info { sample, progress_m: progress, action_penalty: penalty, termination: term, episode, final_observation: None };
+        Ok((reward, terminated, truncated, info))
+    }
+
+    /// The chassis camera now.
+    pub fn camera_pose(&self) -> CameraPose {
+        camera_pose(&self.sim, &self.shared.car.camera)
+    }
+
+    /// Adds a rendered frame to the stack (after a reset the first frame fills the whole stack).
+    pub fn push_frame(&mut self, frame: &[u8]) {
+        let k = self.shared.env.frame_stack;
+        if self.frames.is_empty() {
+            for _ in 0..k {
+                self.frames.push_back(frame.to_vec());
+            }
+        } else {
+            let mut old = self.frames.pop_front().expect("stack is full");
+            old.copy_from_slice(frame);
+            self.frames.push_back(old);
+        }
+    }
+
+    /// The current observation (pixels need their frames pushed first).
+    pub fn observation(&self) -> Observation {
+        match self.shared.env.observation {
+            ObservationKind::Pixels => {
+                let mut v = Vec::with_capacity(self.frames.iter().map(Vec::len).sum());
+                for f in &self.frames {
+                    v.extend_from_slice(f);
+                }
+                Observation::Pixels(v)
+            }
+            ObservationKind::State => Observation::State(state_vector(&self.sim).to_vec()),
+        }
+    }
+
+    pub fn needs_pixels(&self) -> bool {
+        self.shared.env.observation == ObservationKind::Pixels
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+}
+
+/// A single environment with its own renderer.
+pub struct Env {
+    pub core: EnvCore,
+    renderer: Option<Renderer>,
+}
+
+impl Env {
+    pub fn new(shared: Arc<Shared>, seed: u64) -> Result<Self, crate::render::RenderError> {
+        let core = EnvCore::new(shared.clone(), seed);
+        let renderer = if core.needs_pixels() { Some(Renderer::new(&shared.track, shared.render_config(1))?) } else { None };
+        Ok(Self { core, renderer })
+    }
+
+    fn render_frame(&mut self) -> anyhow::Result<()> {
+        if let Some(r) = self.renderer.as_mut() {
+            let f = r.render(&[self.core.camera_pose()])?;
+            self.core.push_frame(&f);
+        }
+        Ok(())
+    }
+
+    /// Starts an episode; returns the first observation and its info.
+    pub fn reset(&mut self, seed: Option<u64>) -> anyhow::Result<(Observation, Info)> {
+        self.core.begin_episode(seed)?;
+        self.render_frame()?;
+        let info = Info { sample: self.core.sim.sample(), progress_m: 0.0, action_penalty: 0.0, termination: None, episode: None, final_observation: None };
+        Ok((self.core.observation(), info))
+    }
+
+    /// One control step with the raw action (clipped to [−1, 1] before it reaches the car).
+    pub fn step(&mut self, action: [f64; 2]) -> anyhow::Result<StepResult> {
+        let (reward, terminated, truncated, info) = self.core.physics_step(action)?;
+        self.render_frame()?;
+        Ok(StepResult { observation: self.core.observation(), reward, terminated, truncated, info })
+    }
+
+    pub fn observation_space(&self) -> BoxSpace {
+        self.core.shared.observation_space()
+    }
+
+    pub fn action_space(&self) -> BoxSpace {
+        self.core.shared.action_space()
+    }
+}

@@ -1,0 +1,76 @@
+//! The state-vector observation (TORCS/SCR-like sensors) and the declared spaces.
+//!
+//! State vector, 28 values, scaled to about ±1:
+//! - 19 range finders at −90, −75, −60, −45, −30, −20, −15, −10, −5, 0, 5, 10, 15, 20, 30, 45,
+//!   60, 75, 90° from the car's heading (positive left): distance along the ray, in the plane, to
+//!   the road edge (|track_pos| = 1), / 200 m (200 m at most; 0 when the car is off the road);
+//! - speed forward and left in the body frame, / 50 m/s;
+//! - heading error (track direction minus yaw), / π;
+//! - track_pos;
+//! - four wheel spin speeds, / 150 rad/s;
+//! - engine speed, / 10 000 rpm.
+
+use crate::sim::Sim;
+use crate::track::Track;
+
+/// Range-finder angles, degrees (SCR's default set).
+pub const RANGE_ANGLES_DEG: [f64; 19] = [-90.0, -75.0, -60.0, -45.0, -30.0, -20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 45.0, 60.0, 75.0, 90.0];
+/// Longest range, m.
+pub const RANGE_MAX_M: f64 = 200.0;
+/// Length of the state vector.
+pub const STATE_LEN: usize = 28;
+
+/// A box space: shape and bounds (same for every element).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoxSpace {
+    pub shape: Vec<usize>,
+    pub low: f64,
+    pub high: f64,
+    /// `u8` for pixels, `f32` for state vectors and actions.
+    pub dtype: &'static str,
+}
+
+/// Distance along a ray from (x, y) with heading `angle` to the road edge, by sphere tracing on
+/// the distance to the edge (which bounds the distance along any ray), m.
+pub fn range_to_edge(track: &Track, p: [f64; 3], hint_s: f64, angle: f64) -> f64 {
+    let (sa, ca) = angle.sin_cos();
+    let mut t = 0.0;
+    let mut s = hint_s;
+    for _ in 0..64 {
+        let q = [p[0] + t * ca, p[1] + t * sa, p[2]];
+        let c = track.project(q, Some(s));
+        s = c.s_m;
+        let half = track.frame(s).half_width_m;
+        let margin = half - c.lateral_m.abs();
+        if margin <= 0.01 {
+            return if t == 0.0 && margin < 0.0 { 0.0 } else { t.min(RANGE_MAX_M) };
+        }
+        t += margin.max(0.05);
+        if t >= RANGE_MAX_M {
+            return RANGE_MAX_M;
+        }
+    }
+    t.min(RANGE_MAX_M)
+}
+
+/// The state vector of `sim` (see the module documentation).
+pub fn state_vector(sim: &Sim) -> [f32; STATE_LEN] {
+    let mut out = [0f32; STATE_LEN];
+    let p = sim.position();
+    let yaw = sim.yaw_rad();
+    let smp = sim.sample();
+    let on_road = smp.track_pos.abs() <= 1.0;
+    for (i, a) in RANGE_ANGLES_DEG.iter().enumerate() {
+        let r = if on_road { range_to_edge(&sim.track, p, sim.s_m, yaw + a.to_radians()) } else { 0.0 };
+        out[i] = (r / RANGE_MAX_M) as f32;
+    }
+    out[19] = (smp.vx_mps / 50.0) as f32;
+    out[20] = (smp.vy_mps / 50.0) as f32;
+    out[21] = (smp.heading_error_rad / std::f64::consts::PI) as f32;
+    out[22] = smp.track_pos as f32;
+    for k in 0..4 {
+        out[23 + k] = (smp.wheel_radps[k] / 150.0) as f32;
+    }
+    out[27] = (smp.rpm / 10_000.0) as f32;
+    out
+}

@@ -1,0 +1,91 @@
+//! The paper's reward (eq. 1–3, Table 1): r_t = progress_t + r_ter − r_act.
+//!
+//! The action-bound penalty. As printed, r_act = (|a|/p_sc − p_bnd + 1)² is 0.04 at a = 0 and
+//! smallest at |a| = p_sc·(p_bnd − 1) = 3, which cannot be meant for actions that are clipped to
+//! [−1, 1]. We keep its two parameters and its purpose (keep the policy's outputs near the feasible
+//! range) and use
+//!
+//!   r_act = p_sc · Σ_i max(0, |a_i| − p_bnd)²
+//!
+//! zero while every raw action component is within ±p_bnd (the clip range plus 20 % with
+//! p_bnd = 1.2, so Gaussian samples just past ±1 are not punished), growing quadratically outside,
+//! weighted by p_sc = 15. At |a_i| = 2 it costs 9.6, several steps of progress.
+
+use super::config::RewardConfig;
+use serde::Serialize;
+
+/// Why an episode terminated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    Finished,
+    OffTrack,
+    TurnedBack,
+    Damaged,
+    Backwards,
+    LowProgress,
+}
+
+impl Termination {
+    pub fn name(self) -> &'static str {
+        match self {
+            Termination::Finished => "finished",
+            Termination::OffTrack => "off_track",
+            Termination::TurnedBack => "turned_back",
+            Termination::Damaged => "damaged",
+            Termination::Backwards => "backwards",
+            Termination::LowProgress => "low_progress",
+        }
+    }
+
+    /// The termination reward r_ter of this reason.
+    pub fn reward(self, cfg: &RewardConfig) -> f64 {
+        match self {
+            Termination::Finished => cfg.finish,
+            Termination::OffTrack => cfg.off_track,
+            Termination::TurnedBack => cfg.turn_back,
+            Termination::Damaged => cfg.damage,
+            Termination::Backwards => cfg.backwards,
+            Termination::LowProgress => cfg.low_progress,
+        }
+    }
+}
+
+/// r_act for the raw (unclipped) action.
+pub fn action_penalty(raw: [f64; 2], cfg: &RewardConfig) -> f64 {
+    raw.iter().map(|a| (a.abs() - cfg.action_bound).max(0.0).powi(2)).sum::<f64>() * cfg.action_scale
+}
+
+/// What the termination check looks at after a step.
+#[derive(Debug, Clone, Copy)]
+pub struct StepFacts {
+    pub distance_m: f64,
+    pub finish_distance_m: f64,
+    pub progress_m: f64,
+    pub track_pos: f64,
+    pub heading_error_rad: f64,
+    pub damage: f64,
+    pub steps: u64,
+    /// Episode reward including this step's progress and penalty (before r_ter).
+    pub episode_reward: f64,
+}
+
+/// The first termination reason that applies, in the order: finished, damaged, off track, turned
+/// back, backwards, low progress.
+pub fn termination(f: &StepFacts, cfg: &RewardConfig) -> Option<Termination> {
+    if f.distance_m > f.finish_distance_m {
+        Some(Termination::Finished)
+    } else if f.damage > 0.0 {
+        Some(Termination::Damaged)
+    } else if f.track_pos.abs() > cfg.off_track_limit {
+        Some(Termination::OffTrack)
+    } else if f.heading_error_rad.abs() > cfg.turn_back_deg.to_radians() {
+        Some(Termination::TurnedBack)
+    } else if f.progress_m < -cfg.backwards_tolerance_m {
+        Some(Termination::Backwards)
+    } else if f.steps > cfg.low_progress_steps && f.episode_reward < 0.0 {
+        Some(Termination::LowProgress)
+    } else {
+        None
+    }
+}

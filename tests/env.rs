@@ -1,0 +1,286 @@
+//! The racing environment: reward, every termination reason, seeds, auto-reset, VecEnv = N envs.
+
+use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
+use griplimit::env::{Env, EnvFile, Observation, Shared, Termination, VecEnv};
+use std::path::Path;
+use std::sync::Arc;
+
+fn paper() -> String {
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml")).unwrap()
+}
+
+/// The paper's run file with edits, on the oval unless `brondehach`.
+fn shared(edit: impl Fn(String) -> String) -> Arc<Shared> {
+    let text = edit(paper().replace("tracks/brondehach.toml", "tracks/oval.toml"));
+    EnvFile::from_toml_str(&text, Path::new("configs/train/test.toml")).unwrap().shared().unwrap()
+}
+
+fn state(t: String) -> String {
+    t.replace("observation = \"pixels\"", "observation = \"state\"")
+}
+
+/// Runs `actions(step)` until the episode ends; returns (rewards, final info).
+fn run(env: &mut Env, max: usize, act: impl Fn(usize, &Env) -> [f64; 2]) -> (Vec<f64>, griplimit::env::Info, bool) {
+    let mut rewards = Vec::new();
+    for k in 0..max {
+        let a = act(k, env);
+        let r = env.step(a).unwrap();
+        rewards.push(r.reward);
+        if r.terminated || r.truncated {
+            return (rewards, r.info, r.terminated);
+        }
+    }
+    panic!("episode did not end in {max} steps");
+}
+
+#[test]
+fn reward_is_centreline_progress_on_a_scripted_drive() {
+    let sh = shared(state);
+    let mut env = Env::new(sh.clone(), 1).unwrap();
+    env.reset(Some(1)).unwrap();
+    let mut total = 0.0;
+    let mut driver = BaselineDriver::new(&sh.track, &sh.car, BaselineConfig::default(), 9.81);
+    for _ in 0..300 {
+        let c = driver.act(&env.core.sim);
+        let r = env.step([c.throttle_brake, c.steer]).unwrap();
+        assert!(!r.terminated && !r.truncated);
+        assert!((r.reward - r.info.progress_m).abs() < 1e-12, "reward {} vs progress {}", r.reward, r.info.progress_m);
+        total += r.reward;
+    }
+    assert!((total - env.core.sim.distance_m).abs() < 1e-9);
+    assert!(total > 100.0, "drove only {total} m");
+}
+
+#[test]
+fn out_of_bound_actions_are_clipped_and_penalised() {
+    let sh = shared(state);
+    let mut env = Env::new(sh, 1).unwrap();
+    env.reset(Some(1)).unwrap();
+    let r = env.step([1.1, -1.2]).unwrap();
+    assert_eq!(r.info.action_penalty, 0.0, "within ±p_bnd there is no penalty");
+    let r = env.step([2.0, 0.0]).unwrap();
+    assert!((r.info.action_penalty - 15.0 * 0.8f64.powi(2)).abs() < 1e-12);
+    assert!((r.reward - (r.info.progress_m - r.info.action_penalty)).abs() < 1e-12);
+    assert_eq!(r.info.sample.throttle, 1.0, "the car sees the clipped action");
+}
+
+#[test]
+fn finishing_the_lap_gives_the_finish_reward() {
+    let sh = shared(state);
+    let mut env = Env::new(sh.clone(), 1).unwrap();
+    env.reset(Some(1)).unwrap();
+    let driver = std::cell::RefCell::new(BaselineDriver::new(&sh.track, &sh.car, BaselineConfig::default(), 9.81));
+    let (rewards, info, terminated) = run(&mut env, 2000, |_, e| {
+        let c = driver.borrow_mut().act(&e.core.sim);
+        [c.throttle_brake, c.steer]
+    });
+    assert!(terminated);
+    assert_eq!(info.termination, Some(Termination::Finished));
+    let last = *rewards.last().unwrap();
+    assert!((last - (info.progress_m + 100.0)).abs() < 1e-9, "last reward {last}");
+    let ep = info.episode.unwrap();
+    assert!(ep.distance_m > sh.track.length_m - 19.3);
+    assert!(ep.lap_time_s.is_some());
+}
+
+#[test]
+fn leaving_the_track_turning_back_damage_backwards_and_low_progress() {
+    // off track: steering gently left on the straight
+    let sh = shared(state);
+    let mut env = Env::new(sh.clone(), 1).unwrap();
+    env.reset(Some(1)).unwrap();
+    let (rw, info, _) = run(&mut env, 400, |k, _| [if k < 40 { 0.5 } else { 0.0 }, 0.12]);
+    assert_eq!(info.termination, Some(Termination::OffTrack));
+    assert!(info.sample.track_pos.abs() > 1.2);
+    assert!((rw.last().unwrap() - (info.progress_m - 10.0)).abs() < 1e-9);
+
+    // turned back: start pointing 100° away from the track direction, on the road
+    let sh = shared(|t| state(t).replace("start_s_m = 0.0", "start_s_m = 50.0"));
+    let mut core = griplimit::env::EnvCore::new(sh.clone(), 1);
+    core.begin_episode(Some(1)).unwrap();
+    core.sim.reset(griplimit::sim::StartState { heading_offset_rad: 100f64.to_radians(), ..griplimit::sim::StartState::at(50.0) });
+    let (_, _, _, info) = core.physics_step([0.0, 0.0]).unwrap();
+    assert_eq!(info.termination, Some(Termination::TurnedBack));
+
+    // damage: into the barrier (off-track limit relaxed so the barrier is reached first)
+    let sh = shared(|t| state(t).replace("off_track_limit = 1.2", "off_track_limit = 5.0"));
+    let mut core = griplimit::env::EnvCore::new(sh.clone(), 1);
+    core.begin_episode(Some(1)).unwrap();
+    core.sim.reset(griplimit::sim::StartState { heading_offset_rad: std::f64::consts::FRAC_PI_2 * 0.9, speed_mps: 10.0, ..griplimit::sim::StartState::at(50.0) });
+    let mut term = None;
+    for _ in 0..100 {
+        let (_, done, _, info) = core.physics_step([0.0, 0.0]).unwrap();
+        if done {
+            term = info.termination;
+            break;
+        }
+    }
+    assert_eq!(term, Some(Termination::Damaged));
+
+    // backwards: rolling backwards along the track
+    let mut core = griplimit::env::EnvCore::new(shared(state), 1);
+    core.begin_episode(Some(1)).unwrap();
+    core.sim.reset(griplimit::sim::StartState { speed_mps: -3.0, ..griplimit::sim::StartState::at(50.0) });
+    let (r, done, _, info) = core.physics_step([0.0, 0.0]).unwrap();
+    assert!(done);
+    assert_eq!(info.termination, Some(Termination::Backwards));
+    assert!((r - (info.progress_m - 10.0)).abs() < 1e-9);
+
+    // low progress: standing still with an out-of-bound steer keeps the return below zero
+    let mut env = Env::new(shared(state), 1).unwrap();
+    env.reset(Some(1)).unwrap();
+    let (rw, info, _) = run(&mut env, 600, |_, _| [0.0, 1.3]);
+    assert_eq!(info.termination, Some(Termination::LowProgress));
+    assert_eq!(rw.len(), 501);
+}
+
+#[test]
+fn truncation_after_max_steps() {
+    let mut env = Env::new(shared(|t| state(t).replace("max_steps = 6000", "max_steps = 30")), 1).unwrap();
+    env.reset(Some(1)).unwrap();
+    let (rw, info, terminated) = run(&mut env, 100, |_, _| [0.3, 0.0]);
+    assert!(!terminated);
+    assert_eq!(rw.len(), 30);
+    assert_eq!(info.episode.unwrap().termination, "truncated");
+}
+
+fn random_start(t: String) -> String {
+    t.replace("start = \"line\"", "start = \"random\"").replace("start_speed_mps = 0.0", "start_speed_mps = 20.0")
+}
+
+#[test]
+fn seeds_reproduce_episodes_exactly() {
+    let sh = shared(random_start);
+    let play = |seed: u64| {
+        let mut env = Env::new(sh.clone(), 0).unwrap();
+        let (o0, i0) = env.reset(Some(seed)).unwrap();
+        let mut trace = vec![(o0, 0.0)];
+        for k in 0..60 {
+            let r = env.step([0.5, ((k as f64) * 0.1).sin() * 0.3]).unwrap();
+            trace.push((r.observation, r.reward));
+        }
+        (i0.sample.s_m, trace)
+    };
+    let (s1, a) = play(7);
+    let (s2, b) = play(7);
+    let (s3, _) = play(8);
+    assert_eq!(s1, s2);
+    assert_ne!(s1, s3, "another seed starts elsewhere");
+    assert_eq!(a, b, "pixel observations and rewards are bit-identical");
+    assert!(matches!(a[0].0, Observation::Pixels(ref p) if p.len() == 4 * 84 * 84));
+}
+
+#[test]
+fn pixel_observation_is_a_stack_of_four_frames_oldest_first() {
+    let sh = shared(|t| t);
+    let mut env = Env::new(sh, 0).unwrap();
+    let (Observation::Pixels(o0), _) = env.reset(Some(0)).unwrap() else { panic!() };
+    let f = 84 * 84;
+    // after reset all four frames are the first frame
+    assert!((1..4).all(|k| o0[k * f..(k + 1) * f] == o0[..f]));
+    let mut obs = vec![o0];
+    for _ in 0..3 {
+        let r = env.step([1.0, 0.0]).unwrap();
+        let Observation::Pixels(o) = r.observation else { panic!() };
+        obs.push(o);
+    }
+    // the newest frame of step k is the second newest of step k+1
+    for k in 0..3 {
+        assert_eq!(obs[k][3 * f..], obs[k + 1][2 * f..3 * f]);
+    }
+    assert_eq!(env.observation_space().shape, vec![4, 84, 84]);
+    assert_eq!(env.action_space().shape, vec![2]);
+}
+
+#[test]
+fn vec_env_auto_resets_and_keeps_the_final_observation() {
+    // a short truncation so episodes end quickly
+    let sh = shared(|t| state(t).replace("max_steps = 6000", "max_steps = 5"));
+    let mut v = VecEnv::new(sh, 3, 2).unwrap();
+    v.reset(1).unwrap();
+    let mut ended = None;
+    for _ in 0..5 {
+        ended = Some(v.step(&[[1.0, 0.0]; 3]).unwrap());
+    }
+    let res = ended.unwrap();
+    for r in &res {
+        assert!(r.truncated);
+        let fin = r.info.final_observation.clone().expect("final observation kept");
+        assert_ne!(fin, r.observation, "the returned observation is the next episode's first");
+        assert_eq!(r.info.episode.as_ref().unwrap().steps, 5);
+    }
+    // the next step belongs to the new episode
+    let r = v.step(&[[0.0, 0.0]; 3]).unwrap();
+    assert!(r.iter().all(|x| !x.truncated && x.info.final_observation.is_none()));
+}
+
+#[test]
+fn vec_env_of_n_equals_n_single_envs() {
+    let sh = shared(|t| random_start(t).replace("max_steps = 6000", "max_steps = 25"));
+    let n = 3;
+    let acts = |k: usize, i: usize| [0.8 - 0.1 * i as f64, ((k + i) as f64 * 0.2).sin() * 0.4];
+    let mut v = VecEnv::new(sh.clone(), n, 2).unwrap();
+    let first = v.reset(100).unwrap();
+    let mut vec_trace: Vec<Vec<(Observation, f64, bool)>> = (0..n).map(|i| vec![(first[i].0.clone(), 0.0, false)]).collect();
+    for k in 0..40 {
+        let a: Vec<[f64; 2]> = (0..n).map(|i| acts(k, i)).collect();
+        for (i, r) in v.step(&a).unwrap().into_iter().enumerate() {
+            vec_trace[i].push((r.observation, r.reward, r.truncated || r.terminated));
+        }
+    }
+    for i in 0..n {
+        let mut env = Env::new(sh.clone(), i as u64).unwrap();
+        let (o, _) = env.reset(Some(100 + i as u64)).unwrap();
+        let mut trace = vec![(o, 0.0, false)];
+        for k in 0..40 {
+            let r = env.step(acts(k, i)).unwrap();
+            let done = r.truncated || r.terminated;
+            let obs = if done { env.reset(None).unwrap().0 } else { r.observation };
+            trace.push((obs, r.reward, done));
+        }
+        assert_eq!(trace, vec_trace[i], "instance {i}");
+    }
+}
+
+#[test]
+fn time_difference_reward_against_the_reference_lap() {
+    let sh = shared(|t| state(t).replace("kind = \"progress\"", "kind = \"time_difference\""));
+    let mut env = Env::new(sh.clone(), 1).unwrap();
+    env.reset(Some(1)).unwrap();
+    // standing still loses v_ref·Δt per step against the reference
+    let r = env.step([0.0, 0.0]).unwrap();
+    assert!((r.reward + 20.0 * 0.05).abs() < 0.05, "{}", r.reward);
+    // driving the baseline lap itself gains about nothing on average
+    let ref_lap = sh.reference_lap_time_s();
+    assert!(ref_lap > 15.0 && ref_lap < 40.0, "reference lap {ref_lap}");
+}
+
+#[test]
+fn run_file_errors_name_the_field() {
+    let e = EnvFile::from_toml_str(&paper().replace("frame_stack = 4", "frame_stack = 0"), Path::new("configs/train/bad.toml")).unwrap_err().to_string();
+    assert!(e.contains("bad.toml") && e.contains("env.frame_stack"), "{e}");
+    let e = EnvFile::from_toml_str(&paper().replace("[reward]", "[reward]\nbonus = 3"), Path::new("x.toml")).unwrap_err().to_string();
+    assert!(e.contains("unknown field") && e.contains("bonus"), "{e}");
+    let e = EnvFile::from_toml_str(&paper().replace("observation = \"pixels\"", "observation = \"lidar\""), Path::new("x.toml")).unwrap_err().to_string();
+    assert!(e.contains("lidar"), "{e}");
+}
+
+#[test]
+fn episodes_are_recorded_as_csv_and_json() {
+    let dir = std::env::temp_dir().join(format!("griplimit-rec-{}", std::process::id()));
+    let sh = shared(|t| state(t).replace("max_steps = 6000", "max_steps = 20"));
+    let mut env = Env::new(sh, 1).unwrap();
+    env.core.record_to(Some(dir.clone()));
+    env.reset(Some(1)).unwrap();
+    run(&mut env, 50, |_, _| [0.5, 0.0]);
+    let csv = std::fs::read_to_string(dir.join("episode_00000.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.ends_with("action_0,action_1,reward"), "{header}");
+    assert_eq!(csv.lines().count(), 21);
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("episode_00000.json")).unwrap()).unwrap();
+    assert_eq!(json["termination"], "truncated");
+    assert_eq!(json["steps"], 20);
+    // the recording reads back as telemetry
+    assert_eq!(griplimit::telemetry::read_csv(&dir.join("episode_00000.csv")).unwrap().len(), 20);
+    std::fs::remove_dir_all(&dir).ok();
+}
