@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
-# The main job: build, drive the baseline driver around Brondehach with telemetry, benchmark the
-# physics. Output under runs/main/.
+# The main job: build, drive the baseline driver around Brondehach with telemetry, render its camera
+# views and the recorded lap, benchmark physics, camera and environment. Output under runs/main/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cargo build --release --locked
+g=./target/release/griplimit
 mkdir -p runs/main
-./target/release/griplimit track --track tracks/brondehach.toml
-./target/release/griplimit drive --track tracks/brondehach.toml --car configs/cars/155-dtm.toml \
+$g track --track tracks/brondehach.toml
+$g drive --track tracks/brondehach.toml --car configs/cars/155-dtm.toml \
   --driver baseline --laps 1 --telemetry runs/main/brondehach_baseline.csv
-./target/release/griplimit bench physics --steps 1000
+$g render --track tracks/brondehach.toml --at 20 --at 600 --at 1200 --at 2000 --out runs/main/frames
+$g render --track tracks/brondehach.toml --episode runs/main/brondehach_baseline.csv --every 10 --out runs/main/frames
+$g bench physics --steps 1000
+$g bench render --views 640
+$g bench env --steps 100
