@@ -16,3 +16,5 @@ pub mod driver;
 pub mod bench;
 pub mod render;
 pub mod env;
+pub mod plot;
+pub mod study;

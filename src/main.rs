@@ -57,6 +57,20 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Physics-fidelity studies: CSV, PNG plots and a Markdown summary in --out.
+    Study {
+        /// tire, skidpad, braking, acceleration, step-steer, bumps, qss, lap
+        name: String,
+        #[arg(long, default_value = "configs/cars/155-dtm.toml")]
+        car: PathBuf,
+        /// Track (default: the study's own: skidpad, dragstrip or brondehach).
+        #[arg(long)]
+        track: Option<PathBuf>,
+        #[arg(long, default_value = "configs/sim.toml")]
+        sim: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -299,6 +313,21 @@ fn run(cli: Cli) -> Result<()> {
                 let per_cpu = row.cpu_s.map(|c| format!("{:.0}", row.views as f64 / c)).unwrap_or_else(|| "n/a".into());
                 println!("{:>9} {:>6} {:>7} {:>11.0} {:>15} {:>13.3}", row.renderers, row.batch, row.views, row.views as f64 / row.wall_s, per_cpu, 1000.0 * row.wall_s * row.renderers as f64 / row.views as f64);
             }
+            Ok(())
+        }
+        Command::Study { name, car, track, sim, out } => {
+            let car = CarSpec::load(&car)?;
+            let sim_cfg = SimConfig::load(&sim)?;
+            let track = match track {
+                Some(t) => Some(Arc::new(Track::load(&t)?)),
+                None => None,
+            };
+            if !griplimit::study::STUDIES.contains(&name.as_str()) {
+                bail!("unknown study {name:?}; expected one of {}", griplimit::study::STUDIES.join(", "));
+            }
+            let summary = griplimit::study::manoeuvres::run(&name, &car, track, &sim_cfg, &out)?;
+            println!("{}", std::fs::read_to_string(&summary)?);
+            println!("wrote {}", out.display());
             Ok(())
         }
         Command::Bench { what: BenchKind::Env { config, steps, instances } } => {

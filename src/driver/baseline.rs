@@ -112,17 +112,21 @@ impl Driver for BaselineDriver {
         let v = smp.speed_mps;
         let target = self.target_speed(s + v * c.preview_s);
         let throttle_brake = (c.speed_gain * (target - v)).clamp(-1.0, 1.0);
-        // pure pursuit on the centreline
-        let look = (c.lookahead_s * v).max(c.min_lookahead_m);
-        let p = sim.track.frame(s + look).pos_m;
-        let pos = sim.position();
-        let yaw = sim.yaw_rad();
-        let (dx, dy) = (p[0] - pos[0], p[1] - pos[1]);
-        let (sy, cy) = yaw.sin_cos();
-        let x = cy * dx + sy * dy;
-        let y = -sy * dx + cy * dy;
-        let d2 = (x * x + y * y).max(1e-6);
-        let delta = (2.0 * self.wheelbase_m * y / d2).atan();
-        Controls::new(throttle_brake, (delta / self.lock_rad).clamp(-1.0, 1.0))
+        let steer = pure_pursuit(sim, (c.lookahead_s * v).max(c.min_lookahead_m), self.wheelbase_m, self.lock_rad);
+        Controls::new(throttle_brake, steer)
     }
+}
+
+/// Pure pursuit (Coulter 1992) on the centreline point `look_m` ahead: the steering input in
+/// [−1, 1] for road-wheel angle δ = atan(2·L·y / d²), L the wheelbase, (x, y) the point in the car
+/// frame, `lock_rad` the steering lock.
+pub fn pure_pursuit(sim: &Sim, look_m: f64, wheelbase_m: f64, lock_rad: f64) -> f64 {
+    let p = sim.track.frame(sim.s_m + look_m).pos_m;
+    let pos = sim.position();
+    let (sy, cy) = sim.yaw_rad().sin_cos();
+    let (dx, dy) = (p[0] - pos[0], p[1] - pos[1]);
+    let x = cy * dx + sy * dy;
+    let y = -sy * dx + cy * dy;
+    let d2 = (x * x + y * y).max(1e-6);
+    ((2.0 * wheelbase_m * y / d2).atan() / lock_rad).clamp(-1.0, 1.0)
 }

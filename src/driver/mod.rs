@@ -2,7 +2,7 @@
 
 mod baseline;
 
-pub use baseline::{BaselineConfig, BaselineDriver};
+pub use baseline::{BaselineConfig, BaselineDriver, pure_pursuit};
 
 use crate::sim::Sim;
 use crate::vehicle::Controls;

@@ -85,6 +85,9 @@ pub struct Car {
     pre_linvel: Vector,
     pre_angvel: Vector,
     pub controls: Controls,
+    /// With `false` the tires carry the car (Fz) but give no longitudinal or lateral force (for
+    /// energy checks: the car then coasts without friction).
+    pub planar_tire_forces: bool,
 }
 
 /// Collision groups: the car, the track's ground (road, kerbs, grass), the track's barriers.
@@ -213,6 +216,7 @@ impl Car {
             pre_linvel: v0,
             pre_angvel: Vector::ZERO,
             controls: Controls::default(),
+            planar_tire_forces: true,
         }
     }
 
@@ -317,9 +321,10 @@ impl Car {
                 brake_nm *= (1.0 - (-kappa0 - b.abs_slip) / b.abs_slip).max(0.0);
             }
             // linearly implicit spin update
-            let f0 = tire.force(fz, kappa0, alpha, mu).fx_n;
+            let on = if self.planar_tire_forces { 1.0 } else { 0.0 };
+            let f0 = on * tire.force(fz, kappa0, alpha, mu).fx_n;
             let eps = 1e-3;
-            let slope = ((tire.force(fz, kappa0 + eps, alpha, mu).fx_n - tire.force(fz, kappa0 - eps, alpha, mu).fx_n) / (2.0 * eps)).max(0.0);
+            let slope = on * ((tire.force(fz, kappa0 + eps, alpha, mu).fx_n - tire.force(fz, kappa0 - eps, alpha, mu).fx_n) / (2.0 * eps)).max(0.0);
             let k_w = slope * r / v_ref; // dFx/dω
             let i_eff = inertia + dt_s * r * k_w;
             let om_free = w.omega_radps + (drive_nm - r * f0) * dt_s / i_eff;
@@ -327,7 +332,7 @@ impl Car {
             let d_res = resist * dt_s / i_eff;
             let om = if om_free.abs() <= d_res { 0.0 } else { om_free - om_free.signum() * d_res };
             let kappa = (om * r - vx) / v_ref;
-            let force = tire.force(fz, kappa, alpha, mu);
+            let force = if self.planar_tire_forces { tire.force(fz, kappa, alpha, mu) } else { TireForce::default() };
             let f = n * fz as f32 + f_dir * force.fx_n as f32 + l_dir * force.fy_n as f32;
             *w = Wheel {
                 omega_radps: om,

@@ -25,6 +25,8 @@ pub struct Powertrain {
     pub rpm: f64,
     /// Remaining torque interruption of the current shift, s.
     pub shift_timer_s: f64,
+    /// Time since the last shift, s.
+    pub since_shift_s: f64,
 }
 
 /// What the drivetrain hands to the wheels for one substep.
@@ -65,7 +67,7 @@ fn split(diff: &DiffSpec, torque: f64, w_left: f64, w_right: f64) -> (f64, f64) 
 
 impl Powertrain {
     pub fn new(spec: &CarSpec) -> Self {
-        Self { gear: 1, rpm: spec.engine.idle_rpm, shift_timer_s: 0.0 }
+        Self { gear: 1, rpm: spec.engine.idle_rpm, shift_timer_s: 0.0, since_shift_s: f64::INFINITY }
     }
 
     /// Overall ratio from crank to wheel in the current gear.
@@ -100,13 +102,16 @@ impl Powertrain {
         let mut rpm_wheels = w_in * ratio * RPM_PER_RADPS;
 
         // automatic shifting
-        if self.shift_timer_s <= 0.0 {
+        self.since_shift_s += dt_s;
+        if self.shift_timer_s <= 0.0 && self.since_shift_s >= g.min_shift_interval_s {
             if rpm_wheels > g.shift_up_rpm && self.gear < g.ratios.len() {
                 self.gear += 1;
                 self.shift_timer_s = g.shift_time_s;
+                self.since_shift_s = 0.0;
             } else if self.gear > 1 && rpm_wheels * g.ratios[self.gear - 2] / g.ratios[self.gear - 1] < g.shift_down_rpm {
                 self.gear -= 1;
                 self.shift_timer_s = g.shift_time_s;
+                self.since_shift_s = 0.0;
             }
             ratio = self.ratio(spec);
             rpm_wheels = w_in * ratio * RPM_PER_RADPS;

@@ -131,6 +131,8 @@ pub struct GearboxSpec {
     pub shift_down_rpm: f64,
     /// Torque interruption during a shift, s.
     pub shift_time_s: f64,
+    /// Least time between two shifts (stops up/down hunting while the wheels spin), s.
+    pub min_shift_interval_s: f64,
 }
 
 /// A differential between two outputs.
@@ -297,6 +299,7 @@ impl CarSpec {
         ck.range("gearbox.shift_up_rpm", g.shift_up_rpm, e.idle_rpm, e.rev_limit_rpm)?;
         ck.range("gearbox.shift_down_rpm", g.shift_down_rpm, e.idle_rpm, g.shift_up_rpm)?;
         ck.range("gearbox.shift_time_s", g.shift_time_s, 0.0, 2.0)?;
+        ck.range("gearbox.min_shift_interval_s", g.min_shift_interval_s, g.shift_time_s, 10.0)?;
         let d = &self.drivetrain;
         ck.range("drivetrain.rear_torque_fraction", d.rear_torque_fraction, 0.0, 1.0)?;
         ck.non_negative("drivetrain.centre_viscous_nm_per_radps", d.centre_viscous_nm_per_radps)?;

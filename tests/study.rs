@@ -1,0 +1,191 @@
+//! Physics fidelity: the manoeuvres against the tire layer's own limits, energy, repeatability,
+//! plausibility for a 336 kW, 1100 kg touring car on slicks.
+
+use griplimit::sim::{Sim, SimConfig, StartState};
+use griplimit::study::manoeuvres::{launch, skidpad, step_steer, stop};
+use griplimit::study::qss::{self, Envelope};
+use griplimit::track::Track;
+use griplimit::vehicle::{CarSpec, Controls};
+use std::path::Path;
+use std::sync::Arc;
+
+fn root(p: &str) -> String {
+    format!("{}/{p}", env!("CARGO_MANIFEST_DIR"))
+}
+fn track(name: &str) -> Arc<Track> {
+    Arc::new(Track::load(Path::new(&root(&format!("tracks/{name}.toml")))).unwrap())
+}
+fn car() -> CarSpec {
+    CarSpec::load(Path::new(&root("configs/cars/155-dtm.toml"))).unwrap()
+}
+
+#[test]
+fn skidpad_maximum_agrees_with_the_tire_layer() {
+    let pts = skidpad(track("skidpad"), &car(), &SimConfig::default());
+    let max = pts.iter().copied().fold(pts[0], |a, p| if p.ay_mps2 > a.ay_mps2 { p } else { a });
+    // Below the point-mass bound μy(F̄z)·(mg + downforce)/m: lateral load transfer moves load onto the
+    // outer tires, whose friction coefficient falls with load (pDy2 = −0.1), and a steady state must
+    // stay short of the peak. With this car's roll stiffness distribution the loss is 10–20 %.
+    let ratio = max.ay_mps2 / max.ay_theory_mps2;
+    assert!(ratio > 0.78 && ratio <= 1.0, "ay {} vs bound {} ({ratio})", max.ay_mps2, max.ay_theory_mps2);
+    // at low lateral acceleration the steer angle is the Ackermann angle L/R
+    let low = pts[0];
+    let ack = 2.55 / 100.0;
+    assert!((low.steer_rad - ack).abs() < 0.1 * ack, "steer {} vs L/R {ack}", low.steer_rad);
+    // steady points are repeatable run to run
+    let again = skidpad(track("skidpad"), &car(), &SimConfig::default());
+    assert_eq!(pts.len(), again.len());
+    assert!(pts.iter().zip(&again).all(|(a, b)| a.ay_mps2.to_bits() == b.ay_mps2.to_bits()));
+}
+
+#[test]
+fn braking_deceleration_agrees_with_the_tire_layer() {
+    let t = track("dragstrip");
+    let c = car();
+    let env = Envelope { car: &c, road_friction: 1.1, g: 9.81 };
+    for kmh in [100.0, 200.0] {
+        let v0 = kmh / 3.6;
+        let abs = stop(t.clone(), &c, &SimConfig::default(), v0, true);
+        let locked = stop(t.clone(), &c, &SimConfig::default(), v0, false);
+        // ABS holds the tires near their peak: the peak deceleration reaches 85–105 % of the bound
+        // μx(F̄z)·(mg + downforce)/m at the start speed (drag adds a little, weight transfer takes a little)
+        let bound = env.ax_max(v0, 0.0);
+        assert!(abs.peak_decel_mps2 > 0.85 * bound && abs.peak_decel_mps2 < 1.05 * bound, "{kmh}: {} vs {bound}", abs.peak_decel_mps2);
+        assert_eq!(abs.lock_events, 0);
+        assert!(locked.lock_events > 0 && locked.distance_m > abs.distance_m);
+        // the stop is no shorter than the QSS-ideal braking distance with the same envelope
+        let ideal = v0 * v0 / (2.0 * bound);
+        assert!(abs.distance_m > 0.9 * ideal, "{kmh}: {} m vs ideal {ideal} m", abs.distance_m);
+    }
+}
+
+#[test]
+fn qss_cornering_speed_is_the_analytic_one() {
+    let c = car();
+    let env = Envelope { car: &c, road_friction: 1.1, g: 9.81 };
+    let path = qss::centreline(&track("skidpad"), 2.5);
+    let res = qss::solve(&path, &env, 100.0);
+    // on a constant radius of 100 m the QSS speed is where v²/R = μy(Fz(v))·(g + c·v²/m)
+    let m = c.total_mass_kg();
+    let f = |v: f64| v * v / 100.0 - c.tire.pacejka.peak_mu_y((m * 9.81 + env.c_down() * v * v) / 4.0, 1.1) * (9.81 + env.c_down() * v * v / m);
+    let (mut lo, mut hi) = (1.0, 100.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < 0.0 { lo = mid } else { hi = mid }
+    }
+    for v in &res.v_mps {
+        assert!((v - lo).abs() / lo < 2e-3, "QSS {v} vs analytic {lo}");
+    }
+    assert!((res.lap_time_s - path.length_m / lo).abs() / res.lap_time_s < 2e-3);
+}
+
+#[test]
+fn racing_line_is_faster_and_stays_on_the_road() {
+    let t = track("brondehach");
+    let c = car();
+    let env = Envelope { car: &c, road_friction: 1.1, g: 9.81 };
+    let vcap = qss::top_speed(&env);
+    let cl = qss::solve(&qss::centreline(&t, 2.5), &env, vcap);
+    let line = qss::min_curvature_line(&t, 5.0, 1.25, 20_000);
+    let rl = qss::solve(&line, &env, vcap);
+    assert!(rl.lap_time_s < 0.95 * cl.lap_time_s, "line {} vs centreline {}", rl.lap_time_s, cl.lap_time_s);
+    for (i, d) in line.offset_m.iter().enumerate() {
+        let hw = t.frame(line.track_s_m[i]).half_width_m;
+        assert!(d.abs() <= hw - 1.25 + 1e-9);
+    }
+    // the physical limit is faster than the cautious baseline driver (about 103 s on its flying lap)
+    assert!(cl.lap_time_s > 70.0 && cl.lap_time_s < 100.0, "{}", cl.lap_time_s);
+}
+
+#[test]
+fn without_tire_forces_and_drag_the_car_coasts_at_constant_speed() {
+    let mut c = car();
+    c.aero.drag_area_m2 = 0.0;
+    let mut sim = Sim::new(track("dragstrip"), &c, SimConfig::default(), StartState { speed_mps: 30.0, ..StartState::at(100.0) });
+    sim.car.planar_tire_forces = false;
+    for _ in 0..10 {
+        sim.step(Controls::default());
+    }
+    let v0 = sim.sample().speed_mps;
+    for _ in 0..60 {
+        sim.step(Controls::default());
+    }
+    let v1 = sim.sample().speed_mps;
+    assert!((v1 - v0).abs() / v0 < 0.002, "{v0} -> {v1}");
+}
+
+#[test]
+fn coasting_down_a_grade_gains_the_energy_of_the_drop() {
+    // an oval whose first straight falls at 6 % and second climbs back
+    let text = std::fs::read_to_string(root("tracks/oval.toml"))
+        .unwrap()
+        .replacen("length_m = 150.0\n", "length_m = 150.0\ngrade_pct = -6.0\n", 1)
+        .replace("name = \"back_straight\"\ntype = \"straight\"\nlength_m = 150.0\n", "name = \"back_straight\"\ntype = \"straight\"\nlength_m = 150.0\ngrade_pct = 6.0\n");
+    let t = Arc::new(Track::from_toml_str(&text, Path::new("grade.toml")).unwrap());
+    let mut c = car();
+    c.aero.drag_area_m2 = 0.0;
+    let mut sim = Sim::new(t, &c, SimConfig::default(), StartState { speed_mps: 8.0, ..StartState::at(5.0) });
+    sim.car.planar_tire_forces = false;
+    for _ in 0..5 {
+        sim.step(Controls::default());
+    }
+    let (v0, z0) = (sim.sample().speed_mps, sim.position()[2]);
+    for _ in 0..200 {
+        sim.step(Controls::default());
+        if sim.s_m > 140.0 {
+            break; // stay on the straight: without tire forces nothing steers
+        }
+    }
+    let (v1, z1) = (sim.sample().speed_mps, sim.position()[2]);
+    assert!(z0 - z1 > 2.0, "dropped only {} m", z0 - z1);
+    // ½·v1² − ½·v0² = g·Δh (per unit mass; the unsprung masses fall with the body)
+    let gained = 0.5 * (v1 * v1 - v0 * v0);
+    let drop = 9.81 * (z0 - z1);
+    assert!((gained - drop).abs() / drop < 0.03, "gained {gained} J/kg for {drop} J/kg");
+}
+
+#[test]
+fn figures_are_plausible_for_a_336_kw_touring_car_on_slicks() {
+    let c = car();
+    let l = launch(track("dragstrip"), &c, &SimConfig::default(), false, 2400.0);
+    let t100 = l.t_100_s.unwrap();
+    // published: 0–100 km/h in 2.5 s for the real car (drives.today); 4WD, 305 W/kg
+    assert!(t100 > 2.0 && t100 < 3.5, "0–100 in {t100} s");
+    let top = l.top_speed_mps * 3.6;
+    assert!(top > 230.0 && top < 300.0, "top speed {top} km/h");
+    assert!(l.shifts.iter().filter(|s| s.1 == 6).count() == 1, "reaches sixth gear once");
+    let pts = skidpad(track("skidpad"), &c, &SimConfig::default());
+    let ay = pts.iter().map(|p| p.ay_mps2).fold(0.0, f64::max) / 9.81;
+    assert!(ay > 1.8 && ay < 3.0, "lateral {ay} g");
+}
+
+#[test]
+fn step_steer_response_is_stable_and_mildly_understeering() {
+    let r = step_steer(track("dragstrip"), &car(), &SimConfig::default(), 100.0 / 3.6, 1.0);
+    let neutral = (100.0 / 3.6) / (2.55 / 1f64.to_radians());
+    assert!(r.yaw_rate_ss > 0.8 * neutral && r.yaw_rate_ss <= 1.02 * neutral, "yaw {} vs neutral {neutral}", r.yaw_rate_ss);
+    assert!(r.rise_time_s > 0.02 && r.rise_time_s < 0.5, "rise {}", r.rise_time_s);
+    assert!(r.overshoot < 0.3);
+    assert!((r.ay_ss - r.yaw_rate_ss * 100.0 / 3.6).abs() < 0.15 * r.ay_ss.abs(), "ay {} vs v·r {}", r.ay_ss, r.yaw_rate_ss * 100.0 / 3.6);
+}
+
+#[test]
+fn study_command_writes_csv_png_and_summary() {
+    let dir = std::env::temp_dir().join(format!("griplimit-study-{}", std::process::id()));
+    for (name, files) in [("tire", vec!["tire_fx.csv", "tire_fy.csv", "tire_combined.csv", "tire.png"]), ("step-steer", vec!["step_steer.csv", "step_steer.png"])] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_griplimit"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(["study", name, "--out"])
+            .arg(dir.join(name))
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        for f in files.iter().chain(&["summary.md"]) {
+            assert!(dir.join(name).join(f).exists(), "{name}: {f} missing");
+        }
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_griplimit")).args(["study", "wind-tunnel", "--out"]).arg(&dir).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown study"));
+    std::fs::remove_dir_all(&dir).ok();
+}
