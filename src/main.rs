@@ -71,10 +71,42 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Plots in the paper's layout (PNG or SVG by the file extension).
+    Plot {
+        #[command(subcommand)]
+        what: PlotKind,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
         what: BenchKind,
+    },
+}
+
+#[derive(Subcommand)]
+enum PlotKind {
+    /// One recorded episode: inputs, speeds, track position, g-g diagram, trajectory.
+    Episode {
+        #[arg(long)]
+        telemetry: PathBuf,
+        #[arg(long, default_value = "tracks/brondehach.toml")]
+        track: PathBuf,
+        /// For the wheel radius (wheel speeds in km/h).
+        #[arg(long, default_value = "configs/cars/155-dtm.toml")]
+        car: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Two or more laps overlaid, with the time difference to the first.
+    Compare {
+        /// Telemetry files (repeat; at least two).
+        #[arg(long, required = true)]
+        telemetry: Vec<PathBuf>,
+        /// Names for the legend, in the same order (default: the file names).
+        #[arg(long)]
+        name: Vec<String>,
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -327,6 +359,30 @@ fn run(cli: Cli) -> Result<()> {
             }
             let summary = griplimit::study::manoeuvres::run(&name, &car, track, &sim_cfg, &out)?;
             println!("{}", std::fs::read_to_string(&summary)?);
+            println!("wrote {}", out.display());
+            Ok(())
+        }
+        Command::Plot { what: PlotKind::Episode { telemetry, track, car, out } } => {
+            let samples = griplimit::telemetry::read_csv(&telemetry)?;
+            let track = Track::load(&track)?;
+            let car = CarSpec::load(&car)?;
+            griplimit::plot::laps::episode(&samples, &track, car.tire.radius_m, &out).with_context(|| format!("cannot write {}", out.display()))?;
+            println!("wrote {}", out.display());
+            Ok(())
+        }
+        Command::Plot { what: PlotKind::Compare { telemetry, name, out } } => {
+            if telemetry.len() < 2 {
+                bail!("--telemetry: expected at least two files to compare, got {}", telemetry.len());
+            }
+            if !name.is_empty() && name.len() != telemetry.len() {
+                bail!("--name: expected one name per --telemetry file ({}), got {}", telemetry.len(), name.len());
+            }
+            let mut laps = Vec::new();
+            for (i, t) in telemetry.iter().enumerate() {
+                let n = name.get(i).cloned().unwrap_or_else(|| t.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
+                laps.push((n, griplimit::telemetry::read_csv(t)?));
+            }
+            griplimit::plot::laps::compare(&laps, &out).with_context(|| format!("cannot write {}", out.display()))?;
             println!("wrote {}", out.display());
             Ok(())
         }

@@ -101,3 +101,47 @@ fn render_writes_the_agent_and_people_views_and_an_episode_gif() {
     assert!(err.contains("bad.csv") && err.contains("missing column"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn plot_episode_and_compare_from_recorded_drives() {
+    let dir = std::env::temp_dir().join(format!("griplimit-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let a = dir.join("a.csv");
+    let out = bin().args(["drive", "--track", "tracks/oval.toml", "--telemetry"]).arg(&a).output().unwrap();
+    assert!(out.status.success());
+    // a second lap record: the same drive with the ABS car file is not needed; a two-lap drive's file
+    let b = dir.join("b.csv");
+    let out = bin().args(["drive", "--track", "tracks/oval.toml", "--laps", "2", "--telemetry"]).arg(&b).output().unwrap();
+    assert!(out.status.success());
+    for ext in ["png", "svg"] {
+        let p = dir.join(format!("lap.{ext}"));
+        let out = bin().args(["plot", "episode", "--track", "tracks/oval.toml", "--telemetry"]).arg(&a).arg("--out").arg(&p).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let bytes = std::fs::read(&p).unwrap();
+        if ext == "png" {
+            assert_eq!(&bytes[1..4], b"PNG");
+            assert!(bytes.len() > 20_000, "a real plot, not an empty image");
+        } else {
+            let text = String::from_utf8(bytes).unwrap();
+            assert!(text.contains("<svg") && text.contains("Track position") && text.contains("g-g diagram"));
+        }
+    }
+    let cmp = dir.join("cmp.svg");
+    let out = bin().args(["plot", "compare", "--telemetry"]).arg(&a).arg("--telemetry").arg(&b).args(["--name", "one lap", "--name", "two laps", "--out"]).arg(&cmp).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&cmp).unwrap();
+    assert!(text.contains("Time difference to one lap") && text.contains("two laps − one lap"));
+    // bad input: missing columns and an empty file name the problem
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "time_s,speed_mps\n0,1\n").unwrap();
+    let out = bin().args(["plot", "episode", "--track", "tracks/oval.toml", "--telemetry"]).arg(&bad).arg("--out").arg(dir.join("x.png")).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.csv") && err.contains("missing column") && err.contains("lap"), "{err}");
+    std::fs::write(&bad, "").unwrap();
+    let out = bin().args(["plot", "episode", "--track", "tracks/oval.toml", "--telemetry"]).arg(&bad).arg("--out").arg(dir.join("x.png")).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("empty file"));
+    let out = bin().args(["plot", "compare", "--telemetry"]).arg(&a).arg("--out").arg(dir.join("x.png")).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("at least two"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,6 +1,8 @@
 //! Line and scatter charts in panels, to PNG or SVG (by the file extension), with a font bundled
 //! in the binary (Ubuntu Light, from `epaint_default_fonts`) so plots work on a bare machine.
 
+pub mod laps;
+
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
