@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job: build, drive the baseline driver around Brondehach with telemetry, render its camera
-# views and the recorded lap, benchmark physics, camera and environment. Output under runs/main/.
+# The main job (until the PPO trainer lands): build, drive the baseline driver around Brondehach
+# with telemetry, plot the lap in the paper's layout, render the camera views and the lap, run the
+# physics-fidelity studies, then benchmark physics, camera and environment. Output under runs/main/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -12,6 +13,12 @@ $g drive --track tracks/brondehach.toml --car configs/cars/155-dtm.toml \
   --driver baseline --laps 1 --telemetry runs/main/brondehach_baseline.csv
 $g render --track tracks/brondehach.toml --at 20 --at 600 --at 1200 --at 2000 --out runs/main/frames
 $g render --track tracks/brondehach.toml --episode runs/main/brondehach_baseline.csv --every 10 --out runs/main/frames
+$g plot episode --telemetry runs/main/brondehach_baseline.csv --track tracks/brondehach.toml --out runs/main/brondehach_baseline.png
+for s in tire skidpad braking acceleration step-steer bumps lap; do
+  $g study "$s" --out "runs/main/study/$s" > /dev/null
+done
+# benchmarks last
 $g bench physics --steps 1000
 $g bench render --views 640
 $g bench env --steps 100
+echo "main job done: runs/main/ (telemetry, lap plot, camera frames, studies/*/summary.md)"
