@@ -18,3 +18,4 @@ pub mod render;
 pub mod env;
 pub mod plot;
 pub mod study;
+pub mod ppo;

@@ -97,6 +97,14 @@ enum PlotKind {
         #[arg(long)]
         out: PathBuf,
     },
+    /// A training run's learning curves (test distance and lap time against steps, returns, losses).
+    Learning {
+        /// The run folder (with progress.csv).
+        #[arg(long)]
+        run: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Two or more laps overlaid, with the time difference to the first.
     Compare {
         /// Telemetry files (repeat; at least two).
@@ -367,6 +375,11 @@ fn run(cli: Cli) -> Result<()> {
             let track = Track::load(&track)?;
             let car = CarSpec::load(&car)?;
             griplimit::plot::laps::episode(&samples, &track, car.tire.radius_m, &out).with_context(|| format!("cannot write {}", out.display()))?;
+            println!("wrote {}", out.display());
+            Ok(())
+        }
+        Command::Plot { what: PlotKind::Learning { run, out } } => {
+            griplimit::plot::laps::learning(&run, &out).map_err(|e| anyhow::anyhow!("{e}"))?;
             println!("wrote {}", out.display());
             Ok(())
         }

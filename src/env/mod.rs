@@ -23,28 +23,36 @@ use serde::Deserialize;
 use std::path::Path;
 use std::sync::Arc;
 
-/// The environment part of a run file (`configs/train/*.toml`): `[env]` and `[reward]`.
+/// A run file (`configs/train/*.toml`): `[env]`, `[reward]` and `[ppo]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct EnvFile {
+pub struct RunFile {
     pub env: EnvConfig,
     pub reward: RewardConfig,
+    pub ppo: crate::ppo::PpoConfig,
 }
 
-impl EnvFile {
+/// The old name of [`RunFile`].
+pub type EnvFile = RunFile;
+
+impl RunFile {
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let f: EnvFile = load_toml(path)?;
-        f.env.validate(path)?;
-        f.reward.validate(path)?;
+        let f: RunFile = load_toml(path)?;
+        f.validate(path)?;
         Ok(f)
     }
 
     /// Parses run-file text (`file` is only used in messages).
     pub fn from_toml_str(text: &str, file: &Path) -> Result<Self, ConfigError> {
-        let f: EnvFile = crate::config::parse_toml(text, file)?;
-        f.env.validate(file)?;
-        f.reward.validate(file)?;
+        let f: RunFile = crate::config::parse_toml(text, file)?;
+        f.validate(file)?;
         Ok(f)
+    }
+
+    fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        self.env.validate(file)?;
+        self.reward.validate(file)?;
+        self.ppo.validate(file)
     }
 
     /// Loads the track, car and stepping files it names and builds what the instances share.

@@ -1,0 +1,97 @@
+//! Every hyper-parameter of the learner, in one documented struct: the `[ppo]` table of
+//! `configs/train/*.toml`. Defaults in `configs/train/paper.toml` follow the paper's Table 2
+//! (Stable Baselines PPO) where it gives a value, CleanRL's continuous-action PPO elsewhere.
+
+use crate::config::{Check, ConfigError};
+use serde::Deserialize;
+use std::path::Path;
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PpoConfig {
+    /// Environment steps to train for (all instances together).
+    pub total_steps: u64,
+    /// Steps per instance per rollout; a rollout has `n_steps × instances` samples.
+    pub n_steps: usize,
+    /// Samples per gradient step (Table 2: 512).
+    pub minibatch_size: usize,
+    /// Passes over each rollout.
+    pub epochs: usize,
+    /// Discount factor γ (Table 2: 0.995).
+    pub gamma: f64,
+    /// GAE λ.
+    pub gae_lambda: f64,
+    /// Policy clip range ε (Table 2: 0.2).
+    pub clip_range: f64,
+    /// Value-function clip range (Table 2: 0.2); 0 turns value clipping off.
+    pub vf_clip_range: f64,
+    /// Value-loss coefficient (Table 2: 0.5).
+    pub vf_coef: f64,
+    /// Entropy coefficient (Table 2: 0.01).
+    pub ent_coef: f64,
+    /// Learning rate, decaying linearly from `lr_start` to `lr_end` over training (Table 2: 2.5e-4 → 0.5e-4).
+    pub lr_start: f64,
+    pub lr_end: f64,
+    /// Adam ε.
+    pub adam_eps: f64,
+    /// Gradient-norm clipping.
+    pub max_grad_norm: f64,
+    /// Normalise advantages per minibatch.
+    pub normalize_advantages: bool,
+    /// Initial log standard deviation of the Gaussian policy.
+    pub init_log_std: f64,
+    /// A test episode with the mean action every this many steps (the paper: 10 000).
+    pub test_every_steps: u64,
+    /// Truncation of test episodes, steps.
+    pub test_max_steps: u64,
+    /// Checkpoint every this many updates (and at exit).
+    pub checkpoint_every_updates: u64,
+    /// Hidden layer widths of the state-vector MLP.
+    pub mlp_hidden: Vec<usize>,
+    /// Seed of the network initialisation, the action sampling and the environments.
+    pub seed: u64,
+    /// Worker threads for the environments (0: all cores).
+    pub env_threads: usize,
+}
+
+impl PpoConfig {
+    pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        let ck = Check { file };
+        if self.total_steps == 0 {
+            return Err(ck.fail("ppo.total_steps", "expected at least 1"));
+        }
+        if self.n_steps == 0 {
+            return Err(ck.fail("ppo.n_steps", "expected at least 1"));
+        }
+        if self.minibatch_size == 0 {
+            return Err(ck.fail("ppo.minibatch_size", "expected at least 1"));
+        }
+        if self.epochs == 0 {
+            return Err(ck.fail("ppo.epochs", "expected at least 1"));
+        }
+        ck.range("ppo.gamma", self.gamma, 0.0, 1.0)?;
+        ck.range("ppo.gae_lambda", self.gae_lambda, 0.0, 1.0)?;
+        ck.range("ppo.clip_range", self.clip_range, 1e-6, 1.0)?;
+        ck.range("ppo.vf_clip_range", self.vf_clip_range, 0.0, 100.0)?;
+        ck.non_negative("ppo.vf_coef", self.vf_coef)?;
+        ck.non_negative("ppo.ent_coef", self.ent_coef)?;
+        ck.range("ppo.lr_start", self.lr_start, 1e-9, 1.0)?;
+        ck.range("ppo.lr_end", self.lr_end, 0.0, 1.0)?;
+        ck.range("ppo.adam_eps", self.adam_eps, 1e-12, 1.0)?;
+        ck.positive("ppo.max_grad_norm", self.max_grad_norm)?;
+        ck.range("ppo.init_log_std", self.init_log_std, -5.0, 2.0)?;
+        if self.test_every_steps == 0 || self.test_max_steps == 0 || self.checkpoint_every_updates == 0 {
+            return Err(ck.fail("ppo.test_every_steps / test_max_steps / checkpoint_every_updates", "expected at least 1"));
+        }
+        if self.mlp_hidden.is_empty() || self.mlp_hidden.iter().any(|&h| h == 0 || h > 4096) {
+            return Err(ck.fail("ppo.mlp_hidden", "expected one or more layer widths in 1..=4096"));
+        }
+        Ok(())
+    }
+
+    /// Learning rate after `done` of `total` steps (linear decay).
+    pub fn learning_rate(&self, done: u64) -> f64 {
+        let f = (done as f64 / self.total_steps as f64).clamp(0.0, 1.0);
+        self.lr_start + f * (self.lr_end - self.lr_start)
+    }
+}

@@ -1,0 +1,332 @@
+//! The PPO training loop, top to bottom as in CleanRL's `ppo_continuous_action.py`:
+//! rollout → GAE → epochs of shuffled minibatches → log → test episode → checkpoint.
+
+use super::PpoConfig;
+use super::gae::gae;
+use super::tensorboard::EventWriter;
+use crate::env::{Env, Observation, RunFile, Shared, VecEnv};
+use crate::telemetry::{EpisodeSummary, write_atomic};
+use anyhow::{Context, Result};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// What the policy returns for a batch of observations.
+pub struct ActOut {
+    /// Raw (unclipped) actions, sampled or the mean.
+    pub actions: Vec<[f32; 2]>,
+    pub logp: Vec<f32>,
+    pub values: Vec<f32>,
+}
+
+/// One minibatch for an update.
+pub struct Minibatch<'a> {
+    pub obs: &'a [f32],
+    pub n: usize,
+    pub actions: &'a [[f32; 2]],
+    pub old_logp: &'a [f32],
+    pub advantages: &'a [f32],
+    pub returns: &'a [f32],
+    pub old_values: &'a [f32],
+}
+
+/// Diagnostics of one gradient step.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+pub struct UpdateStats {
+    pub policy_loss: f64,
+    pub value_loss: f64,
+    pub entropy: f64,
+    pub approx_kl: f64,
+    pub clip_frac: f64,
+}
+
+/// The network and its optimiser, as the trainer needs them.
+pub trait Learner {
+    /// Actions for `n` observations (flattened, f32); sampled with `rng` unless `deterministic`.
+    fn act(&mut self, obs: &[f32], n: usize, rng: &mut ChaCha8Rng, deterministic: bool) -> ActOut;
+    /// One gradient step on the PPO loss.
+    fn update(&mut self, mb: &Minibatch, lr: f64) -> UpdateStats;
+    /// Writes model and optimiser state into `dir`.
+    fn save(&self, dir: &Path) -> Result<()>;
+    /// Reads what `save` wrote.
+    fn load(&mut self, dir: &Path) -> Result<()>;
+}
+
+/// Observation as network input: pixels scaled to [0, 1].
+pub fn obs_to_f32(o: &Observation, out: &mut Vec<f32>) {
+    match o {
+        Observation::Pixels(p) => out.extend(p.iter().map(|&v| v as f32 / 255.0)),
+        Observation::State(s) => out.extend_from_slice(s),
+    }
+}
+
+/// Counters and random states saved with a checkpoint.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TrainState {
+    pub global_step: u64,
+    pub update: u64,
+    pub next_test_step: u64,
+    /// ChaCha8 state of the action sampler and the minibatch shuffler: seed and word position.
+    pub rng_seed: [u8; 32],
+    pub rng_word_pos: u128,
+    pub env_seed: u64,
+    pub episodes: u64,
+    pub best_test_distance_m: f64,
+    pub first_lap_step: Option<u64>,
+    pub first_lap_wall_s: Option<f64>,
+    pub wall_s: f64,
+}
+
+/// One row of `progress.csv`.
+pub const PROGRESS_COLUMNS: [&str; 17] = [
+    "update", "global_step", "wall_s", "steps_per_s", "learning_rate", "episodes", "mean_return", "mean_length", "mean_distance_m",
+    "policy_loss", "value_loss", "entropy", "approx_kl", "clip_frac", "explained_variance", "test_distance_m", "test_lap_time_s",
+];
+
+fn rng_state(r: &ChaCha8Rng) -> ([u8; 32], u128) {
+    (r.get_seed(), r.get_word_pos())
+}
+
+fn rng_from(seed: [u8; 32], pos: u128) -> ChaCha8Rng {
+    let mut r = ChaCha8Rng::from_seed(seed);
+    r.set_word_pos(pos);
+    r
+}
+
+/// Runs a test episode with the mean action; records it to `dir/test_<step>`.
+pub fn test_episode(learner: &mut dyn Learner, shared: Arc<Shared>, max_steps: u64, dir: &Path, step: u64, seed: u64) -> Result<EpisodeSummary> {
+    let mut env = Env::new(shared, seed)?;
+    env.core.record_to(Some(dir.to_path_buf()));
+    let (mut obs, _) = env.reset(Some(seed))?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut buf = Vec::new();
+    for _ in 0..max_steps {
+        buf.clear();
+        obs_to_f32(&obs, &mut buf);
+        let a = learner.act(&buf, 1, &mut rng, true).actions[0];
+        let r = env.step([a[0] as f64, a[1] as f64])?;
+        if let Some(ep) = r.info.episode {
+            let from = dir.join("episode_00000");
+            for ext in ["csv", "json"] {
+                std::fs::rename(from.with_extension(ext), dir.join(format!("test_{step:010}.{ext}")))?;
+            }
+            return Ok(ep);
+        }
+        obs = r.observation;
+    }
+    anyhow::bail!("test episode did not end in {max_steps} steps (max_steps of the env is larger than test_max_steps)")
+}
+
+/// Trains as the run file says, into `out`; with `resume` continues from `out/checkpoint`.
+pub fn train(run: &RunFile, run_text: &str, learner: &mut dyn Learner, out: &Path, resume: bool, stop: &AtomicBool) -> Result<TrainState> {
+    let cfg: &PpoConfig = &run.ppo;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let ck_dir = out.join("checkpoint");
+    let mut state = if resume {
+        let text = std::fs::read_to_string(ck_dir.join("state.json")).with_context(|| format!("--resume: no checkpoint in {}", ck_dir.display()))?;
+        let s: TrainState = serde_json::from_str(&text).with_context(|| format!("{}: malformed checkpoint state", ck_dir.join("state.json").display()))?;
+        let saved = std::fs::read_to_string(out.join("config.toml")).unwrap_or_default();
+        anyhow::ensure!(saved == run_text, "--resume: the run file differs from the one this run started with ({})", out.join("config.toml").display());
+        learner.load(&ck_dir)?;
+        s
+    } else {
+        anyhow::ensure!(!ck_dir.exists(), "{} already holds a run; use --resume to continue it or another --out", out.display());
+        write_atomic(&out.join("config.toml"), run_text.as_bytes())?;
+        let r = ChaCha8Rng::seed_from_u64(cfg.seed);
+        let (seed, pos) = rng_state(&r);
+        TrainState { global_step: 0, update: 0, next_test_step: 0, rng_seed: seed, rng_word_pos: pos, env_seed: cfg.seed.wrapping_mul(1000), episodes: 0, best_test_distance_m: 0.0, first_lap_step: None, first_lap_wall_s: None, wall_s: 0.0 }
+    };
+    let shared = run_files_shared(run)?;
+    let n_envs = run.env.instances;
+    let threads = if cfg.env_threads == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { cfg.env_threads };
+    let mut venv = VecEnv::new(shared.clone(), n_envs, threads)?;
+    // each (re)start begins fresh episodes from its own seed: no step is lost or repeated
+    let mut obs: Vec<Observation> = venv.reset(state.env_seed + state.update * n_envs as u64)?.into_iter().map(|o| o.0).collect();
+    let mut rng = rng_from(state.rng_seed, state.rng_word_pos);
+    let obs_dim = match &obs[0] {
+        Observation::Pixels(p) => p.len(),
+        Observation::State(s) => s.len(),
+    };
+    let batch = cfg.n_steps * n_envs;
+    let num_updates = cfg.total_steps.div_ceil(batch as u64);
+    let mut tb = EventWriter::open(out)?;
+    let progress_path = out.join("progress.csv");
+    if !progress_path.exists() {
+        write_atomic(&progress_path, format!("{}\n", PROGRESS_COLUMNS.join(",")).as_bytes())?;
+    }
+    let tests_dir = out.join("tests");
+    std::fs::create_dir_all(&tests_dir)?;
+    let bar = indicatif::ProgressBar::new(num_updates * batch as u64);
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps {msg}").expect("valid template"));
+    bar.set_position(state.global_step);
+    let t_start = std::time::Instant::now();
+    let wall0 = state.wall_s;
+
+    let mut b_obs = vec![0f32; batch * obs_dim];
+    let mut b_act = vec![[0f32; 2]; batch];
+    let mut b_logp = vec![0f32; batch];
+    let mut b_val = vec![0f32; batch];
+    let mut b_rew = vec![0f32; batch];
+    let mut b_done = vec![0f32; batch];
+    let mut flat = Vec::with_capacity(n_envs * obs_dim);
+    let mut last_test: Option<EpisodeSummary> = None;
+
+    while state.update < num_updates && !stop.load(Ordering::SeqCst) {
+        let t_update = std::time::Instant::now();
+        let lr = cfg.learning_rate(state.global_step);
+        let (mut ep_ret, mut ep_len, mut ep_dist, mut ep_n) = (0.0, 0.0, 0.0, 0u64);
+        for t in 0..cfg.n_steps {
+            flat.clear();
+            for o in &obs {
+                obs_to_f32(o, &mut flat);
+            }
+            b_obs[t * n_envs * obs_dim..(t + 1) * n_envs * obs_dim].copy_from_slice(&flat);
+            let a = learner.act(&flat, n_envs, &mut rng, false);
+            let actions: Vec<[f64; 2]> = a.actions.iter().map(|x| [x[0] as f64, x[1] as f64]).collect();
+            let results = venv.step(&actions)?;
+            // truncated episodes bootstrap from the value of their final observation
+            let mut trunc_idx = Vec::new();
+            for (e, r) in results.iter().enumerate() {
+                let i = t * n_envs + e;
+                b_act[i] = a.actions[e];
+                b_logp[i] = a.logp[e];
+                b_val[i] = a.values[e];
+                b_rew[i] = r.reward as f32;
+                b_done[i] = if r.terminated || r.truncated { 1.0 } else { 0.0 };
+                if r.truncated {
+                    trunc_idx.push(e);
+                }
+                if let Some(ep) = &r.info.episode {
+                    ep_ret += ep.episode_return;
+                    ep_len += ep.steps as f64;
+                    ep_dist += ep.distance_m;
+                    ep_n += 1;
+                }
+            }
+            if !trunc_idx.is_empty() {
+                let mut fin = Vec::new();
+                for &e in &trunc_idx {
+                    obs_to_f32(results[e].info.final_observation.as_ref().expect("auto-reset keeps it"), &mut fin);
+                }
+                let v = learner.act(&fin, trunc_idx.len(), &mut rng.clone(), true).values;
+                for (k, &e) in trunc_idx.iter().enumerate() {
+                    b_rew[t * n_envs + e] += cfg.gamma as f32 * v[k];
+                }
+            }
+            obs = results.into_iter().map(|r| r.observation).collect();
+            state.global_step += n_envs as u64;
+        }
+        state.episodes += ep_n;
+        flat.clear();
+        for o in &obs {
+            obs_to_f32(o, &mut flat);
+        }
+        let last_values = learner.act(&flat, n_envs, &mut rng.clone(), true).values;
+        let (adv, ret) = gae(&b_rew, &b_val, &b_done, &last_values, n_envs, cfg.gamma as f32, cfg.gae_lambda as f32);
+
+        // optimise: epochs of shuffled minibatches
+        let mut idx: Vec<usize> = (0..batch).collect();
+        let mut stats = Vec::new();
+        let mut mb_obs = Vec::with_capacity(cfg.minibatch_size * obs_dim);
+        for _ in 0..cfg.epochs {
+            idx.shuffle(&mut rng);
+            for chunk in idx.chunks(cfg.minibatch_size) {
+                mb_obs.clear();
+                for &i in chunk {
+                    mb_obs.extend_from_slice(&b_obs[i * obs_dim..(i + 1) * obs_dim]);
+                }
+                let pick = |v: &[f32]| chunk.iter().map(|&i| v[i]).collect::<Vec<f32>>();
+                let (acts, logp, advs, rets, vals) = (chunk.iter().map(|&i| b_act[i]).collect::<Vec<_>>(), pick(&b_logp), pick(&adv), pick(&ret), pick(&b_val));
+                let mb = Minibatch { obs: &mb_obs, n: chunk.len(), actions: &acts, old_logp: &logp, advantages: &advs, returns: &rets, old_values: &vals };
+                stats.push(learner.update(&mb, lr));
+            }
+        }
+        state.update += 1;
+        let m = |f: fn(&UpdateStats) -> f64| stats.iter().map(f).sum::<f64>() / stats.len().max(1) as f64;
+        let var = |v: &[f32]| {
+            let mean = v.iter().map(|&x| x as f64).sum::<f64>() / v.len() as f64;
+            v.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / v.len() as f64
+        };
+        let resid: Vec<f32> = ret.iter().zip(&b_val).map(|(r, v)| r - v).collect();
+        let explained = 1.0 - var(&resid) / var(&ret).max(1e-12);
+
+        // the paper's test episode with the mean action, every `test_every_steps`
+        if state.global_step >= state.next_test_step {
+            let ep = test_episode(learner, shared.clone(), cfg.test_max_steps, &tests_dir, state.global_step, cfg.seed)?;
+            state.best_test_distance_m = state.best_test_distance_m.max(ep.distance_m);
+            if ep.lap_time_s.is_some() && state.first_lap_step.is_none() {
+                state.first_lap_step = Some(state.global_step);
+                state.first_lap_wall_s = Some(wall0 + t_start.elapsed().as_secs_f64());
+            }
+            last_test = Some(ep);
+            while state.next_test_step <= state.global_step {
+                state.next_test_step += cfg.test_every_steps;
+            }
+        }
+        state.wall_s = wall0 + t_start.elapsed().as_secs_f64();
+        let sps = batch as f64 / t_update.elapsed().as_secs_f64();
+        let nan = f64::NAN;
+        let row = [
+            state.update as f64, state.global_step as f64, state.wall_s, sps, lr, ep_n as f64,
+            if ep_n > 0 { ep_ret / ep_n as f64 } else { nan }, if ep_n > 0 { ep_len / ep_n as f64 } else { nan }, if ep_n > 0 { ep_dist / ep_n as f64 } else { nan },
+            m(|s| s.policy_loss), m(|s| s.value_loss), m(|s| s.entropy), m(|s| s.approx_kl), m(|s| s.clip_frac), explained,
+            last_test.as_ref().map(|t| t.distance_m).unwrap_or(nan), last_test.as_ref().and_then(|t| t.lap_time_s).unwrap_or(nan),
+        ];
+        {
+            let mut f = std::fs::OpenOptions::new().append(true).open(&progress_path)?;
+            let line: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
+            writeln!(f, "{}", line.join(","))?;
+        }
+        let tags: Vec<(&str, f64)> = [
+            ("charts/learning_rate", row[4]), ("charts/steps_per_s", row[3]), ("charts/episodic_return", row[6]), ("charts/episodic_length", row[7]),
+            ("charts/episode_distance_m", row[8]), ("losses/policy_loss", row[9]), ("losses/value_loss", row[10]), ("losses/entropy", row[11]),
+            ("losses/approx_kl", row[12]), ("losses/clip_frac", row[13]), ("losses/explained_variance", row[14]), ("test/distance_m", row[15]), ("test/lap_time_s", row[16]),
+        ]
+        .into_iter()
+        .collect();
+        tb.scalars(state.global_step, &tags)?;
+        tb.flush()?;
+        bar.set_position(state.global_step);
+        bar.set_message(format!("{:.0} steps/s  test {:.0} m", sps, row[15]));
+        if state.update % cfg.checkpoint_every_updates == 0 {
+            checkpoint(learner, &state, &rng, &ck_dir)?;
+        }
+    }
+    checkpoint(learner, &state, &rng, &ck_dir)?;
+    bar.finish_and_clear();
+    Ok(state)
+}
+
+fn run_files_shared(run: &RunFile) -> Result<Arc<Shared>> {
+    Ok(run.shared()?)
+}
+
+/// Writes the checkpoint folder atomically: into `checkpoint.tmp`, then renamed over `checkpoint`.
+pub fn checkpoint(learner: &dyn Learner, state: &TrainState, rng: &ChaCha8Rng, dir: &Path) -> Result<()> {
+    let mut s = state.clone();
+    (s.rng_seed, s.rng_word_pos) = rng_state(rng);
+    let tmp: PathBuf = dir.with_extension("tmp");
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp)?;
+    }
+    std::fs::create_dir_all(&tmp)?;
+    learner.save(&tmp)?;
+    write_atomic(&tmp.join("state.json"), serde_json::to_string_pretty(&s)?.as_bytes())?;
+    let old = dir.with_extension("old");
+    if dir.exists() {
+        if old.exists() {
+            std::fs::remove_dir_all(&old)?;
+        }
+        std::fs::rename(dir, &old)?;
+    }
+    std::fs::rename(&tmp, dir)?;
+    if old.exists() {
+        std::fs::remove_dir_all(&old)?;
+    }
+    Ok(())
+}
