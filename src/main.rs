@@ -76,6 +76,28 @@ enum Command {
         #[command(subcommand)]
         what: PlotKind,
     },
+    /// Train the PPO agent of a run file into a run folder (progress.csv, TensorBoard events, test
+    /// episodes, checkpoints, plots). Ctrl-C checkpoints and stops; --resume continues.
+    Train {
+        #[arg(long, default_value = "configs/train/paper.toml")]
+        config: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        resume: bool,
+        /// Stop after this many environment steps in this invocation (the run can be resumed).
+        #[arg(long)]
+        max_steps: Option<u64>,
+    },
+    /// Run test episodes with the mean action of a checkpoint; prints distance and lap times and
+    /// records telemetry next to the checkpoint (eval_NNNNN.csv/json).
+    Eval {
+        /// A run folder's checkpoint (runs/NAME/checkpoint).
+        #[arg(long)]
+        checkpoint: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        episodes: usize,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -397,6 +419,47 @@ fn run(cli: Cli) -> Result<()> {
             }
             griplimit::plot::laps::compare(&laps, &out).with_context(|| format!("cannot write {}", out.display()))?;
             println!("wrote {}", out.display());
+            Ok(())
+        }
+        Command::Train { config, out, resume, max_steps } => {
+            let text = std::fs::read_to_string(&config).with_context(|| format!("cannot read {}", config.display()))?;
+            let run = griplimit::env::RunFile::from_toml_str(&text, &config)?;
+            let mut learner = griplimit::ppo::make_learner(&run);
+            let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
+            let s2 = stop.clone();
+            ctrlc::set_handler(move || s2.store(true, std::sync::atomic::Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
+            let state = griplimit::ppo::trainer::train_with_budget(&run, &text, learner.as_mut(), &out, resume, &stop, max_steps)?;
+            griplimit::plot::laps::learning(&out, &out.join("learning.png")).map_err(|e| anyhow::anyhow!("{e}"))?;
+            println!(
+                "{} steps in {} updates, {:.0} s; best test distance {:.0} m; first full lap: {}",
+                state.global_step,
+                state.update,
+                state.wall_s,
+                state.best_test_distance_m,
+                state.first_lap_step.map(|s| format!("at {s} steps")).unwrap_or_else(|| "not yet".into())
+            );
+            println!("wrote {} (progress.csv, events, tests/, checkpoint/, learning.png)", out.display());
+            Ok(())
+        }
+        Command::Eval { checkpoint, episodes } => {
+            let run_dir = checkpoint.parent().context("--checkpoint: expected runs/NAME/checkpoint")?;
+            let cfg_path = run_dir.join("config.toml");
+            let run = griplimit::env::RunFile::load(&cfg_path)?;
+            let mut learner = griplimit::ppo::make_learner(&run);
+            learner.load(&checkpoint)?;
+            let shared = run.shared()?;
+            for k in 0..episodes {
+                let dir = run_dir.join("eval");
+                let ep = griplimit::ppo::trainer::test_episode(learner.as_mut(), shared.clone(), run.ppo.test_max_steps, &dir, k as u64, run.ppo.seed + k as u64)?;
+                println!(
+                    "episode {k}: distance {:.1} m, {}, {} steps, termination {}",
+                    ep.distance_m,
+                    ep.lap_time_s.map(|t| format!("lap time {t:.2} s")).unwrap_or_else(|| "no lap".into()),
+                    ep.steps,
+                    ep.termination
+                );
+            }
+            println!("telemetry in {}", run_dir.join("eval").display());
             Ok(())
         }
         Command::Bench { what: BenchKind::Env { config, steps, instances } } => {

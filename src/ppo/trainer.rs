@@ -124,6 +124,11 @@ pub fn test_episode(learner: &mut dyn Learner, shared: Arc<Shared>, max_steps: u
 
 /// Trains as the run file says, into `out`; with `resume` continues from `out/checkpoint`.
 pub fn train(run: &RunFile, run_text: &str, learner: &mut dyn Learner, out: &Path, resume: bool, stop: &AtomicBool) -> Result<TrainState> {
+    train_with_budget(run, run_text, learner, out, resume, stop, None)
+}
+
+/// [`train`] that also stops (with a checkpoint) once this invocation has taken `budget` steps.
+pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learner, out: &Path, resume: bool, stop: &AtomicBool, budget: Option<u64>) -> Result<TrainState> {
     let cfg: &PpoConfig = &run.ppo;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let ck_dir = out.join("checkpoint");
@@ -176,7 +181,8 @@ pub fn train(run: &RunFile, run_text: &str, learner: &mut dyn Learner, out: &Pat
     let mut flat = Vec::with_capacity(n_envs * obs_dim);
     let mut last_test: Option<EpisodeSummary> = None;
 
-    while state.update < num_updates && !stop.load(Ordering::SeqCst) {
+    let start_step = state.global_step;
+    while state.update < num_updates && !stop.load(Ordering::SeqCst) && budget.is_none_or(|b| state.global_step - start_step < b) {
         let t_update = std::time::Instant::now();
         let lr = cfg.learning_rate(state.global_step);
         let (mut ep_ret, mut ep_len, mut ep_dist, mut ep_n) = (0.0, 0.0, 0.0, 0u64);

@@ -1,0 +1,312 @@
+//! The paper's networks in burn and the PPO update (CleanRL's loss), behind the trainer's
+//! [`Learner`] interface.
+//!
+//! - Pixels: the Mnih et al. (2013) CNN: conv 16 8x8 stride 4, conv 32 4x4 stride 2, linear 256,
+//!   ReLU, shared by a linear policy-mean head and a linear value head (Stable Baselines' CnnPolicy).
+//! - State vectors: separate actor and critic MLPs with tanh (CleanRL's continuous-action PPO).
+//!
+//! Both output a diagonal Gaussian (state-independent learnable log-std) and a value. Flex is burn's
+//! pure-Rust CPU backend; it uses rayon's global pool (all cores unless `RAYON_NUM_THREADS`).
+
+use super::trainer::{ActOut, Learner, Minibatch, UpdateStats};
+use super::PpoConfig;
+use anyhow::{Context, Result};
+use burn::module::{Module, ModuleVisitor, Param, ParamId};
+use burn::nn::conv::{Conv2d, Conv2dConfig};
+use burn::nn::{Initializer, Linear, LinearConfig};
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+
+const LOG_2PI: f32 = 1.837_877_1;
+
+/// A network from flattened observations [B, obs_dim] to (mean [B, 2], value [B, 1]).
+pub trait PolicyNet: Module + Clone + std::fmt::Debug {
+    fn forward(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>);
+    fn log_std(&self) -> Tensor<1>;
+}
+
+fn ortho(d_in: usize, d_out: usize, gain: f64, device: &Device) -> Linear {
+    let mut l = LinearConfig::new(d_in, d_out).init(device);
+    l.weight = Initializer::Orthogonal { gain }.init_with([d_in, d_out], Some(d_in), Some(d_out), device);
+    l.bias = Some(Initializer::Zeros.init([d_out], device));
+    l
+}
+
+/// The Mnih et al. 2013 CNN on `frames` × 84 × 84 inputs.
+#[derive(Module, Debug)]
+pub struct CnnPolicy {
+    conv1: Conv2d,
+    conv2: Conv2d,
+    fc: Linear,
+    pi: Linear,
+    v: Linear,
+    log_std: Param<Tensor<1>>,
+    #[module(skip)]
+    shape: [usize; 3],
+}
+
+impl CnnPolicy {
+    pub fn new(frames: usize, height: usize, width: usize, init_log_std: f64, device: &Device) -> Self {
+        let h1 = (height - 8) / 4 + 1;
+        let w1 = (width - 8) / 4 + 1;
+        let (h2, w2) = ((h1 - 4) / 2 + 1, (w1 - 4) / 2 + 1);
+        Self {
+            conv1: Conv2dConfig::new([frames, 16], [8, 8]).with_stride([4, 4]).init(device),
+            conv2: Conv2dConfig::new([16, 32], [4, 4]).with_stride([2, 2]).init(device),
+            fc: ortho(32 * h2 * w2, 256, 2f64.sqrt(), device),
+            pi: ortho(256, 2, 0.01, device),
+            v: ortho(256, 1, 1.0, device),
+            log_std: Param::from_tensor(Tensor::full([2], init_log_std as f32, device)),
+            shape: [frames, height, width],
+        }
+    }
+}
+
+impl PolicyNet for CnnPolicy {
+    fn forward(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let b = obs.dims()[0];
+        let [f, h, w] = self.shape;
+        let x: Tensor<4> = obs.reshape([b, f, h, w]);
+        let x = burn::tensor::activation::relu(self.conv1.forward(x));
+        let x = burn::tensor::activation::relu(self.conv2.forward(x));
+        let x: Tensor<2> = x.flatten(1, 3);
+        let x = burn::tensor::activation::relu(self.fc.forward(x));
+        (self.pi.forward(x.clone()), self.v.forward(x))
+    }
+    fn log_std(&self) -> Tensor<1> {
+        self.log_std.val()
+    }
+}
+
+/// Separate actor and critic MLPs with tanh hidden layers.
+#[derive(Module, Debug)]
+pub struct MlpPolicy {
+    actor: Vec<Linear>,
+    critic: Vec<Linear>,
+    log_std: Param<Tensor<1>>,
+}
+
+impl MlpPolicy {
+    pub fn new(obs_dim: usize, hidden: &[usize], init_log_std: f64, device: &Device) -> Self {
+        let stack = |out: usize, last_gain: f64| {
+            let mut v = Vec::new();
+            let mut d = obs_dim;
+            for &h in hidden {
+                v.push(ortho(d, h, 2f64.sqrt(), device));
+                d = h;
+            }
+            v.push(ortho(d, out, last_gain, device));
+            v
+        };
+        Self { actor: stack(2, 0.01), critic: stack(1, 1.0), log_std: Param::from_tensor(Tensor::full([2], init_log_std as f32, device)) }
+    }
+}
+
+fn mlp(layers: &[Linear], x: Tensor<2>) -> Tensor<2> {
+    let n = layers.len();
+    let mut x = x;
+    for (i, l) in layers.iter().enumerate() {
+        x = l.forward(x);
+        if i + 1 < n {
+            x = x.tanh();
+        }
+    }
+    x
+}
+
+impl PolicyNet for MlpPolicy {
+    fn forward(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        (mlp(&self.actor, obs.clone()), mlp(&self.critic, obs))
+    }
+    fn log_std(&self) -> Tensor<1> {
+        self.log_std.val()
+    }
+}
+
+/// Forces burn's lazily created parameters to be drawn now, in field order (determinism).
+struct ForceInit;
+impl ModuleVisitor for ForceInit {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let _ = param.val();
+    }
+}
+
+/// Global gradient-norm clipping (PyTorch's `clip_grad_norm_`; burn's own clips each tensor).
+struct GradSqNorm<'a> {
+    grads: &'a GradientsParams,
+    acc: f64,
+}
+impl ModuleVisitor for GradSqNorm<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        if let Some(g) = self.grads.get::<D>(param.id) {
+            self.acc += g.square().sum().into_scalar::<f32>() as f64;
+        }
+    }
+}
+struct GradScale<'a> {
+    grads: &'a mut GradientsParams,
+    scale: f32,
+}
+impl ModuleVisitor for GradScale<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let id: ParamId = param.id;
+        if let Some(g) = self.grads.remove::<D>(id) {
+            self.grads.register::<D>(id, g.mul_scalar(self.scale));
+        }
+    }
+}
+
+fn clip_grad_norm<M: Module>(m: &M, grads: &mut GradientsParams, max_norm: f64) -> f64 {
+    let mut v = GradSqNorm { grads, acc: 0.0 };
+    m.visit(&mut v);
+    let norm = v.acc.sqrt();
+    if norm > max_norm {
+        m.visit(&mut GradScale { grads, scale: (max_norm / (norm + 1e-6)) as f32 });
+    }
+    norm
+}
+
+/// The PPO losses on one minibatch (CleanRL `ppo_continuous_action.py`):
+/// ratio = exp(log π(a|s) − log π_old(a|s)); L_pg = mean(max(−A·ratio, −A·clip(ratio, 1±ε)));
+/// L_v = ½·mean(max((V − R)², (V_old + clip(V − V_old, ±ε_v) − R)²)) (unclipped when ε_v = 0);
+/// loss = L_pg − c_ent·H + c_v·L_v. Returns the loss tensor and the diagnostics.
+pub fn ppo_loss(mean: Tensor<2>, log_std: Tensor<1>, value: Tensor<2>, mb: &Minibatch, cfg: &PpoConfig, device: &Device) -> (Tensor<1>, UpdateStats) {
+    let b = mb.n;
+    let t1 = |v: &[f32]| Tensor::<1>::from_data(TensorData::new(v.to_vec(), [b]), device);
+    let actions: Vec<f32> = mb.actions.iter().flat_map(|a| [a[0], a[1]]).collect();
+    let actions = Tensor::<2>::from_data(TensorData::new(actions, [b, 2]), device);
+    let mut adv: Vec<f32> = mb.advantages.to_vec();
+    if cfg.normalize_advantages && b > 1 {
+        let m = adv.iter().map(|&x| x as f64).sum::<f64>() / b as f64;
+        let sd = (adv.iter().map(|&x| (x as f64 - m).powi(2)).sum::<f64>() / (b - 1) as f64).sqrt();
+        for a in &mut adv {
+            *a = ((*a as f64 - m) / (sd + 1e-8)) as f32;
+        }
+    }
+    let adv = t1(&adv);
+    let ls2: Tensor<2> = log_std.clone().unsqueeze::<2>();
+    let z = (actions - mean) / ls2.clone().exp();
+    let logp: Tensor<1> = (z.square().mul_scalar(-0.5) - ls2 - 0.5 * LOG_2PI).sum_dim(1).reshape([b]);
+    let log_ratio = logp - t1(mb.old_logp);
+    let ratio = log_ratio.clone().exp();
+    let eps = cfg.clip_range as f32;
+    let pg1 = adv.clone().neg() * ratio.clone();
+    let pg2 = adv.neg() * ratio.clone().clamp(1.0 - eps, 1.0 + eps);
+    let pg_loss = pg1.max_pair(pg2).mean();
+    let value: Tensor<1> = value.reshape([b]);
+    let ret = t1(mb.returns);
+    let v_loss = if cfg.vf_clip_range > 0.0 {
+        let old = t1(mb.old_values);
+        let c = cfg.vf_clip_range as f32;
+        let clipped = old.clone() + (value.clone() - old).clamp(-c, c);
+        (value - ret.clone()).square().max_pair((clipped - ret).square()).mean().mul_scalar(0.5)
+    } else {
+        (value - ret).square().mean().mul_scalar(0.5)
+    };
+    let entropy = log_std.add_scalar(0.5 * (1.0 + LOG_2PI)).sum();
+    let lr = log_ratio.detach();
+    let r = ratio.detach();
+    let approx_kl = (lr.clone().exp().sub_scalar(1.0) - lr).mean().into_scalar::<f32>() as f64;
+    let rv: Vec<f32> = r.into_data().try_into_vec::<f32>().unwrap_or_default();
+    let clip_frac = rv.iter().filter(|x| (*x - 1.0).abs() > eps).count() as f64 / b as f64;
+    let stats = UpdateStats {
+        policy_loss: pg_loss.clone().into_scalar::<f32>() as f64,
+        value_loss: v_loss.clone().into_scalar::<f32>() as f64,
+        entropy: entropy.clone().into_scalar::<f32>() as f64,
+        approx_kl,
+        clip_frac,
+    };
+    let loss = pg_loss - entropy.mul_scalar(cfg.ent_coef as f32) + v_loss.mul_scalar(cfg.vf_coef as f32);
+    (loss, stats)
+}
+
+/// A burn network with its Adam optimiser.
+pub struct BurnLearner<M: PolicyNet> {
+    pub model: M,
+    optim: ModuleOptimizer,
+    adam: AdamConfig,
+    device: Device,
+    cfg: PpoConfig,
+    obs_dim: usize,
+}
+
+impl<M: PolicyNet> BurnLearner<M> {
+    /// `build(device)` makes the network; it is seeded with `cfg.seed` and initialised at once.
+    pub fn new(cfg: &PpoConfig, obs_dim: usize, build: impl Fn(&Device) -> M) -> Self {
+        let device = Device::flex().autodiff();
+        device.seed(cfg.seed);
+        let model = build(&device);
+        model.visit(&mut ForceInit);
+        let adam = AdamConfig::new().with_epsilon(cfg.adam_eps as f32);
+        Self { model, optim: adam.init(), adam, device, cfg: cfg.clone(), obs_dim }
+    }
+
+    /// Mean and value on the inference device (no autodiff tape).
+    pub fn infer(&self, obs: &[f32], n: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+        let infer = self.model.valid();
+        let dev = self.device.clone().inner();
+        let x = Tensor::<2>::from_data(TensorData::new(obs.to_vec(), [n, self.obs_dim]), &dev);
+        let (mean, value) = infer.forward(x);
+        let mean = mean.into_data().try_into_vec::<f32>().expect("f32 mean");
+        let value = value.into_data().try_into_vec::<f32>().expect("f32 value");
+        let ls = infer.log_std().into_data().try_into_vec::<f32>().expect("f32 log_std");
+        (mean, value, ls)
+    }
+}
+
+/// log N(a; μ, σ) summed over the two action components.
+pub fn gaussian_logp(a: [f32; 2], mean: [f32; 2], log_std: [f32; 2]) -> f32 {
+    (0..2).map(|k| {
+        let z = (a[k] - mean[k]) / log_std[k].exp();
+        -0.5 * z * z - log_std[k] - 0.5 * LOG_2PI
+    }).sum()
+}
+
+fn normal(rng: &mut ChaCha8Rng) -> f32 {
+    // Box–Muller
+    let u1: f64 = rng.random::<f64>().max(1e-300);
+    let u2: f64 = rng.random::<f64>();
+    ((-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()) as f32
+}
+
+impl<M: PolicyNet> Learner for BurnLearner<M> {
+    fn act(&mut self, obs: &[f32], n: usize, rng: &mut ChaCha8Rng, deterministic: bool) -> ActOut {
+        let (mean, values, ls) = self.infer(obs, n);
+        let mut actions = Vec::with_capacity(n);
+        let mut logp = Vec::with_capacity(n);
+        for i in 0..n {
+            let m = [mean[2 * i], mean[2 * i + 1]];
+            let a = if deterministic { m } else { [m[0] + ls[0].exp() * normal(rng), m[1] + ls[1].exp() * normal(rng)] };
+            logp.push(gaussian_logp(a, m, [ls[0], ls[1]]));
+            actions.push(a);
+        }
+        ActOut { actions, logp, values }
+    }
+
+    fn update(&mut self, mb: &Minibatch, lr: f64) -> UpdateStats {
+        let x = Tensor::<2>::from_data(TensorData::new(mb.obs.to_vec(), [mb.n, self.obs_dim]), &self.device);
+        let (mean, value) = self.model.forward(x);
+        let (loss, stats) = ppo_loss(mean, self.model.log_std(), value, mb, &self.cfg, &self.device);
+        let mut grads = GradientsParams::from_grads(loss.backward(), &self.model);
+        clip_grad_norm(&self.model, &mut grads, self.cfg.max_grad_norm);
+        self.model = self.optim.step(lr, self.model.clone(), grads);
+        stats
+    }
+
+    fn save(&self, dir: &Path) -> Result<()> {
+        self.model.clone().save_file(dir.join("model.bpk")).map_err(|e| anyhow::anyhow!("saving the model: {e:?}"))?;
+        self.optim.save(dir.join("optim.bpk")).map_err(|e| anyhow::anyhow!("saving the optimiser: {e:?}"))?;
+        Ok(())
+    }
+
+    fn load(&mut self, dir: &Path) -> Result<()> {
+        let m = self.model.clone().try_load_file(dir.join("model.bpk")).map_err(|e| anyhow::anyhow!("{}: cannot load the model: {e:?}", dir.join("model.bpk").display()))?;
+        let o = self.adam.init().load(dir.join("optim.bpk")).map_err(|e| anyhow::anyhow!("{}: cannot load the optimiser: {e:?}", dir.join("optim.bpk").display())).context("checkpoint")?;
+        self.model = m;
+        self.optim = o;
+        Ok(())
+    }
+}

@@ -1,0 +1,167 @@
+//! The burn learner: the clipped losses against hand-computed values, a checkpoint round trip, and
+//! PPO solving a small continuous-control task within a test's time.
+
+use burn::tensor::{Device, Tensor, TensorData};
+use griplimit::env::RunFile;
+use griplimit::ppo::gae::gae;
+use griplimit::ppo::model::{BurnLearner, MlpPolicy, gaussian_logp, ppo_loss};
+use griplimit::ppo::trainer::{Learner, Minibatch};
+use griplimit::ppo::PpoConfig;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+
+fn cfg() -> PpoConfig {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml")).unwrap();
+    RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap().ppo
+}
+
+#[test]
+fn clipped_losses_match_hand_computed_values() {
+    let mut c = cfg();
+    c.normalize_advantages = false;
+    let dev = Device::flex();
+    // two samples; mean 0, log_std 0 (σ = 1), values given
+    let mean = Tensor::<2>::from_data(TensorData::new(vec![0.0f32, 0.0, 0.0, 0.0], [2, 2]), &dev);
+    let log_std = Tensor::<1>::from_data(TensorData::new(vec![0.0f32, 0.0], [2]), &dev);
+    let value = Tensor::<2>::from_data(TensorData::new(vec![1.0f32, 0.0], [2, 1]), &dev);
+    let actions = [[0.5f32, 0.0], [0.0, 0.0]];
+    // new log-probs: −0.125 − ln 2π and −ln 2π; old ones chosen so the ratios are e^0.5 and e^−0.1
+    let lp0 = -0.125 - 1.837_877_1f32;
+    let lp1 = -1.837_877_1f32;
+    let old = [lp0 - 0.5, lp1 + 0.1];
+    let adv = [1.0f32, -2.0];
+    let ret = [0.0f32, 1.0];
+    let old_v = [0.5f32, 0.5];
+    let mb = Minibatch { obs: &[], n: 2, actions: &actions, old_logp: &old, advantages: &adv, returns: &ret, old_values: &old_v };
+    let (loss, st) = ppo_loss(mean, log_std, value, &mb, &c, &dev);
+    // policy: sample 0 ratio 1.6487 clipped to 1.2 (A > 0): max(−1.6487, −1.2) = −1.2
+    //         sample 1 ratio 0.9048 (inside): max(1.8097, 1.8097) = 1.8097 → mean 0.30484
+    let r1 = (-0.1f64).exp();
+    let pg = 0.5 * (-1.2 + 2.0 * r1);
+    assert!((st.policy_loss - pg).abs() < 1e-5, "pg {} vs {pg}", st.policy_loss);
+    // value: sample 0 V = 1 (clipped to 0.7): max(1, 0.49) = 1; sample 1 V = 0 (clipped 0.3): max(1, 0.49) = 1
+    assert!((st.value_loss - 0.5).abs() < 1e-6, "v {}", st.value_loss);
+    // entropy of a unit Gaussian in 2-D: 2·(0.5 + 0.5·ln 2π)
+    let h = 2.0 * (0.5 + 0.5 * (2.0 * std::f64::consts::PI).ln());
+    assert!((st.entropy - h).abs() < 1e-5);
+    let total = pg - 0.01 * h + 0.5 * 0.5;
+    assert!((loss.into_scalar::<f32>() as f64 - total).abs() < 1e-5);
+    // clip fraction: one of two ratios is outside 1 ± 0.2
+    assert!((st.clip_frac - 0.5).abs() < 1e-12);
+    // approx KL = mean((r − 1) − ln r)
+    let kl = 0.5 * ((0.5f64.exp() - 1.0 - 0.5) + (r1 - 1.0 + 0.1));
+    assert!((st.approx_kl - kl).abs() < 1e-5);
+    // the CPU log-probability the rollout uses agrees
+    assert!((gaussian_logp([0.5, 0.0], [0.0, 0.0], [0.0, 0.0]) - lp0).abs() < 1e-6);
+}
+
+#[test]
+fn checkpoint_round_trip_gives_the_same_actions() {
+    let c = cfg();
+    let mut a = BurnLearner::new(&c, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d));
+    let obs: Vec<f32> = (0..15).map(|i| (i as f32 * 0.37).sin()).collect();
+    // train a little so the state is not the initial one
+    let acts = vec![[0.3f32, -0.2]; 3];
+    let mb = Minibatch { obs: &obs, n: 3, actions: &acts, old_logp: &[-2.0; 3], advantages: &[1.0, -1.0, 0.5], returns: &[1.0, 0.0, 0.5], old_values: &[0.0; 3] };
+    a.update(&mb, 1e-3);
+    let dir = std::env::temp_dir().join(format!("griplimit-ck-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    a.save(&dir).unwrap();
+    let mut c2 = c.clone();
+    c2.seed = 99; // a differently initialised network
+    let mut b = BurnLearner::new(&c2, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d));
+    let mut r = ChaCha8Rng::seed_from_u64(1);
+    assert_ne!(a.act(&obs, 3, &mut r.clone(), true).actions, b.act(&obs, 3, &mut r.clone(), true).actions);
+    b.load(&dir).unwrap();
+    let (x, y) = (a.act(&obs, 3, &mut r.clone(), false), b.act(&obs, 3, &mut r, false));
+    assert_eq!(x.actions, y.actions);
+    assert_eq!(x.values, y.values);
+    // and the optimiser state came along: one more identical step gives identical networks
+    a.update(&mb, 1e-3);
+    b.update(&mb, 1e-3);
+    let mut r = ChaCha8Rng::seed_from_u64(2);
+    assert_eq!(a.act(&obs, 3, &mut r.clone(), true).actions, b.act(&obs, 3, &mut r, true).actions);
+    // a missing checkpoint is an error naming the file
+    let e = b.load(&dir.join("nothing")).unwrap_err().to_string();
+    assert!(e.contains("model.bpk"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A point mass on a line: x' = x + 0.1·clip(a₀); reward −|x|; 40 steps from x₀ ∈ [−1, 1].
+struct PointMass {
+    x: Vec<f32>,
+    t: Vec<u32>,
+}
+
+#[test]
+fn ppo_solves_a_small_continuous_control_task() {
+    let mut c = cfg();
+    c.lr_start = 3e-3;
+    c.lr_end = 3e-3;
+    c.ent_coef = 0.0;
+    c.minibatch_size = 256;
+    let n_envs = 16;
+    let n_steps = 64;
+    let mut learner = BurnLearner::new(&c, 2, |d| MlpPolicy::new(2, &[32, 32], -0.5, d));
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    use rand::Rng;
+    let mut env = PointMass { x: (0..n_envs).map(|_| rng.random_range(-1.0..1.0)).collect(), t: vec![0; n_envs] };
+    let obs_of = |e: &PointMass| -> Vec<f32> { e.x.iter().zip(&e.t).flat_map(|(&x, &t)| [x, t as f32 / 40.0]).collect() };
+    let eval = |l: &mut BurnLearner<MlpPolicy>| {
+        // mean |x| over the second half of deterministic episodes from ±1
+        let mut total = 0.0;
+        for x0 in [-1.0f32, -0.5, 0.5, 1.0] {
+            let mut x = x0;
+            let mut r = ChaCha8Rng::seed_from_u64(0);
+            for t in 0..40 {
+                let a = l.act(&[x, t as f32 / 40.0], 1, &mut r, true).actions[0][0];
+                x += 0.1 * a.clamp(-1.0, 1.0);
+                if t >= 20 {
+                    total += x.abs();
+                }
+            }
+        }
+        total / 80.0
+    };
+    let before = eval(&mut learner);
+    for _update in 0..40 {
+        let (mut b_obs, mut b_act, mut b_logp, mut b_val, mut b_rew, mut b_done) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..n_steps {
+            let o = obs_of(&env);
+            let a = learner.act(&o, n_envs, &mut rng, false);
+            b_obs.extend_from_slice(&o);
+            for e in 0..n_envs {
+                env.x[e] += 0.1 * a.actions[e][0].clamp(-1.0, 1.0);
+                env.t[e] += 1;
+                b_rew.push(-env.x[e].abs());
+                let done = env.t[e] >= 40;
+                b_done.push(if done { 1.0 } else { 0.0 });
+                if done {
+                    env.x[e] = rng.random_range(-1.0..1.0);
+                    env.t[e] = 0;
+                }
+            }
+            b_act.extend(a.actions);
+            b_logp.extend(a.logp);
+            b_val.extend(a.values);
+        }
+        let last = learner.act(&obs_of(&env), n_envs, &mut rng.clone(), true).values;
+        let (adv, ret) = gae(&b_rew, &b_val, &b_done, &last, n_envs, 0.99, 0.95);
+        let batch = n_envs * n_steps;
+        let mut idx: Vec<usize> = (0..batch).collect();
+        for _ in 0..4 {
+            use rand::seq::SliceRandom;
+            idx.shuffle(&mut rng);
+            for chunk in idx.chunks(c.minibatch_size) {
+                let obs: Vec<f32> = chunk.iter().flat_map(|&i| [b_obs[2 * i], b_obs[2 * i + 1]]).collect();
+                let pick = |v: &[f32]| chunk.iter().map(|&i| v[i]).collect::<Vec<f32>>();
+                let acts: Vec<[f32; 2]> = chunk.iter().map(|&i| b_act[i]).collect();
+                let mb = Minibatch { obs: &obs, n: chunk.len(), actions: &acts, old_logp: &pick(&b_logp), advantages: &pick(&adv), returns: &pick(&ret), old_values: &pick(&b_val) };
+                learner.update(&mb, c.lr_start);
+            }
+        }
+    }
+    let after = eval(&mut learner);
+    assert!(after < 0.1 && after < 0.3 * before, "mean |x| in the second half: before {before}, after {after}");
+}
