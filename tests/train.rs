@@ -1,0 +1,105 @@
+//! `griplimit train` end to end on a tiny state-vector run: logs, TensorBoard, test episodes,
+//! checkpoints, resume without lost or repeated steps, reproducibility, eval.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_griplimit"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR")).env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    c
+}
+
+fn tiny_config(dir: &Path, seed: u64) -> PathBuf {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/oval_state.toml")).unwrap();
+    let text = text
+        .replace("instances = 8", "instances = 2")
+        .replace("max_steps = 1000", "max_steps = 60")
+        .replace("total_steps = 400_000", "total_steps = 256")
+        .replace("n_steps = 256", "n_steps = 32")
+        .replace("minibatch_size = 512", "minibatch_size = 32")
+        .replace("epochs = 10", "epochs = 1")
+        .replace("test_every_steps = 10_000", "test_every_steps = 64")
+        .replace("test_max_steps = 1000", "test_max_steps = 60")
+        .replace("checkpoint_every_updates = 10", "checkpoint_every_updates = 1")
+        .replace("seed = 1", &format!("seed = {seed}"));
+    let p = dir.join(format!("tiny_{seed}.toml"));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn rows(run: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(run.join("progress.csv")).unwrap().lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect()
+}
+
+#[test]
+fn train_logs_checkpoints_resumes_and_reproduces() {
+    let dir = std::env::temp_dir().join(format!("griplimit-train-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = tiny_config(&dir, 5);
+    let run = dir.join("run");
+    // first half: stop after 128 steps (2 updates of 2 × 32)
+    let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "128"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(rows(&run).len(), 2);
+    // a second `train` into the same folder without --resume is refused
+    let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--resume"));
+    // a changed run file cannot resume this run
+    let other = tiny_config(&dir, 6);
+    let out = bin().args(["train", "--resume", "--config"]).arg(&other).arg("--out").arg(&run).output().unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("differs"));
+    // resume to the end
+    let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r = rows(&run);
+    assert_eq!(r.len(), 4);
+    // update numbers 1..4 and steps 64, 128, 192, 256: nothing lost, nothing repeated
+    for (k, row) in r.iter().enumerate() {
+        assert_eq!(row[0] as usize, k + 1);
+        assert_eq!(row[1] as u64, 64 * (k as u64 + 1));
+    }
+    // every diagnostic column is logged
+    let header = std::fs::read_to_string(run.join("progress.csv")).unwrap().lines().next().unwrap().to_string();
+    for c in ["mean_return", "policy_loss", "value_loss", "entropy", "approx_kl", "clip_frac", "explained_variance", "steps_per_s", "learning_rate", "test_distance_m"] {
+        assert!(header.contains(c), "{c}");
+    }
+    let state: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/state.json")).unwrap()).unwrap();
+    assert_eq!(state["global_step"], 256);
+    assert!(run.join("checkpoint/model.bpk").exists() && run.join("checkpoint/optim.bpk").exists());
+    assert!(!run.join("checkpoint.tmp").exists());
+    // TensorBoard scalars
+    let ev = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().contains("tfevents")).unwrap();
+    let sc = griplimit::ppo::tensorboard::read_scalars(&ev).unwrap();
+    let kl: Vec<u64> = sc.iter().filter(|s| s.1 == "losses/approx_kl").map(|s| s.0).collect();
+    assert_eq!(kl, vec![64, 128, 192, 256]);
+    // test episodes every 64 steps, recorded, and the learning plot
+    let tests = std::fs::read_dir(run.join("tests")).unwrap().count();
+    assert!(tests >= 8, "{tests} test files");
+    assert!(run.join("learning.png").exists());
+    // eval of the checkpoint
+    let out = bin().args(["eval", "--checkpoint"]).arg(run.join("checkpoint")).args(["--episodes", "1"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("episode 0: distance"));
+
+    // the same seed and config give the same training: two uninterrupted runs agree bit for bit,
+    // and agree with the interrupted one up to the interruption (after it, the episodes that were in
+    // flight restart as fresh episodes)
+    let same = |a: &Vec<f64>, b: &Vec<f64>| (0..a.len()).filter(|&c| c != 2 && c != 3).all(|c| a[c].to_bits() == b[c].to_bits() || (a[c].is_nan() && b[c].is_nan()));
+    let mut straight = Vec::new();
+    for name in ["run2", "run3"] {
+        let p = dir.join(name);
+        let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&p).output().unwrap();
+        assert!(out.status.success());
+        straight.push(rows(&p));
+    }
+    assert!(r[..2].iter().zip(&straight[0][..2]).all(|(a, b)| same(a, b)), "the interrupted run diverged before the interruption");
+    let (r, r2) = (&straight[0], &straight[1]);
+    for (a, b) in r.iter().zip(r2) {
+        // columns 2 (wall) and 3 (steps/s) are timings
+        for c in (0..a.len()).filter(|&c| c != 2 && c != 3) {
+            assert!(a[c].to_bits() == b[c].to_bits() || (a[c].is_nan() && b[c].is_nan()), "column {c}: {} vs {}", a[c], b[c]);
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
