@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The main job (until the PPO trainer lands): build, drive the baseline driver around Brondehach
-# with telemetry, plot the lap in the paper's layout, render the camera views and the lap, run the
-# physics-fidelity studies, then benchmark physics, camera and environment. Output under runs/main/.
+# The main job: build; drive the baseline driver around Brondehach with telemetry, plot the lap in
+# the paper's layout, render the camera views and the lap, run the physics-fidelity studies; a short
+# PPO training run on Brondehach (state vectors) with its learning and test-lap plots; then the
+# benchmarks. Output under runs/main/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -17,8 +18,12 @@ $g plot episode --telemetry runs/main/brondehach_baseline.csv --track tracks/bro
 for s in tire skidpad braking acceleration step-steer bumps lap; do
   $g study "$s" --out "runs/main/study/$s" > /dev/null
 done
+# a short training run on the default track: the state-vector PPO agent on Brondehach
+rm -rf runs/main/train_brondehach_state
+$g train --config configs/train/brondehach_state.toml --out runs/main/train_brondehach_state --max-steps 150000
 # benchmarks last
 $g bench physics --steps 1000
 $g bench render --views 640
 $g bench env --steps 100
-echo "main job done: runs/main/ (telemetry, lap plot, camera frames, studies/*/summary.md)"
+$g bench ppo --steps 3 --updates 1
+echo "main job done: runs/main/ (training run with learning.png and test_lap.png, baseline telemetry and lap plot, camera frames, studies/*/summary.md)"

@@ -176,3 +176,25 @@ pub fn env(shared: std::sync::Arc<crate::env::Shared>, instances: usize, threads
     };
     Ok(EnvBenchRow { instances, threads: threads.min(instances), steps: steps * instances as u64, wall_s, cpu_s })
 }
+
+/// Gradient steps per second of the learner on random minibatches: returns samples per second.
+pub fn ppo_update(run: &crate::env::RunFile, minibatch: usize, steps: usize) -> f64 {
+    use rand::{Rng, SeedableRng};
+    let mut learner = crate::ppo::make_learner(run);
+    let obs_dim = match run.env.observation {
+        crate::env::ObservationKind::Pixels => run.env.frame_stack * (run.env.width * run.env.height) as usize,
+        crate::env::ObservationKind::State => crate::env::observation::STATE_LEN,
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let obs: Vec<f32> = (0..minibatch * obs_dim).map(|_| rng.random::<f32>()).collect();
+    let acts: Vec<[f32; 2]> = (0..minibatch).map(|_| [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)]).collect();
+    let v: Vec<f32> = (0..minibatch).map(|_| rng.random::<f32>()).collect();
+    let logp = vec![-2.0f32; minibatch];
+    let mb = crate::ppo::trainer::Minibatch { obs: &obs, n: minibatch, actions: &acts, old_logp: &logp, advantages: &v, returns: &v, old_values: &v };
+    learner.update(&mb, 1e-4); // warm-up
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        learner.update(&mb, 1e-4);
+    }
+    (minibatch * steps) as f64 / t0.elapsed().as_secs_f64()
+}

@@ -168,6 +168,18 @@ enum BenchKind {
         #[arg(long)]
         instances: Option<usize>,
     },
+    /// PPO update samples per second (CNN on pixels, MLP on state vectors) and end-to-end training
+    /// steps per second with the run file's settings.
+    Ppo {
+        #[arg(long, default_value = "configs/train/paper.toml")]
+        config: PathBuf,
+        /// Gradient steps per update row.
+        #[arg(long, default_value_t = 5)]
+        steps: usize,
+        /// Training updates for the end-to-end row.
+        #[arg(long, default_value_t = 2)]
+        updates: u64,
+    },
     /// Views per second and per CPU-second of the 84x84 grayscale camera, single and batched.
     Render {
         #[command(flatten)]
@@ -460,6 +472,33 @@ fn run(cli: Cli) -> Result<()> {
                 );
             }
             println!("telemetry in {}", run_dir.join("eval").display());
+            Ok(())
+        }
+        Command::Bench { what: BenchKind::Ppo { config, steps, updates } } => {
+            let text = std::fs::read_to_string(&config).with_context(|| format!("cannot read {}", config.display()))?;
+            let run = griplimit::env::RunFile::from_toml_str(&text, &config)?;
+            let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+            println!("bench ppo: burn 0.22.1 flex backend, {} rayon threads, {} cores, minibatch {}", rayon::current_num_threads(), cores, run.ppo.minibatch_size);
+            println!("{:<44} {:>14}", "row", "samples/s");
+            for (name, obs) in [("update, CNN (Mnih 2013) on 4x84x84", griplimit::env::ObservationKind::Pixels), ("update, MLP on the state vector", griplimit::env::ObservationKind::State)] {
+                let mut r = run.clone();
+                r.env.observation = obs;
+                let sps = griplimit::bench::ppo_update(&r, run.ppo.minibatch_size, steps);
+                println!("{name:<44} {sps:>14.0}");
+            }
+            let dir = std::env::temp_dir().join(format!("griplimit-bench-ppo-{}", std::process::id()));
+            let batch = run.ppo.n_steps * run.env.instances;
+            let mut r = run.clone();
+            r.ppo.total_steps = updates * batch as u64;
+            r.ppo.test_every_steps = u64::MAX / 2;
+            let text2 = format!("{text}\n# bench");
+            let mut learner = griplimit::ppo::make_learner(&r);
+            let stop = std::sync::atomic::AtomicBool::new(false);
+            let t0 = std::time::Instant::now();
+            let st = griplimit::ppo::trainer::train(&r, &text2, learner.as_mut(), &dir, false, &stop)?;
+            let e2e = st.global_step as f64 / t0.elapsed().as_secs_f64();
+            std::fs::remove_dir_all(&dir).ok();
+            println!("{:<44} {:>14.0}", format!("end to end ({:?}, {} instances, {} updates)", run.env.observation, run.env.instances, updates), e2e);
             Ok(())
         }
         Command::Bench { what: BenchKind::Env { config, steps, instances } } => {

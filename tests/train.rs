@@ -76,7 +76,7 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     // test episodes every 64 steps, recorded, and the learning plot
     let tests = std::fs::read_dir(run.join("tests")).unwrap().count();
     assert!(tests >= 8, "{tests} test files");
-    assert!(run.join("learning.png").exists());
+    assert!(run.join("learning.png").exists() && run.join("test_lap.png").exists());
     // eval of the checkpoint
     let out = bin().args(["eval", "--checkpoint"]).arg(run.join("checkpoint")).args(["--episodes", "1"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -144,7 +144,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         write_atomic(&out.join("config.toml"), run_text.as_bytes())?;
         let r = ChaCha8Rng::seed_from_u64(cfg.seed);
         let (seed, pos) = rng_state(&r);
-        TrainState { global_step: 0, update: 0, next_test_step: 0, rng_seed: seed, rng_word_pos: pos, env_seed: cfg.seed.wrapping_mul(1000), episodes: 0, best_test_distance_m: 0.0, first_lap_step: None, first_lap_wall_s: None, wall_s: 0.0 }
+        TrainState { global_step: 0, update: 0, next_test_step: cfg.test_every_steps, rng_seed: seed, rng_word_pos: pos, env_seed: cfg.seed.wrapping_mul(1000), episodes: 0, best_test_distance_m: 0.0, first_lap_step: None, first_lap_wall_s: None, wall_s: 0.0 }
     };
     let shared = run_files_shared(run)?;
     let n_envs = run.env.instances;
@@ -269,6 +269,10 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
                 state.first_lap_step = Some(state.global_step);
                 state.first_lap_wall_s = Some(wall0 + t_start.elapsed().as_secs_f64());
             }
+            // the plot of the latest test lap, in the paper's layout
+            if let Ok(samples) = crate::telemetry::read_csv(&tests_dir.join(format!("test_{:010}.csv", state.global_step))) {
+                crate::plot::laps::episode(&samples, &shared.track, shared.car.tire.radius_m, &out.join("test_lap.png"))?;
+            }
             last_test = Some(ep);
             while state.next_test_step <= state.global_step {
                 state.next_test_step += cfg.test_every_steps;
@@ -301,6 +305,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         bar.set_message(format!("{:.0} steps/s  test {:.0} m", sps, row[15]));
         if state.update % cfg.checkpoint_every_updates == 0 {
             checkpoint(learner, &state, &rng, &ck_dir)?;
+            crate::plot::laps::learning(out, &out.join("learning.png")).map_err(|e| anyhow::anyhow!("learning plot: {e}"))?;
         }
     }
     checkpoint(learner, &state, &rng, &ck_dir)?;
