@@ -5,19 +5,12 @@ use griplimit::sim::{Sim, SimConfig, StartState};
 use griplimit::study::manoeuvres::{launch, skidpad, step_steer, stop};
 use griplimit::study::qss::{self, Envelope};
 use griplimit::track::Track;
-use griplimit::vehicle::{CarSpec, Controls};
+use griplimit::vehicle::Controls;
 use std::path::Path;
 use std::sync::Arc;
 
-fn root(p: &str) -> String {
-    format!("{}/{p}", env!("CARGO_MANIFEST_DIR"))
-}
-fn track(name: &str) -> Arc<Track> {
-    Arc::new(Track::load(Path::new(&root(&format!("tracks/{name}.toml")))).unwrap())
-}
-fn car() -> CarSpec {
-    CarSpec::load(Path::new(&root("configs/cars/155-dtm.toml"))).unwrap()
-}
+mod common;
+use common::{car, root, track};
 
 #[test]
 fn skidpad_maximum_agrees_with_the_tire_layer() {

@@ -77,6 +77,14 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     let tests = std::fs::read_dir(run.join("tests")).unwrap().count();
     assert!(tests >= 8, "{tests} test files");
     assert!(run.join("learning.png").exists() && run.join("test_lap.png").exists());
+    // the learning plot from the recorded run, as SVG; and a run folder without progress is refused
+    let svg = dir.join("learning.svg");
+    let out = bin().args(["plot", "learning", "--run"]).arg(&run).arg("--out").arg(&svg).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("Distance reached by the test episode") && text.contains("training steps"));
+    let out = bin().args(["plot", "learning", "--run"]).arg(&dir).arg("--out").arg(&svg).output().unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("progress.csv"));
     // eval of the checkpoint
     let out = bin().args(["eval", "--checkpoint"]).arg(run.join("checkpoint")).args(["--episodes", "1"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -3,20 +3,11 @@
 
 use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
 use griplimit::sim::{Sim, SimConfig, StartState};
-use griplimit::track::Track;
 use griplimit::vehicle::{CarSpec, Controls};
 use std::path::Path;
-use std::sync::Arc;
 
-fn root(p: &str) -> String {
-    format!("{}/{p}", env!("CARGO_MANIFEST_DIR"))
-}
-fn track(name: &str) -> Arc<Track> {
-    Arc::new(Track::load(Path::new(&root(&format!("tracks/{name}.toml")))).unwrap())
-}
-fn car() -> CarSpec {
-    CarSpec::load(Path::new(&root("configs/cars/155-dtm.toml"))).unwrap()
-}
+mod common;
+use common::{car, root, track};
 
 #[test]
 fn static_wheel_loads_sum_to_weight() {

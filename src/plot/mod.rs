@@ -166,11 +166,6 @@ where
 /// Draws `panels` on a `rows` × `cols` grid into `path` (`.png` or `.svg`), `width` × `height` pixels.
 pub fn save(path: &Path, width: u32, height: u32, rows: usize, cols: usize, panels: &[Panel]) -> std::io::Result<()> {
     register_fonts();
-    if let Some(dir) = path.parent() {
-        if !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(dir)?;
-        }
-    }
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     match ext.as_str() {
         "svg" => {
@@ -181,9 +176,7 @@ pub fn save(path: &Path, width: u32, height: u32, rows: usize, cols: usize, pane
         "png" => {
             let mut buf = vec![0u8; (width * height * 3) as usize];
             draw_all(BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area(), rows, cols, panels).map_err(std::io::Error::other)?;
-            let mut tmp = path.as_os_str().to_owned();
-            tmp.push(".tmp");
-            let tmp = std::path::PathBuf::from(tmp);
+            let tmp = crate::telemetry::temp_beside(path)?;
             crate::render::output::write_png(&tmp, width, height, 3, &buf)?;
             std::fs::rename(&tmp, path)
         }

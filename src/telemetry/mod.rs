@@ -84,14 +84,7 @@ impl CsvWriter {
 
     /// A writer with `extra` columns after [`COLUMNS`] (filled by [`CsvWriter::write_with_extra`]).
     pub fn create_with_extra(path: &Path, extra: &[&str]) -> std::io::Result<Self> {
-        if let Some(dir) = path.parent() {
-            if !dir.as_os_str().is_empty() {
-                std::fs::create_dir_all(dir)?;
-            }
-        }
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(".tmp");
-        let tmp = PathBuf::from(tmp);
+        let tmp = temp_beside(path)?;
         let mut out = BufWriter::new(File::create(&tmp)?);
         let mut header = COLUMNS.join(",");
         for e in extra {
@@ -246,6 +239,18 @@ impl Recorder {
 
 /// Writes `bytes` to `path` via a temporary file and a rename, so readers never see half a file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = temp_beside(path)?;
+    {
+        let mut f = File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// Creates the parent folder of `path` and returns `path` with `.tmp` appended: where a file is
+/// written before it is renamed into place.
+pub fn temp_beside(path: &Path) -> std::io::Result<PathBuf> {
     if let Some(dir) = path.parent() {
         if !dir.as_os_str().is_empty() {
             std::fs::create_dir_all(dir)?;
@@ -253,11 +258,5 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     }
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    {
-        let mut f = File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
+    Ok(PathBuf::from(tmp))
 }
