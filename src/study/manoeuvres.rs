@@ -6,7 +6,7 @@ use crate::driver::{BaselineConfig, BaselineDriver, Driver, pure_pursuit};
 use crate::plot::{Panel, Series, save};
 use crate::sim::{Sim, SimConfig, StartState};
 use crate::telemetry::Sample;
-use crate::track::{SegmentKind, Track};
+use crate::track::Track;
 use crate::vehicle::{CarSpec, Controls};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -561,9 +561,4 @@ pub fn run(name: &str, car: &CarSpec, track: Option<Arc<Track>>, sim_cfg: &SimCo
         }
         other => anyhow::bail!("unknown study {other:?}; expected one of {}", super::STUDIES.join(", ")),
     }
-}
-
-/// Whether a track's first segment is a straight long enough for straight-line studies.
-pub fn has_long_straight(track: &Track, min_m: f64) -> bool {
-    track.segments.first().is_some_and(|s| s.kind == SegmentKind::Straight && s.length_m >= min_m)
 }
