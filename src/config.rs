@@ -53,6 +53,26 @@ pub fn load_toml<T: DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
     parse_toml(&text, path)
 }
 
+/// A file type whose values are range-checked after parsing.
+pub trait Validate: DeserializeOwned {
+    /// Checks every value; the error names `file` and the field.
+    fn validate(&self, file: &Path) -> Result<(), ConfigError>;
+
+    /// Reads, parses and validates a file.
+    fn load(path: &Path) -> Result<Self, ConfigError> {
+        let v: Self = load_toml(path)?;
+        v.validate(path)?;
+        Ok(v)
+    }
+
+    /// Parses and validates TOML text (`file` is only used in messages).
+    fn from_toml_str(text: &str, file: &Path) -> Result<Self, ConfigError> {
+        let v: Self = parse_toml(text, file)?;
+        v.validate(file)?;
+        Ok(v)
+    }
+}
+
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;

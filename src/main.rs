@@ -2,6 +2,7 @@
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
+use griplimit::config::Validate;
 use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
 use griplimit::sim::{Sim, SimConfig, StartState};
 use griplimit::telemetry::{EpisodeSummary, Recorder};

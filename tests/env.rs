@@ -1,5 +1,6 @@
 //! The racing environment: reward, every termination reason, seeds, auto-reset, VecEnv = N envs.
 
+use griplimit::config::Validate;
 use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
 use griplimit::env::{Env, EnvFile, Observation, Shared, Termination, VecEnv};
 use std::path::Path;

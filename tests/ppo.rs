@@ -1,6 +1,7 @@
 //! The burn learner: the clipped losses against hand-computed values, a checkpoint round trip, and
 //! PPO solving a small continuous-control task within a test's time.
 
+use griplimit::config::Validate;
 use burn::tensor::{Device, Tensor, TensorData};
 use griplimit::env::RunFile;
 use griplimit::ppo::gae::gae;

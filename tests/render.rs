@@ -1,6 +1,7 @@
 //! The offscreen camera on lavapipe (or a GPU): shape, determinism, and that the picture follows
 //! the car. Needs a Vulkan driver (Debian: mesa-vulkan-drivers), which scripts/setup.sh installs.
 
+use griplimit::config::Validate;
 use griplimit::render::{CameraPose, ImageFormat, RenderConfig, Renderer, camera_pose};
 use griplimit::sim::{Sim, SimConfig, StartState};
 use griplimit::track::Track;

@@ -1,5 +1,6 @@
 //! The Pacejka layer on its own.
 
+use griplimit::config::Validate;
 use griplimit::vehicle::CarSpec;
 use std::path::Path;
 

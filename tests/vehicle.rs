@@ -1,6 +1,7 @@
 //! The car: static loads, rest, braking and wheel lock, ABS, damage, determinism, the baseline lap,
 //! malformed car files.
 
+use griplimit::config::Validate;
 use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
 use griplimit::sim::{Sim, SimConfig, StartState};
 use griplimit::vehicle::{CarSpec, Controls};

@@ -15,7 +15,7 @@ pub use observation::BoxSpace;
 pub use reward::Termination;
 pub use vec_env::VecEnv;
 
-use crate::config::{ConfigError, load_toml};
+use crate::config::{ConfigError, Validate};
 use crate::sim::SimConfig;
 use crate::track::Track;
 use crate::vehicle::CarSpec;
@@ -35,25 +35,15 @@ pub struct RunFile {
 /// The old name of [`RunFile`].
 pub type EnvFile = RunFile;
 
-impl RunFile {
-    pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let f: RunFile = load_toml(path)?;
-        f.validate(path)?;
-        Ok(f)
-    }
-
-    /// Parses run-file text (`file` is only used in messages).
-    pub fn from_toml_str(text: &str, file: &Path) -> Result<Self, ConfigError> {
-        let f: RunFile = crate::config::parse_toml(text, file)?;
-        f.validate(file)?;
-        Ok(f)
-    }
-
+impl Validate for RunFile {
     fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         self.env.validate(file)?;
         self.reward.validate(file)?;
         self.ppo.validate(file)
     }
+}
+
+impl RunFile {
 
     /// Loads the track, car and stepping files it names and builds what the instances share.
     pub fn shared(&self) -> Result<Arc<Shared>, ConfigError> {

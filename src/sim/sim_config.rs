@@ -1,4 +1,4 @@
-use crate::config::{Check, ConfigError, load_toml, parse_toml};
+use crate::config::{Check, ConfigError, Validate};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -16,18 +16,8 @@ pub struct SimConfig {
     pub gravity_mps2: f64,
 }
 
-impl SimConfig {
-    pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let c: SimConfig = load_toml(path)?;
-        c.validate(path)?;
-        Ok(c)
-    }
-    pub fn from_toml_str(text: &str, file: &Path) -> Result<Self, ConfigError> {
-        let c: SimConfig = parse_toml(text, file)?;
-        c.validate(file)?;
-        Ok(c)
-    }
-    pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+impl Validate for SimConfig {
+    fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         let ck = Check { file };
         ck.range("physics_dt_s", self.physics_dt_s, 1e-4, 0.02)?;
         ck.range("substeps", self.substeps as f64, 1.0, 1000.0)?;
@@ -35,6 +25,9 @@ impl SimConfig {
         ck.range("gravity_mps2", self.gravity_mps2, 0.0, 100.0)?;
         Ok(())
     }
+}
+
+impl SimConfig {
     /// Control period, s.
     pub fn control_dt_s(&self) -> f64 {
         self.physics_dt_s * self.substeps as f64

@@ -2,7 +2,7 @@
 //! ("Car files"); unknown keys are errors.
 
 use super::tire::PacejkaCoefficients;
-use crate::config::{Check, ConfigError, load_toml};
+use crate::config::{Check, ConfigError, Validate};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -211,21 +211,9 @@ pub struct DamageSpec {
     pub drag_damage_scale: f64,
 }
 
-impl CarSpec {
-    pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let spec: CarSpec = load_toml(path)?;
-        spec.validate(path)?;
-        Ok(spec)
-    }
-
-    pub fn from_toml_str(text: &str, file: &Path) -> Result<Self, ConfigError> {
-        let spec: CarSpec = crate::config::parse_toml(text, file)?;
-        spec.validate(file)?;
-        Ok(spec)
-    }
-
+impl Validate for CarSpec {
     /// Checks every value's range; the error names the field.
-    pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+    fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         let ck = Check { file };
         let b = &self.body;
         ck.positive("body.sprung_mass_kg", b.sprung_mass_kg)?;
@@ -332,7 +320,9 @@ impl CarSpec {
         ck.range("camera.fov_deg", self.camera.fov_deg, 10.0, 150.0)?;
         Ok(())
     }
+}
 
+impl CarSpec {
     /// Total mass (sprung + four unsprung), kg.
     pub fn total_mass_kg(&self) -> f64 {
         self.body.sprung_mass_kg + 2.0 * (self.suspension.front.unsprung_mass_kg + self.suspension.rear.unsprung_mass_kg)

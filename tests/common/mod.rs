@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+use griplimit::config::Validate;
 use griplimit::track::Track;
 use griplimit::vehicle::CarSpec;
 use std::path::Path;
