@@ -166,3 +166,25 @@ fn ppo_solves_a_small_continuous_control_task() {
     let after = eval(&mut learner);
     assert!(after < 0.1 && after < 0.3 * before, "mean |x| in the second half: before {before}, after {after}");
 }
+
+#[test]
+fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value() {
+    use griplimit::ppo::model::{CnnPolicy, PolicyNet};
+    let c = cfg();
+    let mut l = BurnLearner::new(&c, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, d));
+    let obs: Vec<f32> = (0..2 * 4 * 84 * 84).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
+    let mut r = ChaCha8Rng::seed_from_u64(0);
+    let a = l.act(&obs, 2, &mut r, true);
+    assert_eq!(a.actions.len(), 2);
+    assert_eq!(a.values.len(), 2);
+    // deterministic and different for different frames
+    let b = l.act(&obs, 2, &mut r, true);
+    assert_eq!(a.actions, b.actions);
+    assert_ne!(a.values[0], a.values[1]);
+    // one update runs and changes the policy
+    let acts = vec![[0.5f32, -0.5]; 2];
+    let mb = Minibatch { obs: &obs, n: 2, actions: &acts, old_logp: &[-2.0, -2.0], advantages: &[1.0, -1.0], returns: &[1.0, 0.0], old_values: &[0.0, 0.0] };
+    l.update(&mb, 1e-3);
+    assert_ne!(l.act(&obs, 2, &mut r, true).actions, a.actions);
+    let _ = l.model.log_std();
+}

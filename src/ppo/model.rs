@@ -46,6 +46,9 @@ pub struct CnnPolicy {
     log_std: Param<Tensor<1>>,
     #[module(skip)]
     shape: [usize; 3],
+    /// The first layer as space-to-depth by 4 then a 2x2 conv on 16·frames channels (see `new`).
+    #[module(skip)]
+    space_to_depth: bool,
 }
 
 impl CnnPolicy {
@@ -53,14 +56,24 @@ impl CnnPolicy {
         let h1 = (height - 8) / 4 + 1;
         let w1 = (width - 8) / 4 + 1;
         let (h2, w2) = ((h1 - 4) / 2 + 1, (w1 - 4) / 2 + 1);
+        // An 8x8 convolution at stride 4 is exactly a 2x2 convolution at stride 1 on the input
+        // rearranged into 4x4 blocks (space-to-depth): the same function class, but flex runs it
+        // through its fast path instead of the direct loop it uses for ≤ 4 input channels.
+        let s2d = height % 4 == 0 && width % 4 == 0;
+        let conv1 = if s2d {
+            Conv2dConfig::new([frames * 16, 16], [2, 2]).init(device)
+        } else {
+            Conv2dConfig::new([frames, 16], [8, 8]).with_stride([4, 4]).init(device)
+        };
         Self {
-            conv1: Conv2dConfig::new([frames, 16], [8, 8]).with_stride([4, 4]).init(device),
+            conv1,
             conv2: Conv2dConfig::new([16, 32], [4, 4]).with_stride([2, 2]).init(device),
             fc: ortho(32 * h2 * w2, 256, 2f64.sqrt(), device),
             pi: ortho(256, 2, 0.01, device),
             v: ortho(256, 1, 1.0, device),
             log_std: Param::from_tensor(Tensor::full([2], init_log_std as f32, device)),
             shape: [frames, height, width],
+            space_to_depth: s2d,
         }
     }
 }
@@ -69,7 +82,12 @@ impl PolicyNet for CnnPolicy {
     fn forward(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         let b = obs.dims()[0];
         let [f, h, w] = self.shape;
-        let x: Tensor<4> = obs.reshape([b, f, h, w]);
+        let x: Tensor<4> = if self.space_to_depth {
+            let x: Tensor<6> = obs.reshape([b, f, h / 4, 4, w / 4, 4]);
+            x.permute([0, 1, 3, 5, 2, 4]).reshape([b, f * 16, h / 4, w / 4])
+        } else {
+            obs.reshape([b, f, h, w])
+        };
         let x = burn::tensor::activation::relu(self.conv1.forward(x));
         let x = burn::tensor::activation::relu(self.conv2.forward(x));
         let x: Tensor<2> = x.flatten(1, 3);
