@@ -109,7 +109,7 @@ fn plot_episode_and_compare_from_recorded_drives() {
     let a = dir.join("a.csv");
     let out = bin().args(["drive", "--track", "tracks/oval.toml", "--telemetry"]).arg(&a).output().unwrap();
     assert!(out.status.success());
-    // a second lap record: the same drive with the ABS car file is not needed; a two-lap drive's file
+    // a second record to compare with: a two-lap drive
     let b = dir.join("b.csv");
     let out = bin().args(["drive", "--track", "tracks/oval.toml", "--laps", "2", "--telemetry"]).arg(&b).output().unwrap();
     assert!(out.status.success());

@@ -146,7 +146,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let (seed, pos) = rng_state(&r);
         TrainState { global_step: 0, update: 0, next_test_step: cfg.test_every_steps, rng_seed: seed, rng_word_pos: pos, env_seed: cfg.seed.wrapping_mul(1000), episodes: 0, best_test_distance_m: 0.0, first_lap_step: None, first_lap_wall_s: None, wall_s: 0.0 }
     };
-    let shared = run_files_shared(run)?;
+    let shared = run.shared()?;
     let n_envs = run.env.instances;
     let threads = if cfg.env_threads == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { cfg.env_threads };
     let mut venv = VecEnv::new(shared.clone(), n_envs, threads)?;
@@ -311,10 +311,6 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
     checkpoint(learner, &state, &rng, &ck_dir)?;
     bar.finish_and_clear();
     Ok(state)
-}
-
-fn run_files_shared(run: &RunFile) -> Result<Arc<Shared>> {
-    Ok(run.shared()?)
 }
 
 /// Writes the checkpoint folder atomically: into `checkpoint.tmp`, then renamed over `checkpoint`.
