@@ -177,14 +177,19 @@ pub fn env(shared: std::sync::Arc<crate::env::Shared>, instances: usize, threads
     Ok(EnvBenchRow { instances, threads: threads.min(instances), steps: steps * instances as u64, wall_s, cpu_s })
 }
 
-/// Gradient steps per second of the learner on random minibatches: returns samples per second.
-pub fn ppo_update(run: &crate::env::RunFile, minibatch: usize, steps: usize) -> f64 {
-    use rand::{Rng, SeedableRng};
-    let mut learner = crate::ppo::make_learner(run);
-    let obs_dim = match run.env.observation {
+fn obs_dim(run: &crate::env::RunFile) -> usize {
+    match run.env.observation {
         crate::env::ObservationKind::Pixels => run.env.frame_stack * (run.env.width * run.env.height) as usize,
         crate::env::ObservationKind::State => crate::env::observation::STATE_LEN,
-    };
+    }
+}
+
+/// Gradient steps per second of the learner on `backend` on random minibatches: returns samples
+/// per second.
+pub fn ppo_update(run: &crate::env::RunFile, backend: crate::ppo::BackendKind, minibatch: usize, steps: usize) -> anyhow::Result<f64> {
+    use rand::{Rng, SeedableRng};
+    let mut learner = crate::ppo::make_learner(run, backend)?;
+    let obs_dim = obs_dim(run);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     let obs: Vec<f32> = (0..minibatch * obs_dim).map(|_| rng.random::<f32>()).collect();
     let acts: Vec<[f32; 2]> = (0..minibatch).map(|_| [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)]).collect();
@@ -196,5 +201,23 @@ pub fn ppo_update(run: &crate::env::RunFile, minibatch: usize, steps: usize) -> 
     for _ in 0..steps {
         learner.update(&mb, 1e-4);
     }
-    (minibatch * steps) as f64 / t0.elapsed().as_secs_f64()
+    Ok((minibatch * steps) as f64 / t0.elapsed().as_secs_f64())
+}
+
+/// Policy evaluations per second (the rollout's forward pass, no gradients) on batches of `batch`
+/// stacked frames: returns frames per second.
+pub fn ppo_inference(run: &crate::env::RunFile, backend: crate::ppo::BackendKind, batch: usize, calls: usize) -> anyhow::Result<f64> {
+    use rand::{Rng, SeedableRng};
+    let mut r = run.clone();
+    r.env.observation = crate::env::ObservationKind::Pixels;
+    let mut learner = crate::ppo::make_learner(&r, backend)?;
+    let obs_dim = obs_dim(&r);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let obs: Vec<f32> = (0..batch * obs_dim).map(|_| rng.random::<f32>()).collect();
+    learner.act(&obs, batch, &mut rng, false); // warm-up
+    let t0 = Instant::now();
+    for _ in 0..calls {
+        learner.act(&obs, batch, &mut rng, false);
+    }
+    Ok((batch * calls) as f64 / t0.elapsed().as_secs_f64())
 }

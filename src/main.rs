@@ -4,6 +4,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 use griplimit::config::Validate;
 use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
+use griplimit::ppo::BackendKind;
 use griplimit::sim::{Sim, SimConfig, StartState};
 use griplimit::telemetry::{EpisodeSummary, Recorder};
 use griplimit::track::Track;
@@ -89,6 +90,9 @@ enum Command {
         /// Stop after this many environment steps in this invocation (the run can be resumed).
         #[arg(long)]
         max_steps: Option<u64>,
+        /// The learner's burn backend (README "Choosing the backend").
+        #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
+        backend: BackendKind,
     },
     /// Run test episodes with the mean action of a checkpoint; prints distance and lap times and
     /// records telemetry next to the checkpoint (eval_NNNNN.csv/json).
@@ -98,6 +102,9 @@ enum Command {
         checkpoint: PathBuf,
         #[arg(long, default_value_t = 1)]
         episodes: usize,
+        /// The learner's burn backend.
+        #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
+        backend: BackendKind,
     },
     /// Benchmarks.
     Bench {
@@ -180,6 +187,9 @@ enum BenchKind {
         /// Training updates for the end-to-end row.
         #[arg(long, default_value_t = 2)]
         updates: u64,
+        /// Backends to measure (default: every one compiled in that works here).
+        #[arg(long, value_enum)]
+        backend: Vec<BackendKind>,
     },
     /// Views per second and per CPU-second of the 84x84 grayscale camera, single and batched.
     Render {
@@ -434,10 +444,11 @@ fn run(cli: Cli) -> Result<()> {
             println!("wrote {}", out.display());
             Ok(())
         }
-        Command::Train { config, out, resume, max_steps } => {
+        Command::Train { config, out, resume, max_steps, backend } => {
             let text = std::fs::read_to_string(&config).with_context(|| format!("cannot read {}", config.display()))?;
             let run = griplimit::env::RunFile::from_toml_str(&text, &config)?;
-            let mut learner = griplimit::ppo::make_learner(&run);
+            let mut learner = griplimit::ppo::make_learner(&run, backend)?;
+            eprintln!("train: learner on burn backend {} ({} threads)", learner.backend().name(), learner.backend().threads());
             let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
             let s2 = stop.clone();
             ctrlc::set_handler(move || s2.store(true, std::sync::atomic::Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
@@ -454,11 +465,11 @@ fn run(cli: Cli) -> Result<()> {
             println!("wrote {} (progress.csv, events, tests/, checkpoint/, learning.png)", out.display());
             Ok(())
         }
-        Command::Eval { checkpoint, episodes } => {
+        Command::Eval { checkpoint, episodes, backend } => {
             let run_dir = checkpoint.parent().context("--checkpoint: expected runs/NAME/checkpoint")?;
             let cfg_path = run_dir.join("config.toml");
             let run = griplimit::env::RunFile::load(&cfg_path)?;
-            let mut learner = griplimit::ppo::make_learner(&run);
+            let mut learner = griplimit::ppo::make_learner(&run, backend)?;
             learner.load(&checkpoint)?;
             let shared = run.shared()?;
             for k in 0..episodes {
@@ -475,31 +486,42 @@ fn run(cli: Cli) -> Result<()> {
             println!("telemetry in {}", run_dir.join("eval").display());
             Ok(())
         }
-        Command::Bench { what: BenchKind::Ppo { config, steps, updates } } => {
+        Command::Bench { what: BenchKind::Ppo { config, steps, updates, backend } } => {
             let text = std::fs::read_to_string(&config).with_context(|| format!("cannot read {}", config.display()))?;
             let run = griplimit::env::RunFile::from_toml_str(&text, &config)?;
             let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-            println!("bench ppo: burn 0.22.1 flex backend, {} rayon threads, {} cores, minibatch {}", rayon::current_num_threads(), cores, run.ppo.minibatch_size);
-            println!("{:<44} {:>14}", "row", "samples/s");
-            for (name, obs) in [("update, CNN (Mnih 2013) on 4x84x84", griplimit::env::ObservationKind::Pixels), ("update, MLP on the state vector", griplimit::env::ObservationKind::State)] {
+            let backends: Vec<BackendKind> = if backend.is_empty() {
+                BackendKind::compiled().iter().copied().filter(|b| b.resolve().is_ok()).collect()
+            } else {
+                backend
+            };
+            println!("bench ppo: burn 0.22.1, {} cores, minibatch {}, {} ({} instances, {} epochs of {} steps)", cores, run.ppo.minibatch_size, config.display(), run.env.instances, run.ppo.epochs, run.ppo.n_steps);
+            println!("{:<10} {:>8} {:<46} {:>12}", "backend", "threads", "row", "per second");
+            for b in backends {
+                let rb = b.resolve()?;
+                for (name, obs) in [("update, CNN (Mnih 2013) on 4x84x84: samples", griplimit::env::ObservationKind::Pixels), ("update, MLP on the state vector: samples", griplimit::env::ObservationKind::State)] {
+                    let mut r = run.clone();
+                    r.env.observation = obs;
+                    let sps = griplimit::bench::ppo_update(&r, rb, run.ppo.minibatch_size, steps)?;
+                    println!("{:<10} {:>8} {name:<46} {sps:>12.0}", rb.name(), rb.threads());
+                }
+                let inf = griplimit::bench::ppo_inference(&run, rb, run.env.instances, steps * 10)?;
+                println!("{:<10} {:>8} {:<46} {inf:>12.0}", rb.name(), rb.threads(), format!("inference, CNN, batch {}: frames", run.env.instances));
+                let dir = std::env::temp_dir().join(format!("griplimit-bench-ppo-{}", std::process::id()));
+                std::fs::remove_dir_all(&dir).ok();
+                let batch = run.ppo.n_steps * run.env.instances;
                 let mut r = run.clone();
-                r.env.observation = obs;
-                let sps = griplimit::bench::ppo_update(&r, run.ppo.minibatch_size, steps);
-                println!("{name:<44} {sps:>14.0}");
+                r.ppo.total_steps = updates * batch as u64;
+                r.ppo.test_every_steps = u64::MAX / 2;
+                let text2 = format!("{text}\n# bench");
+                let mut learner = griplimit::ppo::make_learner(&r, rb)?;
+                let stop = std::sync::atomic::AtomicBool::new(false);
+                let t0 = std::time::Instant::now();
+                let st = griplimit::ppo::trainer::train(&r, &text2, learner.as_mut(), &dir, false, &stop)?;
+                let e2e = st.global_step as f64 / t0.elapsed().as_secs_f64();
+                std::fs::remove_dir_all(&dir).ok();
+                println!("{:<10} {:>8} {:<46} {e2e:>12.0}", rb.name(), rb.threads(), format!("end to end, {:?}, {} updates: env steps", run.env.observation, updates));
             }
-            let dir = std::env::temp_dir().join(format!("griplimit-bench-ppo-{}", std::process::id()));
-            let batch = run.ppo.n_steps * run.env.instances;
-            let mut r = run.clone();
-            r.ppo.total_steps = updates * batch as u64;
-            r.ppo.test_every_steps = u64::MAX / 2;
-            let text2 = format!("{text}\n# bench");
-            let mut learner = griplimit::ppo::make_learner(&r);
-            let stop = std::sync::atomic::AtomicBool::new(false);
-            let t0 = std::time::Instant::now();
-            let st = griplimit::ppo::trainer::train(&r, &text2, learner.as_mut(), &dir, false, &stop)?;
-            let e2e = st.global_step as f64 / t0.elapsed().as_secs_f64();
-            std::fs::remove_dir_all(&dir).ok();
-            println!("{:<44} {:>14.0}", format!("end to end ({:?}, {} instances, {} updates)", run.env.observation, run.env.instances, updates), e2e);
             Ok(())
         }
         Command::Bench { what: BenchKind::Env { config, steps, instances } } => {

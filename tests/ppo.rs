@@ -2,12 +2,12 @@
 //! PPO solving a small continuous-control task within a test's time.
 
 use griplimit::config::Validate;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Tensor, TensorData};
 use griplimit::env::RunFile;
 use griplimit::ppo::gae::gae;
 use griplimit::ppo::model::{BurnLearner, MlpPolicy, gaussian_logp, ppo_loss};
 use griplimit::ppo::trainer::{Learner, Minibatch};
-use griplimit::ppo::PpoConfig;
+use griplimit::ppo::{BackendKind, PpoConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
@@ -17,11 +17,10 @@ fn cfg() -> PpoConfig {
     RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap().ppo
 }
 
-#[test]
-fn clipped_losses_match_hand_computed_values() {
+fn clipped_losses_match_hand_computed_values(bk: BackendKind) {
     let mut c = cfg();
     c.normalize_advantages = false;
-    let dev = Device::flex();
+    let dev = bk.device();
     // two samples; mean 0, log_std 0 (σ = 1), values given
     let mean = Tensor::<2>::from_data(TensorData::new(vec![0.0f32, 0.0, 0.0, 0.0], [2, 2]), &dev);
     let log_std = Tensor::<1>::from_data(TensorData::new(vec![0.0f32, 0.0], [2]), &dev);
@@ -57,21 +56,20 @@ fn clipped_losses_match_hand_computed_values() {
     assert!((gaussian_logp([0.5, 0.0], [0.0, 0.0], [0.0, 0.0]) - lp0).abs() < 1e-6);
 }
 
-#[test]
-fn checkpoint_round_trip_gives_the_same_actions() {
+fn checkpoint_round_trip_gives_the_same_actions(bk: BackendKind) {
     let c = cfg();
-    let mut a = BurnLearner::new(&c, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d));
+    let mut a = BurnLearner::new(&c, bk, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d)).unwrap();
     let obs: Vec<f32> = (0..15).map(|i| (i as f32 * 0.37).sin()).collect();
     // train a little so the state is not the initial one
     let acts = vec![[0.3f32, -0.2]; 3];
     let mb = Minibatch { obs: &obs, n: 3, actions: &acts, old_logp: &[-2.0; 3], advantages: &[1.0, -1.0, 0.5], returns: &[1.0, 0.0, 0.5], old_values: &[0.0; 3] };
     a.update(&mb, 1e-3);
-    let dir = std::env::temp_dir().join(format!("griplimit-ck-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("griplimit-ck-{}-{}", bk.name(), std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     a.save(&dir).unwrap();
     let mut c2 = c.clone();
     c2.seed = 99; // a differently initialised network
-    let mut b = BurnLearner::new(&c2, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d));
+    let mut b = BurnLearner::new(&c2, bk, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d)).unwrap();
     let mut r = ChaCha8Rng::seed_from_u64(1);
     assert_ne!(a.act(&obs, 3, &mut r.clone(), true).actions, b.act(&obs, 3, &mut r.clone(), true).actions);
     b.load(&dir).unwrap();
@@ -95,8 +93,7 @@ struct PointMass {
     t: Vec<u32>,
 }
 
-#[test]
-fn ppo_solves_a_small_continuous_control_task() {
+fn ppo_solves_a_small_continuous_control_task(bk: BackendKind) {
     let mut c = cfg();
     c.lr_start = 3e-3;
     c.lr_end = 3e-3;
@@ -104,7 +101,7 @@ fn ppo_solves_a_small_continuous_control_task() {
     c.minibatch_size = 256;
     let n_envs = 16;
     let n_steps = 64;
-    let mut learner = BurnLearner::new(&c, 2, |d| MlpPolicy::new(2, &[32, 32], -0.5, d));
+    let mut learner = BurnLearner::new(&c, bk, 2, |d| MlpPolicy::new(2, &[32, 32], -0.5, d)).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     use rand::Rng;
     let mut env = PointMass { x: (0..n_envs).map(|_| rng.random_range(-1.0..1.0)).collect(), t: vec![0; n_envs] };
@@ -167,11 +164,10 @@ fn ppo_solves_a_small_continuous_control_task() {
     assert!(after < 0.1 && after < 0.3 * before, "mean |x| in the second half: before {before}, after {after}");
 }
 
-#[test]
-fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value() {
+fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value(bk: BackendKind) {
     use griplimit::ppo::model::{CnnPolicy, PolicyNet};
     let c = cfg();
-    let mut l = BurnLearner::new(&c, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, d));
+    let mut l = BurnLearner::new(&c, bk, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, d)).unwrap();
     let obs: Vec<f32> = (0..2 * 4 * 84 * 84).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
     let mut r = ChaCha8Rng::seed_from_u64(0);
     let a = l.act(&obs, 2, &mut r, true);
@@ -187,4 +183,79 @@ fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value() {
     l.update(&mb, 1e-3);
     assert_ne!(l.act(&obs, 2, &mut r, true).actions, a.actions);
     let _ = l.model.log_std();
+}
+
+/// Every check above, on each backend compiled in: flex always, libtorch on the CPU with `--features tch`.
+macro_rules! on_backend {
+    ($modname:ident, $b:expr) => {
+        mod $modname {
+            use super::*;
+            #[test]
+            fn clipped_losses_match_hand_computed_values() {
+                super::clipped_losses_match_hand_computed_values($b)
+            }
+            #[test]
+            fn checkpoint_round_trip_gives_the_same_actions() {
+                super::checkpoint_round_trip_gives_the_same_actions($b)
+            }
+            #[test]
+            fn ppo_solves_a_small_continuous_control_task() {
+                super::ppo_solves_a_small_continuous_control_task($b)
+            }
+            #[test]
+            fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value() {
+                super::the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value($b)
+            }
+        }
+    };
+}
+
+on_backend!(flex, BackendKind::Flex);
+#[cfg(feature = "tch")]
+on_backend!(tch_cpu, BackendKind::TchCpu);
+
+/// A checkpoint is backend-neutral: a CNN trained a step on libtorch, loaded on flex, acts the same
+/// (to float rounding: the two backends order their sums differently).
+#[cfg(feature = "tch")]
+#[test]
+fn a_libtorch_checkpoint_loads_on_flex() {
+    use griplimit::ppo::model::CnnPolicy;
+    let c = cfg();
+    let mut a = BurnLearner::new(&c, BackendKind::TchCpu, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, d)).unwrap();
+    let obs: Vec<f32> = (0..2 * 4 * 84 * 84).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
+    let acts = vec![[0.5f32, -0.5]; 2];
+    let mb = Minibatch { obs: &obs, n: 2, actions: &acts, old_logp: &[-2.0, -2.0], advantages: &[1.0, -1.0], returns: &[1.0, 0.0], old_values: &[0.0, 0.0] };
+    a.update(&mb, 1e-3);
+    let dir = std::env::temp_dir().join(format!("griplimit-ck-cross-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    a.save(&dir).unwrap();
+    let mut c2 = c.clone();
+    c2.seed = 7;
+    let mut f = BurnLearner::new(&c2, BackendKind::Flex, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, d)).unwrap();
+    f.load(&dir).unwrap();
+    let mut r = ChaCha8Rng::seed_from_u64(0);
+    let (x, y) = (a.act(&obs, 2, &mut r.clone(), true), f.act(&obs, 2, &mut r, true));
+    for (p, q) in x.actions.iter().flatten().zip(y.actions.iter().flatten()).chain(x.values.iter().zip(&y.values)) {
+        assert!((p - q).abs() < 1e-4, "libtorch {p} vs flex {q}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn backends_not_in_this_build_are_clear_errors() {
+    assert_eq!(BackendKind::Flex.resolve().unwrap(), BackendKind::Flex);
+    if cfg!(feature = "tch") {
+        assert_eq!(BackendKind::TchCpu.resolve().unwrap(), BackendKind::TchCpu);
+        if !griplimit::ppo::backend::cuda_available() {
+            assert_eq!(BackendKind::Auto.resolve().unwrap(), BackendKind::TchCpu);
+            let e = BackendKind::TchCuda.resolve().unwrap_err().to_string();
+            assert!(e.contains("no CUDA device"), "{e}");
+        }
+    } else {
+        for b in [BackendKind::TchCpu, BackendKind::TchCuda] {
+            let e = b.resolve().unwrap_err().to_string();
+            assert!(e.contains("--features tch") && e.contains("setup_torch.sh"), "{e}");
+        }
+        assert_eq!(BackendKind::Auto.resolve().unwrap(), BackendKind::Flex);
+    }
 }

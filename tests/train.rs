@@ -28,6 +28,11 @@ fn tiny_config(dir: &Path, seed: u64) -> PathBuf {
     p
 }
 
+/// Columns of progress.csv that are timings: wall_s, steps_per_s, env_s, policy_s, learn_s, test_s.
+fn timing(c: usize) -> bool {
+    c == 2 || c == 3 || c >= 17
+}
+
 fn rows(run: &Path) -> Vec<Vec<f64>> {
     std::fs::read_to_string(run.join("progress.csv")).unwrap().lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect()
 }
@@ -93,7 +98,7 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     // the same seed and config give the same training: two uninterrupted runs agree bit for bit,
     // and agree with the interrupted one up to the interruption (after it, the episodes that were in
     // flight restart as fresh episodes)
-    let same = |a: &Vec<f64>, b: &Vec<f64>| (0..a.len()).filter(|&c| c != 2 && c != 3).all(|c| a[c].to_bits() == b[c].to_bits() || (a[c].is_nan() && b[c].is_nan()));
+    let same = |a: &Vec<f64>, b: &Vec<f64>| (0..a.len()).filter(|&c| !timing(c)).all(|c| a[c].to_bits() == b[c].to_bits() || (a[c].is_nan() && b[c].is_nan()));
     let mut straight = Vec::new();
     for name in ["run2", "run3"] {
         let p = dir.join(name);
@@ -104,10 +109,47 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     assert!(r[..2].iter().zip(&straight[0][..2]).all(|(a, b)| same(a, b)), "the interrupted run diverged before the interruption");
     let (r, r2) = (&straight[0], &straight[1]);
     for (a, b) in r.iter().zip(r2) {
-        // columns 2 (wall) and 3 (steps/s) are timings
-        for c in (0..a.len()).filter(|&c| c != 2 && c != 3) {
+        for c in (0..a.len()).filter(|&c| !timing(c)) {
             assert!(a[c].to_bits() == b[c].to_bits() || (a[c].is_nan() && b[c].is_nan()), "column {c}: {} vs {}", a[c], b[c]);
         }
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A crash after the last checkpoint leaves logs ahead of it: `--resume` cuts them back, so the
+/// updates that are redone appear once in progress.csv and in the TensorBoard events.
+#[test]
+fn resume_after_a_crash_logs_each_update_once() {
+    let dir = std::env::temp_dir().join(format!("griplimit-crash-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = tiny_config(&dir, 8);
+    let run = dir.join("run");
+    let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "128"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // keep the checkpoint of update 2, train update 3, then put the old checkpoint back: the state
+    // a crash between two checkpoints leaves
+    let copy = dir.join("checkpoint-2");
+    std::fs::create_dir_all(&copy).unwrap();
+    for f in std::fs::read_dir(run.join("checkpoint")).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, copy.join(f.file_name().unwrap())).unwrap();
+    }
+    let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "64"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(rows(&run).len(), 3);
+    std::fs::remove_dir_all(run.join("checkpoint")).unwrap();
+    std::fs::rename(&copy, run.join("checkpoint")).unwrap();
+    let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let updates: Vec<u64> = rows(&run).iter().map(|r| r[0] as u64).collect();
+    assert_eq!(updates, vec![1, 2, 3, 4]);
+    let ev = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().contains("tfevents")).unwrap();
+    let kl: Vec<u64> = griplimit::ppo::tensorboard::read_scalars(&ev).unwrap().into_iter().filter(|s| s.1 == "losses/approx_kl").map(|s| s.0).collect();
+    assert_eq!(kl, vec![64, 128, 192, 256]);
+    // each (re)start is logged with its backend
+    let sessions = std::fs::read_to_string(run.join("sessions.csv")).unwrap();
+    assert_eq!(sessions.lines().count(), 4, "{sessions}");
+    let backend = if cfg!(feature = "tch") { ",tch-cpu," } else { ",flex," };
+    assert!(sessions.lines().skip(1).all(|l| l.contains(backend)), "{sessions}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -5,11 +5,12 @@
 //!   ReLU, shared by a linear policy-mean head and a linear value head (Stable Baselines' CnnPolicy).
 //! - State vectors: separate actor and critic MLPs with tanh (CleanRL's continuous-action PPO).
 //!
-//! Both output a diagonal Gaussian (state-independent learnable log-std) and a value. Flex is burn's
-//! pure-Rust CPU backend; it uses rayon's global pool (all cores unless `RAYON_NUM_THREADS`).
+//! Both output a diagonal Gaussian (state-independent learnable log-std) and a value. The backend
+//! (flex, or libtorch on the CPU or CUDA) is chosen at run time: [`super::backend::BackendKind`].
 
 use super::trainer::{ActOut, Learner, Minibatch, UpdateStats};
 use super::PpoConfig;
+use super::backend::BackendKind;
 use anyhow::{Context, Result};
 use burn::module::{Module, ModuleVisitor, Param, ParamId};
 use burn::nn::conv::{Conv2d, Conv2dConfig};
@@ -247,19 +248,22 @@ pub struct BurnLearner<M: PolicyNet> {
     optim: ModuleOptimizer,
     adam: AdamConfig,
     device: Device,
+    backend: BackendKind,
     cfg: PpoConfig,
     obs_dim: usize,
 }
 
 impl<M: PolicyNet> BurnLearner<M> {
-    /// `build(device)` makes the network; it is seeded with `cfg.seed` and initialised at once.
-    pub fn new(cfg: &PpoConfig, obs_dim: usize, build: impl Fn(&Device) -> M) -> Self {
-        let device = Device::flex().autodiff();
+    /// `build(device)` makes the network on `backend` (`auto` settled, an error if it is not in this
+    /// build or on this machine); it is seeded with `cfg.seed` and initialised at once.
+    pub fn new(cfg: &PpoConfig, backend: BackendKind, obs_dim: usize, build: impl Fn(&Device) -> M) -> Result<Self> {
+        let backend = backend.resolve()?;
+        let device = backend.device();
         device.seed(cfg.seed);
         let model = build(&device);
         model.visit(&mut ForceInit);
         let adam = AdamConfig::new().with_epsilon(cfg.adam_eps as f32);
-        Self { model, optim: adam.init(), adam, device, cfg: cfg.clone(), obs_dim }
+        Ok(Self { model, optim: adam.init(), adam, device, backend, cfg: cfg.clone(), obs_dim })
     }
 
     /// Mean and value on the inference device (no autodiff tape).
@@ -312,6 +316,10 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
         clip_grad_norm(&self.model, &mut grads, self.cfg.max_grad_norm);
         self.model = self.optim.step(lr, self.model.clone(), grads);
         stats
+    }
+
+    fn backend(&self) -> BackendKind {
+        self.backend
     }
 
     fn save(&self, dir: &Path) -> Result<()> {

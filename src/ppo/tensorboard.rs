@@ -56,13 +56,19 @@ fn bytes_field(out: &mut Vec<u8>, field: u32, b: &[u8]) {
 /// Appends scalar events to `events.out.tfevents.<time>.griplimit` in a run folder.
 pub struct EventWriter {
     out: BufWriter<File>,
+    path: std::path::PathBuf,
+}
+
+/// The event file of a run folder, if there is one.
+pub fn event_file(dir: &Path) -> Option<std::path::PathBuf> {
+    std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok()).map(|e| e.path()).find(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("events.out.tfevents.")))
 }
 
 impl EventWriter {
     /// Opens (appending) the event file of `dir`; a new file gets the version record.
     pub fn open(dir: &Path) -> std::io::Result<Self> {
         std::fs::create_dir_all(dir)?;
-        let existing = std::fs::read_dir(dir)?.filter_map(|e| e.ok()).map(|e| e.path()).find(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("events.out.tfevents.")));
+        let existing = event_file(dir);
         let (path, fresh) = match existing {
             Some(p) => (p, false),
             None => {
@@ -71,7 +77,7 @@ impl EventWriter {
             }
         };
         let f = OpenOptions::new().create(true).append(true).open(&path)?;
-        let mut w = Self { out: BufWriter::new(f) };
+        let mut w = Self { out: BufWriter::new(f), path };
         if fresh {
             let mut ev = Vec::new();
             key(&mut ev, 1, 1);
@@ -114,6 +120,12 @@ impl EventWriter {
 
     pub fn flush(&mut self) -> std::io::Result<()> {
         self.out.flush()
+    }
+
+    /// Bytes in the file, after flushing what is buffered.
+    pub fn len(&mut self) -> std::io::Result<u64> {
+        self.flush()?;
+        Ok(std::fs::metadata(&self.path)?.len())
     }
 }
 

@@ -55,6 +55,8 @@ pub trait Learner {
     fn save(&self, dir: &Path) -> Result<()>;
     /// Reads what `save` wrote.
     fn load(&mut self, dir: &Path) -> Result<()>;
+    /// The burn backend the network runs on.
+    fn backend(&self) -> super::backend::BackendKind;
 }
 
 /// Observation as network input: pixels scaled to [0, 1].
@@ -80,12 +82,20 @@ pub struct TrainState {
     pub first_lap_step: Option<u64>,
     pub first_lap_wall_s: Option<f64>,
     pub wall_s: f64,
+    /// Lengths of `progress.csv` and of the TensorBoard event file when the checkpoint was taken:
+    /// `--resume` cuts the logs back to them, so updates redone after a crash are not logged twice.
+    pub progress_bytes: u64,
+    pub events_bytes: u64,
 }
 
 /// One row of `progress.csv`.
-pub const PROGRESS_COLUMNS: [&str; 17] = [
+/// `env_s`, `policy_s`, `learn_s` and `test_s` split the update's wall time: stepping the
+/// environments (physics and camera), the rollout's forward passes, the gradient steps, the test
+/// episode.
+pub const PROGRESS_COLUMNS: [&str; 21] = [
     "update", "global_step", "wall_s", "steps_per_s", "learning_rate", "episodes", "mean_return", "mean_length", "mean_distance_m",
     "policy_loss", "value_loss", "entropy", "approx_kl", "clip_frac", "explained_variance", "test_distance_m", "test_lap_time_s",
+    "env_s", "policy_s", "learn_s", "test_s",
 ];
 
 fn rng_state(r: &ChaCha8Rng) -> ([u8; 32], u128) {
@@ -122,6 +132,16 @@ pub fn test_episode(learner: &mut dyn Learner, shared: Arc<Shared>, max_steps: u
     anyhow::bail!("test episode did not end in {max_steps} steps (max_steps of the env is larger than test_max_steps)")
 }
 
+/// Appends one line per (re)start to `out/sessions.csv`: when, from which step, on which backend and
+/// how many cores, so a run's record says where each part of it was computed.
+fn log_session(out: &Path, state: &TrainState, backend: super::backend::BackendKind, cores: usize, env_threads: usize) -> Result<()> {
+    let path = out.join("sessions.csv");
+    let mut text = std::fs::read_to_string(&path).unwrap_or_else(|_| "unix_time_s,global_step,wall_s,backend,backend_threads,cores,env_threads\n".into());
+    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
+    text.push_str(&format!("{now},{},{:.1},{},{},{cores},{env_threads}\n", state.global_step, state.wall_s, backend.name(), backend.threads()));
+    Ok(write_atomic(&path, text.as_bytes())?)
+}
+
 /// Trains as the run file says, into `out`; with `resume` continues from `out/checkpoint`.
 pub fn train(run: &RunFile, run_text: &str, learner: &mut dyn Learner, out: &Path, resume: bool, stop: &AtomicBool) -> Result<TrainState> {
     train_with_budget(run, run_text, learner, out, resume, stop, None)
@@ -138,17 +158,23 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let saved = std::fs::read_to_string(out.join("config.toml")).unwrap_or_default();
         anyhow::ensure!(saved == run_text, "--resume: the run file differs from the one this run started with ({})", out.join("config.toml").display());
         learner.load(&ck_dir)?;
+        cut_log(&out.join("progress.csv"), s.progress_bytes)?;
+        if let Some(ev) = super::tensorboard::event_file(out) {
+            cut_log(&ev, s.events_bytes)?;
+        }
         s
     } else {
         anyhow::ensure!(!ck_dir.exists(), "{} already holds a run; use --resume to continue it or another --out", out.display());
         write_atomic(&out.join("config.toml"), run_text.as_bytes())?;
         let r = ChaCha8Rng::seed_from_u64(cfg.seed);
         let (seed, pos) = rng_state(&r);
-        TrainState { global_step: 0, update: 0, next_test_step: cfg.test_every_steps, rng_seed: seed, rng_word_pos: pos, env_seed: cfg.seed.wrapping_mul(1000), episodes: 0, best_test_distance_m: 0.0, first_lap_step: None, first_lap_wall_s: None, wall_s: 0.0 }
+        TrainState { global_step: 0, update: 0, next_test_step: cfg.test_every_steps, rng_seed: seed, rng_word_pos: pos, env_seed: cfg.seed.wrapping_mul(1000), episodes: 0, best_test_distance_m: 0.0, first_lap_step: None, first_lap_wall_s: None, wall_s: 0.0, progress_bytes: 0, events_bytes: 0 }
     };
     let shared = run.shared()?;
     let n_envs = run.env.instances;
-    let threads = if cfg.env_threads == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { cfg.env_threads };
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let threads = if cfg.env_threads == 0 { cores } else { cfg.env_threads };
+    log_session(out, &state, learner.backend(), cores, threads)?;
     let mut venv = VecEnv::new(shared.clone(), n_envs, threads)?;
     // each (re)start begins fresh episodes from its own seed: no step is lost or repeated
     let mut obs: Vec<Observation> = venv.reset(state.env_seed + state.update * n_envs as u64)?.into_iter().map(|o| o.0).collect();
@@ -186,15 +212,20 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let t_update = std::time::Instant::now();
         let lr = cfg.learning_rate(state.global_step);
         let (mut ep_ret, mut ep_len, mut ep_dist, mut ep_n) = (0.0, 0.0, 0.0, 0u64);
+        let (mut env_s, mut policy_s) = (0.0, 0.0);
         for t in 0..cfg.n_steps {
             flat.clear();
             for o in &obs {
                 obs_to_f32(o, &mut flat);
             }
             b_obs[t * n_envs * obs_dim..(t + 1) * n_envs * obs_dim].copy_from_slice(&flat);
+            let t0 = std::time::Instant::now();
             let a = learner.act(&flat, n_envs, &mut rng, false);
             let actions: Vec<[f64; 2]> = a.actions.iter().map(|x| [x[0] as f64, x[1] as f64]).collect();
+            let t1 = std::time::Instant::now();
             let results = venv.step(&actions)?;
+            policy_s += (t1 - t0).as_secs_f64();
+            env_s += t1.elapsed().as_secs_f64();
             // truncated episodes bootstrap from the value of their final observation
             let mut trunc_idx = Vec::new();
             for (e, r) in results.iter().enumerate() {
@@ -236,6 +267,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let (adv, ret) = gae(&b_rew, &b_val, &b_done, &last_values, n_envs, cfg.gamma as f32, cfg.gae_lambda as f32);
 
         // optimise: epochs of shuffled minibatches
+        let t_learn = std::time::Instant::now();
         let mut idx: Vec<usize> = (0..batch).collect();
         let mut stats = Vec::new();
         let mut mb_obs = Vec::with_capacity(cfg.minibatch_size * obs_dim);
@@ -252,6 +284,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
                 stats.push(learner.update(&mb, lr));
             }
         }
+        let learn_s = t_learn.elapsed().as_secs_f64();
         state.update += 1;
         let m = |f: fn(&UpdateStats) -> f64| stats.iter().map(f).sum::<f64>() / stats.len().max(1) as f64;
         let var = |v: &[f32]| {
@@ -262,6 +295,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let explained = 1.0 - var(&resid) / var(&ret).max(1e-12);
 
         // the paper's test episode with the mean action, every `test_every_steps`
+        let t_test = std::time::Instant::now();
         if state.global_step >= state.next_test_step {
             let ep = test_episode(learner, shared.clone(), cfg.test_max_steps, &tests_dir, state.global_step, cfg.seed)?;
             state.best_test_distance_m = state.best_test_distance_m.max(ep.distance_m);
@@ -278,6 +312,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
                 state.next_test_step += cfg.test_every_steps;
             }
         }
+        let test_s = t_test.elapsed().as_secs_f64();
         state.wall_s = wall0 + t_start.elapsed().as_secs_f64();
         let sps = batch as f64 / t_update.elapsed().as_secs_f64();
         let nan = f64::NAN;
@@ -286,6 +321,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
             if ep_n > 0 { ep_ret / ep_n as f64 } else { nan }, if ep_n > 0 { ep_len / ep_n as f64 } else { nan }, if ep_n > 0 { ep_dist / ep_n as f64 } else { nan },
             m(|s| s.policy_loss), m(|s| s.value_loss), m(|s| s.entropy), m(|s| s.approx_kl), m(|s| s.clip_frac), explained,
             last_test.as_ref().map(|t| t.distance_m).unwrap_or(nan), last_test.as_ref().and_then(|t| t.lap_time_s).unwrap_or(nan),
+            env_s, policy_s, learn_s, test_s,
         ];
         {
             let mut f = std::fs::OpenOptions::new().append(true).open(&progress_path)?;
@@ -304,13 +340,28 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         bar.set_position(state.global_step);
         bar.set_message(format!("{:.0} steps/s  test {:.0} m", sps, row[15]));
         if state.update % cfg.checkpoint_every_updates == 0 {
+            (state.progress_bytes, state.events_bytes) = (file_len(&progress_path)?, tb.len()?);
             checkpoint(learner, &state, &rng, &ck_dir)?;
             crate::plot::laps::learning(out, &out.join("learning.png")).map_err(|e| anyhow::anyhow!("learning plot: {e}"))?;
         }
     }
+    (state.progress_bytes, state.events_bytes) = (file_len(&progress_path)?, tb.len()?);
     checkpoint(learner, &state, &rng, &ck_dir)?;
     bar.finish_and_clear();
     Ok(state)
+}
+
+fn file_len(p: &Path) -> Result<u64> {
+    Ok(std::fs::metadata(p).with_context(|| format!("cannot stat {}", p.display()))?.len())
+}
+
+/// Cuts a log written after the last checkpoint back to its length at that checkpoint.
+fn cut_log(p: &Path, len: u64) -> Result<()> {
+    let f = std::fs::OpenOptions::new().write(true).open(p).with_context(|| format!("--resume: cannot open {}", p.display()))?;
+    let now = f.metadata()?.len();
+    anyhow::ensure!(now >= len, "--resume: {} is shorter ({now} bytes) than at the checkpoint ({len} bytes)", p.display());
+    f.set_len(len)?;
+    Ok(())
 }
 
 /// Writes the checkpoint folder atomically: into `checkpoint.tmp`, then renamed over `checkpoint`.

@@ -1,0 +1,110 @@
+//! Which burn backend trains the networks, chosen at run time among those compiled in.
+//!
+//! - `flex`: burn's pure-Rust CPU backend (always compiled in; rayon's global pool, all cores unless
+//!   `RAYON_NUM_THREADS`). Builds from crates.io alone.
+//! - `tch-cpu` / `tch-cuda`: libtorch through burn's `tch` backend (cargo feature `tch`), linked
+//!   against the libtorch of the PyPI `torch==2.9.0` wheel in a project-local virtual environment
+//!   (`scripts/setup_torch.sh`). The same wheel runs on a CUDA GPU when one is present.
+//!
+//! `auto` picks by what was measured on a 2-core CPU (README "Choosing the backend"): libtorch when
+//! it is compiled in (CUDA when it sees a GPU), as it trains both networks faster than flex (the
+//! paper's CNN about 2.9x, the state-vector MLP about 2.3x); flex otherwise.
+
+use anyhow::{Result, bail};
+use burn::tensor::Device;
+
+/// A burn backend for the learner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendKind {
+    /// The fastest compiled-in backend for the network (see the module docs).
+    Auto,
+    /// burn's pure-Rust CPU backend.
+    Flex,
+    /// libtorch on the CPU (cargo feature `tch`).
+    TchCpu,
+    /// libtorch on CUDA device 0 (cargo feature `tch`, a GPU and the CUDA wheel of torch).
+    TchCuda,
+}
+
+impl BackendKind {
+    /// The backends this binary was compiled with.
+    pub fn compiled() -> &'static [BackendKind] {
+        if cfg!(feature = "tch") { &[BackendKind::Flex, BackendKind::TchCpu, BackendKind::TchCuda] } else { &[BackendKind::Flex] }
+    }
+
+    /// The name used on the command line and in run logs.
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendKind::Auto => "auto",
+            BackendKind::Flex => "flex",
+            BackendKind::TchCpu => "tch-cpu",
+            BackendKind::TchCuda => "tch-cuda",
+        }
+    }
+
+    /// Settles `auto` and checks that an explicit choice is available in this build and on this
+    /// machine.
+    pub fn resolve(self) -> Result<BackendKind> {
+        match self {
+            BackendKind::Auto => {
+                if cuda_available() {
+                    Ok(BackendKind::TchCuda)
+                } else if cfg!(feature = "tch") {
+                    Ok(BackendKind::TchCpu)
+                } else {
+                    Ok(BackendKind::Flex)
+                }
+            }
+            BackendKind::Flex => Ok(self),
+            BackendKind::TchCpu | BackendKind::TchCuda => {
+                if !cfg!(feature = "tch") {
+                    bail!(
+                        "backend {}: this binary was built without libtorch; run scripts/setup_torch.sh and build with `--features tch` (README \"Choosing the backend\")",
+                        self.name()
+                    );
+                }
+                if self == BackendKind::TchCuda && !cuda_available() {
+                    bail!("backend tch-cuda: libtorch sees no CUDA device (no GPU, or a CPU-only torch wheel); use tch-cpu or flex");
+                }
+                Ok(self)
+            }
+        }
+    }
+
+    /// The autodiff training device of a backend that [`BackendKind::resolve`] returned (`auto` is
+    /// flex here; the tch kinds exist only in builds with the `tch` feature).
+    pub fn device(self) -> Device {
+        match self {
+            BackendKind::Auto | BackendKind::Flex => Device::flex().autodiff(),
+            #[cfg(feature = "tch")]
+            #[allow(deprecated)] // burn-tch is deprecated in 0.22 but is the fast CPU backend measured here
+            BackendKind::TchCpu => Device::libtorch().autodiff(),
+            #[cfg(feature = "tch")]
+            #[allow(deprecated)]
+            BackendKind::TchCuda => Device::libtorch_cuda(0).autodiff(),
+            #[cfg(not(feature = "tch"))]
+            BackendKind::TchCpu | BackendKind::TchCuda => unreachable!("resolve() rejects tch backends in builds without the tch feature"),
+        }
+    }
+
+    /// Worker threads the backend uses for one operation.
+    pub fn threads(self) -> usize {
+        match self {
+            #[cfg(feature = "tch")]
+            BackendKind::TchCpu => tch::get_num_threads().max(1) as usize,
+            _ => rayon::current_num_threads(),
+        }
+    }
+}
+
+/// Whether libtorch sees a CUDA device (always false without the `tch` feature).
+pub fn cuda_available() -> bool {
+    #[cfg(feature = "tch")]
+    {
+        tch::Cuda::is_available()
+    }
+    #[cfg(not(feature = "tch"))]
+    {
+        false
+    }
+}
