@@ -167,7 +167,7 @@ fn ppo_solves_a_small_continuous_control_task(bk: BackendKind) {
 fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value(bk: BackendKind) {
     use griplimit::ppo::model::{CnnPolicy, PolicyNet};
     let c = cfg();
-    let mut l = BurnLearner::new(&c, bk, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, d)).unwrap();
+    let mut l = BurnLearner::new(&c, bk, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, bk.prefers_space_to_depth(), d)).unwrap();
     let obs: Vec<f32> = (0..2 * 4 * 84 * 84).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
     let mut r = ChaCha8Rng::seed_from_u64(0);
     let a = l.act(&obs, 2, &mut r, true);
@@ -221,7 +221,7 @@ on_backend!(tch_cpu, BackendKind::TchCpu);
 fn a_libtorch_checkpoint_loads_on_flex() {
     use griplimit::ppo::model::CnnPolicy;
     let c = cfg();
-    let mut a = BurnLearner::new(&c, BackendKind::TchCpu, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, d)).unwrap();
+    let mut a = BurnLearner::new(&c, BackendKind::TchCpu, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, false, d)).unwrap();
     let obs: Vec<f32> = (0..2 * 4 * 84 * 84).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
     let acts = vec![[0.5f32, -0.5]; 2];
     let mb = Minibatch { obs: &obs, n: 2, actions: &acts, old_logp: &[-2.0, -2.0], advantages: &[1.0, -1.0], returns: &[1.0, 0.0], old_values: &[0.0, 0.0] };
@@ -231,7 +231,7 @@ fn a_libtorch_checkpoint_loads_on_flex() {
     a.save(&dir).unwrap();
     let mut c2 = c.clone();
     c2.seed = 7;
-    let mut f = BurnLearner::new(&c2, BackendKind::Flex, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, d)).unwrap();
+    let mut f = BurnLearner::new(&c2, BackendKind::Flex, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, true, d)).unwrap();
     f.load(&dir).unwrap();
     let mut r = ChaCha8Rng::seed_from_u64(0);
     let (x, y) = (a.act(&obs, 2, &mut r.clone(), true), f.act(&obs, 2, &mut r, true));
@@ -239,6 +239,26 @@ fn a_libtorch_checkpoint_loads_on_flex() {
         assert!((p - q).abs() < 1e-4, "libtorch {p} vs flex {q}");
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The first layer computed as space-to-depth + 2x2 conv is the 8x8/4 convolution: same parameters,
+/// same outputs (to float rounding), and also on a size that does not divide by 4.
+#[test]
+fn space_to_depth_computes_the_same_first_layer() {
+    use griplimit::ppo::model::{CnnPolicy, PolicyNet};
+    let dev = BackendKind::Flex.device();
+    dev.seed(4);
+    for (h, w) in [(84, 84), (64, 48)] {
+        let net = CnnPolicy::new(4, h, w, 0.0, true, &dev);
+        let obs: Vec<f32> = (0..3 * 4 * h * w).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
+        let x = || Tensor::<2>::from_data(TensorData::new(obs.clone(), [3, 4 * h * w]), &dev);
+        let (m1, v1) = net.forward(x());
+        let (m2, v2) = net.clone().with_space_to_depth(false).forward(x());
+        let flat = |t: Tensor<2>| t.into_data().try_into_vec::<f32>().unwrap();
+        let (a, b) = ([flat(m1), flat(v1)].concat(), [flat(m2), flat(v2)].concat());
+        assert!(a.iter().zip(&b).all(|(p, q)| (p - q).abs() <= 1e-5 * (1.0 + q.abs())), "{a:?} vs {b:?}");
+        assert!(a.iter().any(|v| v.abs() > 1e-4), "outputs are not all zero");
+    }
 }
 
 #[test]

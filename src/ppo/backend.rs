@@ -87,6 +87,12 @@ impl BackendKind {
         }
     }
 
+    /// Whether the CNN's first layer runs faster as space-to-depth + 2x2 conv (measured:
+    /// [`super::model::CnnPolicy::new`]).
+    pub fn prefers_space_to_depth(self) -> bool {
+        matches!(self, BackendKind::Auto | BackendKind::Flex)
+    }
+
     /// Worker threads the backend uses for one operation.
     pub fn threads(self) -> usize {
         match self {

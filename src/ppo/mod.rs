@@ -24,7 +24,7 @@ pub fn make_learner(run: &RunFile, backend: BackendKind) -> anyhow::Result<Box<d
     Ok(match run.env.observation {
         ObservationKind::Pixels => {
             let (f, h, w) = (run.env.frame_stack, run.env.height as usize, run.env.width as usize);
-            Box::new(BurnLearner::new(p, backend, f * h * w, |d| CnnPolicy::new(f, h, w, p.init_log_std, d))?)
+            Box::new(BurnLearner::new(p, backend, f * h * w, |d| CnnPolicy::new(f, h, w, p.init_log_std, backend.prefers_space_to_depth(), d))?)
         }
         ObservationKind::State => {
             let n = crate::env::observation::STATE_LEN;

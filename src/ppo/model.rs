@@ -39,6 +39,8 @@ fn ortho(d_in: usize, d_out: usize, gain: f64, device: &Device) -> Linear {
 /// The Mnih et al. 2013 CNN on `frames` × 84 × 84 inputs.
 #[derive(Module, Debug)]
 pub struct CnnPolicy {
+    /// conv 16 8x8 stride 4: its parameters are always the standard `[16, frames, 8, 8]` weight, so
+    /// checkpoints are the same whichever way it is computed.
     conv1: Conv2d,
     conv2: Conv2d,
     fc: Linear,
@@ -47,49 +49,61 @@ pub struct CnnPolicy {
     log_std: Param<Tensor<1>>,
     #[module(skip)]
     shape: [usize; 3],
-    /// The first layer as space-to-depth by 4 then a 2x2 conv on 16·frames channels (see `new`).
+    /// Compute the first layer as space-to-depth by 4 then a 2x2 conv on 16·frames channels.
     #[module(skip)]
     space_to_depth: bool,
 }
 
 impl CnnPolicy {
-    pub fn new(frames: usize, height: usize, width: usize, init_log_std: f64, device: &Device) -> Self {
+    /// `space_to_depth` chooses how the first layer is computed, not what it computes: an 8x8
+    /// convolution at stride 4 equals a 2x2 convolution at stride 1 on the input rearranged into
+    /// 4x4 blocks, with the weight rearranged the same way. flex runs the rearranged form through its
+    /// fast path instead of the direct loop it uses for ≤ 4 input channels (+45 % on the update);
+    /// libtorch is faster with the plain convolution. Ignored unless height and width divide by 4.
+    pub fn new(frames: usize, height: usize, width: usize, init_log_std: f64, space_to_depth: bool, device: &Device) -> Self {
         let h1 = (height - 8) / 4 + 1;
         let w1 = (width - 8) / 4 + 1;
         let (h2, w2) = ((h1 - 4) / 2 + 1, (w1 - 4) / 2 + 1);
-        // An 8x8 convolution at stride 4 is exactly a 2x2 convolution at stride 1 on the input
-        // rearranged into 4x4 blocks (space-to-depth): the same function class, but flex runs it
-        // through its fast path instead of the direct loop it uses for ≤ 4 input channels.
-        let s2d = height % 4 == 0 && width % 4 == 0;
-        let conv1 = if s2d {
-            Conv2dConfig::new([frames * 16, 16], [2, 2]).init(device)
-        } else {
-            Conv2dConfig::new([frames, 16], [8, 8]).with_stride([4, 4]).init(device)
-        };
         Self {
-            conv1,
+            conv1: Conv2dConfig::new([frames, 16], [8, 8]).with_stride([4, 4]).init(device),
             conv2: Conv2dConfig::new([16, 32], [4, 4]).with_stride([2, 2]).init(device),
             fc: ortho(32 * h2 * w2, 256, 2f64.sqrt(), device),
             pi: ortho(256, 2, 0.01, device),
             v: ortho(256, 1, 1.0, device),
             log_std: Param::from_tensor(Tensor::full([2], init_log_std as f32, device)),
             shape: [frames, height, width],
-            space_to_depth: s2d,
+            space_to_depth: space_to_depth && height % 4 == 0 && width % 4 == 0,
         }
+    }
+
+    /// The first layer's pre-activation, [B, 16, (h−8)/4+1, (w−8)/4+1].
+    fn conv1(&self, obs: Tensor<2>) -> Tensor<4> {
+        let b = obs.dims()[0];
+        let [f, h, w] = self.shape;
+        if !self.space_to_depth {
+            return self.conv1.forward(obs.reshape([b, f, h, w]));
+        }
+        // x2[b, c·16 + u·4 + v, Y, X] = x[b, c, 4Y + u, 4X + v];  w2[o, c·16 + u·4 + v, i, j] = w[o, c, 4i + u, 4j + v]
+        let x: Tensor<6> = obs.reshape([b, f, h / 4, 4, w / 4, 4]);
+        let x: Tensor<4> = x.permute([0, 1, 3, 5, 2, 4]).reshape([b, f * 16, h / 4, w / 4]);
+        let wt: Tensor<6> = self.conv1.weight.val().reshape([16, f, 2, 4, 2, 4]);
+        let wt: Tensor<4> = wt.permute([0, 1, 3, 5, 2, 4]).reshape([16, f * 16, 2, 2]);
+        let bias = self.conv1.bias.as_ref().map(|p| p.val());
+        // h/4 blocks give h/4 − 1 = (h − 8)/4 + 1 outputs: the same size as the 8x8/4 convolution
+        burn::tensor::module::conv2d(x, wt, bias, burn::tensor::ops::ConvOptions::new([1, 1], [0, 0], [1, 1], 1))
+    }
+
+    /// The same network computing its first layer the other way (see [`CnnPolicy::new`]).
+    pub fn with_space_to_depth(mut self, on: bool) -> Self {
+        let [_, h, w] = self.shape;
+        self.space_to_depth = on && h % 4 == 0 && w % 4 == 0;
+        self
     }
 }
 
 impl PolicyNet for CnnPolicy {
     fn forward(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
-        let b = obs.dims()[0];
-        let [f, h, w] = self.shape;
-        let x: Tensor<4> = if self.space_to_depth {
-            let x: Tensor<6> = obs.reshape([b, f, h / 4, 4, w / 4, 4]);
-            x.permute([0, 1, 3, 5, 2, 4]).reshape([b, f * 16, h / 4, w / 4])
-        } else {
-            obs.reshape([b, f, h, w])
-        };
-        let x = burn::tensor::activation::relu(self.conv1.forward(x));
+        let x = burn::tensor::activation::relu(self.conv1(obs));
         let x = burn::tensor::activation::relu(self.conv2.forward(x));
         let x: Tensor<2> = x.flatten(1, 3);
         let x = burn::tensor::activation::relu(self.fc.forward(x));
