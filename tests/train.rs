@@ -30,7 +30,7 @@ fn tiny_config(dir: &Path, seed: u64) -> PathBuf {
 
 /// Columns of progress.csv that are timings: wall_s, steps_per_s, env_s, policy_s, learn_s, test_s.
 fn timing(c: usize) -> bool {
-    c == 2 || c == 3 || c >= 17
+    c == 2 || c == 3 || (17..=20).contains(&c)
 }
 
 fn rows(run: &Path) -> Vec<Vec<f64>> {
@@ -151,5 +151,27 @@ fn resume_after_a_crash_logs_each_update_once() {
     assert_eq!(sessions.lines().count(), 4, "{sessions}");
     let backend = if cfg!(feature = "tch") { ",tch-cpu," } else { ",flex," };
     assert!(sessions.lines().skip(1).all(|l| l.contains(backend)), "{sessions}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `target_kl` stops an update's gradient steps early; `grad_steps` logs how many were taken.
+#[test]
+fn target_kl_stops_the_update_early() {
+    let dir = std::env::temp_dir().join(format!("griplimit-kl-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = std::fs::read_to_string(tiny_config(&dir, 9)).unwrap().replace("epochs = 1", "epochs = 4");
+    let mut steps = Vec::new();
+    for (name, kl) in [("off", "0.0"), ("tight", "1e-9")] {
+        let cfg = dir.join(format!("{name}.toml"));
+        std::fs::write(&cfg, base.replace("target_kl = 0.0", &format!("target_kl = {kl}"))).unwrap();
+        let run = dir.join(name);
+        let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "128"]).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        steps.push(rows(&run).iter().map(|r| r[21] as u64).collect::<Vec<_>>());
+    }
+    // 64 samples a rollout in minibatches of 32, 4 epochs: 8 steps; a tight target stops after the
+    // first minibatch whose policy has moved
+    assert_eq!(steps[0], vec![8, 8]);
+    assert!(steps[1].iter().all(|&n| (1..=2).contains(&n)), "{:?}", steps[1]);
     std::fs::remove_dir_all(&dir).ok();
 }

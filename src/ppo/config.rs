@@ -36,6 +36,10 @@ pub struct PpoConfig {
     pub adam_eps: f64,
     /// Gradient-norm clipping.
     pub max_grad_norm: f64,
+    /// Early stop of an update's gradient steps once a minibatch's approx_kl exceeds this (CleanRL's
+    /// `target_kl`, checked per minibatch as in Stable-Baselines3); 0 turns it off (the paper's PPO2
+    /// had none).
+    pub target_kl: f64,
     /// Normalise advantages per minibatch.
     pub normalize_advantages: bool,
     /// Initial log standard deviation of the Gaussian policy.
@@ -79,6 +83,7 @@ impl PpoConfig {
         ck.range("ppo.lr_end", self.lr_end, 0.0, 1.0)?;
         ck.range("ppo.adam_eps", self.adam_eps, 1e-12, 1.0)?;
         ck.positive("ppo.max_grad_norm", self.max_grad_norm)?;
+        ck.non_negative("ppo.target_kl", self.target_kl)?;
         ck.range("ppo.init_log_std", self.init_log_std, -5.0, 2.0)?;
         if self.test_every_steps == 0 || self.test_max_steps == 0 || self.checkpoint_every_updates == 0 {
             return Err(ck.fail("ppo.test_every_steps / test_max_steps / checkpoint_every_updates", "expected at least 1"));

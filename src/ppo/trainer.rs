@@ -91,11 +91,12 @@ pub struct TrainState {
 /// One row of `progress.csv`.
 /// `env_s`, `policy_s`, `learn_s` and `test_s` split the update's wall time: stepping the
 /// environments (physics and camera), the rollout's forward passes, the gradient steps, the test
-/// episode.
-pub const PROGRESS_COLUMNS: [&str; 21] = [
+/// episode; `grad_steps` is the number of minibatch steps taken (fewer than epochs × minibatches
+/// when `target_kl` stopped the update early).
+pub const PROGRESS_COLUMNS: [&str; 22] = [
     "update", "global_step", "wall_s", "steps_per_s", "learning_rate", "episodes", "mean_return", "mean_length", "mean_distance_m",
     "policy_loss", "value_loss", "entropy", "approx_kl", "clip_frac", "explained_variance", "test_distance_m", "test_lap_time_s",
-    "env_s", "policy_s", "learn_s", "test_s",
+    "env_s", "policy_s", "learn_s", "test_s", "grad_steps",
 ];
 
 fn rng_state(r: &ChaCha8Rng) -> ([u8; 32], u128) {
@@ -271,7 +272,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let mut idx: Vec<usize> = (0..batch).collect();
         let mut stats = Vec::new();
         let mut mb_obs = Vec::with_capacity(cfg.minibatch_size * obs_dim);
-        for _ in 0..cfg.epochs {
+        'epochs: for _ in 0..cfg.epochs {
             idx.shuffle(&mut rng);
             for chunk in idx.chunks(cfg.minibatch_size) {
                 mb_obs.clear();
@@ -281,7 +282,12 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
                 let pick = |v: &[f32]| chunk.iter().map(|&i| v[i]).collect::<Vec<f32>>();
                 let (acts, logp, advs, rets, vals) = (chunk.iter().map(|&i| b_act[i]).collect::<Vec<_>>(), pick(&b_logp), pick(&adv), pick(&ret), pick(&b_val));
                 let mb = Minibatch { obs: &mb_obs, n: chunk.len(), actions: &acts, old_logp: &logp, advantages: &advs, returns: &rets, old_values: &vals };
-                stats.push(learner.update(&mb, lr));
+                let st = learner.update(&mb, lr);
+                let stop_kl = cfg.target_kl > 0.0 && st.approx_kl > cfg.target_kl;
+                stats.push(st);
+                if stop_kl {
+                    break 'epochs;
+                }
             }
         }
         let learn_s = t_learn.elapsed().as_secs_f64();
@@ -321,7 +327,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
             if ep_n > 0 { ep_ret / ep_n as f64 } else { nan }, if ep_n > 0 { ep_len / ep_n as f64 } else { nan }, if ep_n > 0 { ep_dist / ep_n as f64 } else { nan },
             m(|s| s.policy_loss), m(|s| s.value_loss), m(|s| s.entropy), m(|s| s.approx_kl), m(|s| s.clip_frac), explained,
             last_test.as_ref().map(|t| t.distance_m).unwrap_or(nan), last_test.as_ref().and_then(|t| t.lap_time_s).unwrap_or(nan),
-            env_s, policy_s, learn_s, test_s,
+            env_s, policy_s, learn_s, test_s, stats.len() as f64,
         ];
         {
             let mut f = std::fs::OpenOptions::new().append(true).open(&progress_path)?;
