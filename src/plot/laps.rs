@@ -105,9 +105,15 @@ pub fn learning(run_dir: &Path, path: &Path) -> Result<(), Box<dyn std::error::E
         return Err(Box::new(crate::config::ConfigError::new(&file, "", "no data rows yet")));
     }
     let xy = |name: &str| -> Result<Vec<(f64, f64)>, crate::config::ConfigError> { Ok(steps.iter().zip(get(name)?).map(|(&x, &y)| (x, y)).filter(|p| p.1.is_finite()).collect()) };
+    // every row repeats the latest test's result: mark a lap once, on the update whose test ran
+    // (rows with test_s > 0; files from before that column mark every row)
+    let laps: Vec<(f64, f64)> = match get("test_s") {
+        Ok(t) => steps.iter().zip(get("test_lap_time_s")?).zip(t).filter(|(p, ts)| p.1.is_finite() && **ts > 1e-4).map(|(p, _)| (*p.0, *p.1)).collect(),
+        Err(_) => xy("test_lap_time_s")?,
+    };
     let panels = [
         Panel::new("Distance reached by the test episode", "training steps", "distance (m)").with(Series::line("", 0, xy("test_distance_m")?)),
-        Panel::new("Lap time of the test episode", "training steps", "lap time (s)").with(Series::points("", 1, xy("test_lap_time_s")?)),
+        Panel::new("Lap time of the test episode", "training steps", "lap time (s)").with(Series::points("", 1, laps)),
         Panel::new("Training episodes", "training steps", "return / distance (m)").with(Series::line("mean return", 0, xy("mean_return")?)).with(Series::line("mean distance (m)", 2, xy("mean_distance_m")?)),
         Panel::new("Losses", "training steps", "value").with(Series::line("policy", 0, xy("policy_loss")?)).with(Series::line("value", 1, xy("value_loss")?)).with(Series::line("entropy", 2, xy("entropy")?)),
         Panel::new("Diagnostics", "training steps", "value").with(Series::line("approx KL ×100", 3, xy("approx_kl")?.into_iter().map(|p| (p.0, 100.0 * p.1)).collect())).with(Series::line("clip fraction", 4, xy("clip_frac")?)).with(Series::line("explained variance", 5, xy("explained_variance")?)),
