@@ -20,7 +20,7 @@ fn cfg() -> PpoConfig {
 fn clipped_losses_match_hand_computed_values(bk: BackendKind) {
     let mut c = cfg();
     c.normalize_advantages = false;
-    let dev = bk.device();
+    let dev = bk.device().unwrap();
     // two samples; mean 0, log_std 0 (σ = 1), values given
     let mean = Tensor::<2>::from_data(TensorData::new(vec![0.0f32, 0.0, 0.0, 0.0], [2, 2]), &dev);
     let log_std = Tensor::<1>::from_data(TensorData::new(vec![0.0f32, 0.0], [2]), &dev);
@@ -246,7 +246,7 @@ fn a_libtorch_checkpoint_loads_on_flex() {
 #[test]
 fn space_to_depth_computes_the_same_first_layer() {
     use griplimit::ppo::model::{CnnPolicy, PolicyNet};
-    let dev = BackendKind::Flex.device();
+    let dev = BackendKind::Flex.device().unwrap();
     dev.seed(4);
     for (h, w) in [(84, 84), (64, 48)] {
         let net = CnnPolicy::new(4, h, w, 0.0, true, &dev);

@@ -146,11 +146,24 @@ fn resume_after_a_crash_logs_each_update_once() {
     let ev = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().contains("tfevents")).unwrap();
     let kl: Vec<u64> = griplimit::ppo::tensorboard::read_scalars(&ev).unwrap().into_iter().filter(|s| s.1 == "losses/approx_kl").map(|s| s.0).collect();
     assert_eq!(kl, vec![64, 128, 192, 256]);
+    // a progress.csv of another layout cannot be continued
+    let text = std::fs::read_to_string(run.join("progress.csv")).unwrap();
+    std::fs::write(run.join("progress.csv"), text.replacen("update,", "update_old,", 1)).unwrap();
+    let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("other columns"), "{}", String::from_utf8_lossy(&out.stderr));
+    std::fs::write(run.join("progress.csv"), text).unwrap();
     // each (re)start is logged with its backend
     let sessions = std::fs::read_to_string(run.join("sessions.csv")).unwrap();
     assert_eq!(sessions.lines().count(), 4, "{sessions}");
     let backend = if cfg!(feature = "tch") { ",tch-cpu," } else { ",flex," };
     assert!(sessions.lines().skip(1).all(|l| l.contains(backend)), "{sessions}");
+    // an attempt that crashed before its first checkpoint leaves logs but no run: a new `train`
+    // starts them anew
+    std::fs::remove_dir_all(run.join("checkpoint")).unwrap();
+    let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "64"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(rows(&run).iter().map(|r| r[0] as u64).collect::<Vec<_>>(), vec![1]);
+    assert_eq!(std::fs::read_to_string(run.join("sessions.csv")).unwrap().lines().count(), 2);
     std::fs::remove_dir_all(&dir).ok();
 }
 

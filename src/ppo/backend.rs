@@ -8,7 +8,7 @@
 //!
 //! `auto` picks by what was measured on a 2-core CPU (README "Choosing the backend"): libtorch when
 //! it is compiled in (CUDA when it sees a GPU), as it trains both networks faster than flex (the
-//! paper's CNN about 2.9x, the state-vector MLP about 2.3x); flex otherwise.
+//! paper's CNN about 3.7x, the state-vector MLP about 2.3x); flex otherwise.
 
 use anyhow::{Result, bail};
 use burn::tensor::Device;
@@ -71,10 +71,10 @@ impl BackendKind {
         }
     }
 
-    /// The autodiff training device of a backend that [`BackendKind::resolve`] returned (`auto` is
-    /// flex here; the tch kinds exist only in builds with the `tch` feature).
-    pub fn device(self) -> Device {
-        match self {
+    /// The autodiff training device (`auto` settled first); an error where [`BackendKind::resolve`]
+    /// gives one.
+    pub fn device(self) -> Result<Device> {
+        Ok(match self.resolve()? {
             BackendKind::Auto | BackendKind::Flex => Device::flex().autodiff(),
             #[cfg(feature = "tch")]
             #[allow(deprecated)] // burn-tch is deprecated in 0.22 but is the fast CPU backend measured here
@@ -84,7 +84,7 @@ impl BackendKind {
             BackendKind::TchCuda => Device::libtorch_cuda(0).autodiff(),
             #[cfg(not(feature = "tch"))]
             BackendKind::TchCpu | BackendKind::TchCuda => unreachable!("resolve() rejects tch backends in builds without the tch feature"),
-        }
+        })
     }
 
     /// Whether the CNN's first layer runs faster as space-to-depth + 2x2 conv (measured:
@@ -96,8 +96,9 @@ impl BackendKind {
     /// Worker threads the backend uses for one operation.
     pub fn threads(self) -> usize {
         match self {
+            // libtorch's CPU threads (for CUDA: the threads of its CPU-side work)
             #[cfg(feature = "tch")]
-            BackendKind::TchCpu => tch::get_num_threads().max(1) as usize,
+            BackendKind::TchCpu | BackendKind::TchCuda => tch::get_num_threads().max(1) as usize,
             _ => rayon::current_num_threads(),
         }
     }

@@ -272,7 +272,7 @@ impl<M: PolicyNet> BurnLearner<M> {
     /// build or on this machine); it is seeded with `cfg.seed` and initialised at once.
     pub fn new(cfg: &PpoConfig, backend: BackendKind, obs_dim: usize, build: impl Fn(&Device) -> M) -> Result<Self> {
         let backend = backend.resolve()?;
-        let device = backend.device();
+        let device = backend.device()?;
         device.seed(cfg.seed);
         let model = build(&device);
         model.visit(&mut ForceInit);

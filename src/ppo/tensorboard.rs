@@ -122,9 +122,10 @@ impl EventWriter {
         self.out.flush()
     }
 
-    /// Bytes in the file, after flushing what is buffered.
-    pub fn len(&mut self) -> std::io::Result<u64> {
+    /// Bytes in the file once what is buffered is written and synced to disk.
+    pub fn synced_len(&mut self) -> std::io::Result<u64> {
         self.flush()?;
+        self.out.get_ref().sync_data()?;
         Ok(std::fs::metadata(&self.path)?.len())
     }
 }

@@ -83,9 +83,12 @@ pub struct TrainState {
     pub first_lap_wall_s: Option<f64>,
     pub wall_s: f64,
     /// Lengths of `progress.csv` and of the TensorBoard event file when the checkpoint was taken:
-    /// `--resume` cuts the logs back to them, so updates redone after a crash are not logged twice.
-    pub progress_bytes: u64,
-    pub events_bytes: u64,
+    /// `--resume` cuts the logs back to them, so updates redone after a crash are not logged twice
+    /// (absent in checkpoints written before these fields existed: nothing is cut).
+    #[serde(default)]
+    pub progress_bytes: Option<u64>,
+    #[serde(default)]
+    pub events_bytes: Option<u64>,
 }
 
 /// One row of `progress.csv`.
@@ -159,17 +162,33 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let saved = std::fs::read_to_string(out.join("config.toml")).unwrap_or_default();
         anyhow::ensure!(saved == run_text, "--resume: the run file differs from the one this run started with ({})", out.join("config.toml").display());
         learner.load(&ck_dir)?;
-        cut_log(&out.join("progress.csv"), s.progress_bytes)?;
-        if let Some(ev) = super::tensorboard::event_file(out) {
-            cut_log(&ev, s.events_bytes)?;
+        let progress = out.join("progress.csv");
+        let header = std::fs::read_to_string(&progress).ok().and_then(|t| t.lines().next().map(str::to_string));
+        anyhow::ensure!(
+            header.as_deref() == Some(PROGRESS_COLUMNS.join(",").as_str()),
+            "--resume: {} is missing or has other columns than this version writes ({}); start a new run",
+            progress.display(),
+            PROGRESS_COLUMNS.join(",")
+        );
+        if let Some(len) = s.progress_bytes {
+            cut_log(&progress, len)?;
+        }
+        if let (Some(ev), Some(len)) = (super::tensorboard::event_file(out), s.events_bytes) {
+            cut_log(&ev, len)?;
         }
         s
     } else {
         anyhow::ensure!(!ck_dir.exists(), "{} already holds a run; use --resume to continue it or another --out", out.display());
+        // logs of an attempt that crashed before its first checkpoint belong to no run: start them anew
+        for stale in [out.join("progress.csv"), out.join("sessions.csv")].into_iter().chain(super::tensorboard::event_file(out)) {
+            if stale.exists() {
+                std::fs::remove_file(&stale).with_context(|| format!("cannot remove the stale log {}", stale.display()))?;
+            }
+        }
         write_atomic(&out.join("config.toml"), run_text.as_bytes())?;
         let r = ChaCha8Rng::seed_from_u64(cfg.seed);
         let (seed, pos) = rng_state(&r);
-        TrainState { global_step: 0, update: 0, next_test_step: cfg.test_every_steps, rng_seed: seed, rng_word_pos: pos, env_seed: cfg.seed.wrapping_mul(1000), episodes: 0, best_test_distance_m: 0.0, first_lap_step: None, first_lap_wall_s: None, wall_s: 0.0, progress_bytes: 0, events_bytes: 0 }
+        TrainState { global_step: 0, update: 0, next_test_step: cfg.test_every_steps, rng_seed: seed, rng_word_pos: pos, env_seed: cfg.seed.wrapping_mul(1000), episodes: 0, best_test_distance_m: 0.0, first_lap_step: None, first_lap_wall_s: None, wall_s: 0.0, progress_bytes: None, events_bytes: None }
     };
     let shared = run.shared()?;
     let n_envs = run.env.instances;
@@ -346,26 +365,33 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         bar.set_position(state.global_step);
         bar.set_message(format!("{:.0} steps/s  test {:.0} m", sps, row[15]));
         if state.update % cfg.checkpoint_every_updates == 0 {
-            (state.progress_bytes, state.events_bytes) = (file_len(&progress_path)?, tb.len()?);
+            (state.progress_bytes, state.events_bytes) = (Some(synced_len(&progress_path)?), Some(tb.synced_len()?));
             checkpoint(learner, &state, &rng, &ck_dir)?;
             crate::plot::laps::learning(out, &out.join("learning.png")).map_err(|e| anyhow::anyhow!("learning plot: {e}"))?;
         }
     }
-    (state.progress_bytes, state.events_bytes) = (file_len(&progress_path)?, tb.len()?);
+    (state.progress_bytes, state.events_bytes) = (Some(synced_len(&progress_path)?), Some(tb.synced_len()?));
     checkpoint(learner, &state, &rng, &ck_dir)?;
     bar.finish_and_clear();
     Ok(state)
 }
 
-fn file_len(p: &Path) -> Result<u64> {
-    Ok(std::fs::metadata(p).with_context(|| format!("cannot stat {}", p.display()))?.len())
+/// A log's length once what was written is on disk (the checkpoint that records it is synced too).
+fn synced_len(p: &Path) -> Result<u64> {
+    let f = std::fs::File::open(p).with_context(|| format!("cannot open {}", p.display()))?;
+    f.sync_data().with_context(|| format!("cannot sync {}", p.display()))?;
+    Ok(f.metadata()?.len())
 }
 
-/// Cuts a log written after the last checkpoint back to its length at that checkpoint.
+/// Cuts a log written after the last checkpoint back to its length at that checkpoint. A log that
+/// is shorter (rows lost in a system crash) is kept as it is, with a warning.
 fn cut_log(p: &Path, len: u64) -> Result<()> {
     let f = std::fs::OpenOptions::new().write(true).open(p).with_context(|| format!("--resume: cannot open {}", p.display()))?;
     let now = f.metadata()?.len();
-    anyhow::ensure!(now >= len, "--resume: {} is shorter ({now} bytes) than at the checkpoint ({len} bytes)", p.display());
+    if now < len {
+        eprintln!("warning: --resume: {} is shorter ({now} bytes) than at the checkpoint ({len} bytes); some logged updates are missing", p.display());
+        return Ok(());
+    }
     f.set_len(len)?;
     Ok(())
 }
