@@ -66,8 +66,12 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     }
     // every diagnostic column is logged
     let header = std::fs::read_to_string(run.join("progress.csv")).unwrap().lines().next().unwrap().to_string();
-    for c in ["mean_return", "policy_loss", "value_loss", "entropy", "approx_kl", "clip_frac", "explained_variance", "steps_per_s", "learning_rate", "test_distance_m"] {
+    for c in ["mean_return", "policy_loss", "value_loss", "entropy", "approx_kl", "clip_frac", "explained_variance", "steps_per_s", "learning_rate", "test_distance_m", "grad_steps", "ends_off_track"] {
         assert!(header.contains(c), "{c}");
+    }
+    // every training episode that ended is counted under one reason
+    for row in &r {
+        assert_eq!(row[22..29].iter().sum::<f64>(), row[5], "episodes vs their ends: {row:?}");
     }
     let state: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/state.json")).unwrap()).unwrap();
     assert_eq!(state["global_step"], 256);

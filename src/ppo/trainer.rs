@@ -95,12 +95,20 @@ pub struct TrainState {
 /// `env_s`, `policy_s`, `learn_s` and `test_s` split the update's wall time: stepping the
 /// environments (physics and camera), the rollout's forward passes, the gradient steps, the test
 /// episode; `grad_steps` is the number of minibatch steps taken (fewer than epochs × minibatches
-/// when `target_kl` stopped the update early).
-pub const PROGRESS_COLUMNS: [&str; 22] = [
+/// when `target_kl` stopped the update early); `ends_*` count the training episodes that ended
+/// this update by each reason.
+pub const PROGRESS_COLUMNS: [&str; 29] = [
     "update", "global_step", "wall_s", "steps_per_s", "learning_rate", "episodes", "mean_return", "mean_length", "mean_distance_m",
     "policy_loss", "value_loss", "entropy", "approx_kl", "clip_frac", "explained_variance", "test_distance_m", "test_lap_time_s",
     "env_s", "policy_s", "learn_s", "test_s", "grad_steps",
+    "ends_finished", "ends_off_track", "ends_turned_back", "ends_damaged", "ends_backwards", "ends_low_progress", "ends_truncated",
 ];
+
+/// TensorBoard tags of the `ends_*` columns.
+const END_TAGS: [&str; 7] = ["episodes/ends_finished", "episodes/ends_off_track", "episodes/ends_turned_back", "episodes/ends_damaged", "episodes/ends_backwards", "episodes/ends_low_progress", "episodes/ends_truncated"];
+
+/// How training episodes ended, in the order of the `ends_*` columns.
+const END_REASONS: [&str; 7] = ["finished", "off_track", "turned_back", "damaged", "backwards", "low_progress", "truncated"];
 
 fn rng_state(r: &ChaCha8Rng) -> ([u8; 32], u128) {
     (r.get_seed(), r.get_word_pos())
@@ -233,6 +241,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let lr = cfg.learning_rate(state.global_step);
         let (mut ep_ret, mut ep_len, mut ep_dist, mut ep_n) = (0.0, 0.0, 0.0, 0u64);
         let (mut env_s, mut policy_s) = (0.0, 0.0);
+        let mut ends = [0u64; END_REASONS.len()];
         for t in 0..cfg.n_steps {
             flat.clear();
             for o in &obs {
@@ -263,6 +272,9 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
                     ep_len += ep.steps as f64;
                     ep_dist += ep.distance_m;
                     ep_n += 1;
+                    if let Some(k) = END_REASONS.iter().position(|&r| r == ep.termination) {
+                        ends[k] += 1;
+                    }
                 }
             }
             if !trunc_idx.is_empty() {
@@ -348,6 +360,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
             last_test.as_ref().map(|t| t.distance_m).unwrap_or(nan), last_test.as_ref().and_then(|t| t.lap_time_s).unwrap_or(nan),
             env_s, policy_s, learn_s, test_s, stats.len() as f64,
         ];
+        let row: Vec<f64> = row.into_iter().chain(ends.iter().map(|&n| n as f64)).collect();
         {
             let mut f = std::fs::OpenOptions::new().append(true).open(&progress_path)?;
             let line: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
@@ -359,6 +372,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
             ("losses/approx_kl", row[12]), ("losses/clip_frac", row[13]), ("losses/explained_variance", row[14]), ("test/distance_m", row[15]), ("test/lap_time_s", row[16]),
         ]
         .into_iter()
+        .chain(END_TAGS.iter().zip(&row[22..]).map(|(t, &v)| (*t, v)))
         .collect();
         tb.scalars(state.global_step, &tags)?;
         tb.flush()?;
