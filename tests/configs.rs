@@ -1,4 +1,4 @@
-//! Every file shipped under `configs/` and `tracks/` loads and passes its checks, so an edit that
+//! Every file shipped under `configs/`, `tracks/` and `docs/runs/*/config.toml` loads and passes its checks, so an edit that
 //! breaks one (a typo'd key, a bad value) fails here and not in the middle of a run.
 
 use griplimit::config::Validate;
@@ -34,4 +34,15 @@ fn every_shipped_file_loads() {
         // and the files it names load together
         run.shared().unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     }
+    // the recorded runs' run files too, so that they can be run again
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/runs");
+    let mut n = 0;
+    for d in std::fs::read_dir(&docs).unwrap() {
+        let p = d.unwrap().path().join("config.toml");
+        if p.exists() {
+            RunFile::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert!(n >= 4, "{n} recorded run files");
 }
