@@ -155,10 +155,22 @@ fn resume_after_a_crash_logs_each_update_once() {
     std::fs::write(run.join("progress.csv"), text.replacen("update,", "update_old,", 1)).unwrap();
     let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("other columns"), "{}", String::from_utf8_lossy(&out.stderr));
+    // one written by an earlier version with fewer columns is extended and the run goes on
+    let old: String = text.lines().map(|l| l.split(',').take(22).collect::<Vec<_>>().join(",") + "\n").collect();
+    std::fs::write(run.join("progress.csv"), &old).unwrap();
+    let st: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/state.json")).unwrap()).unwrap();
+    let mut st = st.as_object().unwrap().clone();
+    st.remove("progress_bytes"); // and its checkpoint predates the recorded log lengths
+    std::fs::write(run.join("checkpoint/state.json"), serde_json::to_string(&st).unwrap()).unwrap();
+    let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let upgraded = rows(&run);
+    assert!(upgraded.iter().all(|r| r.len() == 29));
+    assert!(upgraded[..4].iter().all(|r| r[22].is_nan()) && upgraded[4..].iter().all(|r| !r[22].is_nan()));
     std::fs::write(run.join("progress.csv"), text).unwrap();
     // each (re)start is logged with its backend
     let sessions = std::fs::read_to_string(run.join("sessions.csv")).unwrap();
-    assert_eq!(sessions.lines().count(), 4, "{sessions}");
+    assert_eq!(sessions.lines().count(), 5, "{sessions}");
     let backend = if cfg!(feature = "tch") { ",tch-cpu," } else { ",flex," };
     assert!(sessions.lines().skip(1).all(|l| l.contains(backend)), "{sessions}");
     // an attempt that crashed before its first checkpoint leaves logs but no run: a new `train`

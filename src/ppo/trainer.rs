@@ -171,16 +171,11 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         anyhow::ensure!(saved == run_text, "--resume: the run file differs from the one this run started with ({})", out.join("config.toml").display());
         learner.load(&ck_dir)?;
         let progress = out.join("progress.csv");
-        let header = std::fs::read_to_string(&progress).ok().and_then(|t| t.lines().next().map(str::to_string));
-        anyhow::ensure!(
-            header.as_deref() == Some(PROGRESS_COLUMNS.join(",").as_str()),
-            "--resume: {} is missing or has other columns than this version writes ({}); start a new run",
-            progress.display(),
-            PROGRESS_COLUMNS.join(",")
-        );
+        anyhow::ensure!(progress.exists(), "--resume: {} is missing", progress.display());
         if let Some(len) = s.progress_bytes {
             cut_log(&progress, len)?;
         }
+        upgrade_progress(&progress)?;
         if let (Some(ev), Some(len)) = (super::tensorboard::event_file(out), s.events_bytes) {
             cut_log(&ev, len)?;
         }
@@ -388,6 +383,31 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
     checkpoint(learner, &state, &rng, &ck_dir)?;
     bar.finish_and_clear();
     Ok(state)
+}
+
+/// A `progress.csv` written by an earlier version, whose columns are a prefix of today's, gets the
+/// new columns (NaN in its old rows) so that the run can go on; any other layout is an error.
+fn upgrade_progress(p: &Path) -> Result<()> {
+    let text = std::fs::read_to_string(p).with_context(|| format!("--resume: cannot read {}", p.display()))?;
+    let header = text.lines().next().unwrap_or("");
+    let now = PROGRESS_COLUMNS.join(",");
+    if header == now {
+        return Ok(());
+    }
+    let old: Vec<&str> = header.split(',').collect();
+    anyhow::ensure!(
+        !header.is_empty() && old.len() < PROGRESS_COLUMNS.len() && old[..] == PROGRESS_COLUMNS[..old.len()],
+        "--resume: {} has other columns than this version writes ({now}); start a new run",
+        p.display()
+    );
+    let pad = ",NaN".repeat(PROGRESS_COLUMNS.len() - old.len());
+    let mut out = format!("{now}\n");
+    for line in text.lines().skip(1).filter(|l| !l.is_empty()) {
+        out.push_str(line);
+        out.push_str(&pad);
+        out.push('\n');
+    }
+    Ok(write_atomic(p, out.as_bytes())?)
 }
 
 /// A log's length once what was written is on disk (the checkpoint that records it is synced too).
