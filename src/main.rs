@@ -387,6 +387,15 @@ fn run(cli: Cli) -> Result<()> {
             let probe = griplimit::render::Renderer::new(&track, griplimit::render::RenderConfig::agent(1))?;
             let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
             println!("bench render: {} 84x84 grayscale, adapter {}, {} cores, LP_NUM_THREADS={}", track.name, probe.adapter(), cores, std::env::var("LP_NUM_THREADS").unwrap_or_default());
+            // what a view costs the rasteriser: draws and triangles after culling, over the bench's cameras
+            let poses = griplimit::bench::centreline_cameras(&track, &car.camera, views.max(32), 3.7);
+            let (mut draws, mut tris) = (0usize, 0usize);
+            for p in &poses {
+                let v = probe.visible(p);
+                draws += v.len();
+                tris += v.iter().map(|d| d.1 as usize / 3).sum::<usize>();
+            }
+            println!("per view after culling: {:.1} draws, {:.0} triangles (mean of {} views along the centreline)", draws as f64 / poses.len() as f64, tris as f64 / poses.len() as f64, poses.len());
             drop(probe);
             println!("{:>9} {:>6} {:>7} {:>11} {:>15} {:>13}", "renderers", "batch", "views", "views/s", "views/CPU-s", "ms/view");
             let mut rows = vec![(1usize, 1usize), (1, 16), (1, 32)];
