@@ -72,7 +72,7 @@ pub struct Scene {
 
 /// Row spacing of the near level of detail, m.
 pub const NEAR_STEP_M: f64 = 2.0;
-/// Row spacing of the coarse level of detail, m.
+/// Row spacing of the coarse level of detail in bends, m (on straights: one row per chunk).
 pub const COARSE_STEP_M: f64 = 5.0;
 
 /// Width of the terrain strip beyond the barriers, m.
@@ -224,7 +224,12 @@ impl Scene {
             }
             // the far level, kept in its own list (appended after all near vertices)
             let mut far = Vec::new();
-            let rows = ground(track, &chunk, COARSE_STEP_M, 2, false);
+            // one row per chunk on straights (nothing to follow), rows every COARSE_STEP_M in bends
+            let straight = [chunk.s_start_m, 0.5 * (chunk.s_start_m + chunk.s_end_m), chunk.s_end_m - 1e-6]
+                .iter()
+                .all(|&s| track.segments[track.segment_at(s.rem_euclid(track.length_m))].kind == SegmentKind::Straight);
+            let step = if straight { chunk.s_end_m - chunk.s_start_m } else { COARSE_STEP_M };
+            let rows = ground(track, &chunk, step, 1, false);
             for g in 0..3 {
                 let start = coarse.len();
                 for row in &rows {
