@@ -73,7 +73,7 @@ impl std::error::Error for RenderError {}
 const SHADER: &str = include_str!("../../assets/track.wgsl");
 const UNIFORM_STRIDE: u64 = 256;
 /// Chunks farther than this (from the eye to their bounding sphere) are drawn at the coarse level, m.
-const LOD_DISTANCE_M: f32 = 20.0;
+const LOD_DISTANCE_M: f32 = 12.0;
 /// Roadside objects farther than this are not drawn, m.
 const OBJECT_DISTANCE_M: f32 = 100.0;
 /// Adjacent draws that need clipping are merged while their sum stays below this many triangles
