@@ -226,10 +226,11 @@ enum DriverKind {
 }
 
 fn main() {
-    // lavapipe: one rasteriser thread per renderer is fastest with one renderer per core (measured)
+    // lavapipe: rasterising in the thread that submits (no rasteriser threads) is fastest with one
+    // renderer per core, as the environments use it (measured: `bench env`, README "Measured")
     if std::env::var_os("LP_NUM_THREADS").is_none() {
         // SAFETY: no other thread exists yet
-        unsafe { std::env::set_var("LP_NUM_THREADS", "1") };
+        unsafe { std::env::set_var("LP_NUM_THREADS", "0") };
     }
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         // SAFETY: as above; silences Mesa's harmless warning on headless machines

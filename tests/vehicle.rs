@@ -259,3 +259,33 @@ fn limited_slip_rear_differential_resists_inside_wheel_spin() {
     let open = rear_speed_split(&spec);
     assert!(lsd < 0.8 * open, "LSD split {lsd} rad/s vs open {open} rad/s");
 }
+
+#[test]
+fn cached_wheel_ray_matches_the_full_query() {
+    use rapier3d::prelude::{Ray, Vector};
+    // wheels sliding along Brondehach's bumpy road, kerbs and grass in 2 cm steps (80 km/h at
+    // 2 ms substeps): the hit through the last triangle equals the world query's
+    let t = track("brondehach");
+    let mut sim = Sim::new(t.clone(), &car(), SimConfig::default(), StartState::at(0.0));
+    sim.step(Controls::default());
+    let (mut cached, mut fresh) = (0usize, 0usize);
+    for d in [-7.3, -5.9, -1.3, 0.4, 4.8, 6.6] {
+        let mut cache = None;
+        let mut s = 100.0;
+        while s < 300.0 {
+            let p = t.surface_point(s, d, true);
+            let ray = Ray::new(Vector::new(p[0] as f32, p[1] as f32, p[2] as f32 + 0.2), Vector::new(0.0, 0.0, -1.0));
+            let had = cache;
+            let a = griplimit::vehicle::cast_wheel_ray(&mut cache, &sim.world, &sim.colliders, &ray, 0.33);
+            let b = griplimit::vehicle::cast_wheel_ray(&mut None, &sim.world, &sim.colliders, &ray, 0.33);
+            let (a, b) = (a.expect("ground under the wheel"), b.expect("ground under the wheel"));
+            if had == Some((a.0, a.1)) { cached += 1 } else { fresh += 1 }
+            assert!((a.2.time_of_impact - b.2.time_of_impact).abs() < 1e-5, "s {s} d {d}: {} vs {}", a.2.time_of_impact, b.2.time_of_impact);
+            assert!(a.2.normal.dot(b.2.normal) > 0.9999, "s {s} d {d}: normals {:?} {:?}", a.2.normal, b.2.normal);
+            assert_eq!(sim.colliders.material(a.0, a.1), sim.colliders.material(b.0, b.1), "s {s} d {d}");
+            s += 0.02;
+        }
+    }
+    // the cache answers most casts
+    assert!(cached > 4 * fresh, "cached {cached}, fresh {fresh}");
+}

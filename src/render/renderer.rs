@@ -332,7 +332,7 @@ impl Renderer {
             if dist > self.config.view_distance_m {
                 continue;
             }
-            let level = if dist > LOD_DISTANCE_M { &c.far } else { &c.near };
+            let level = if dist > LOD_DISTANCE_M { &self.scene.far[c.far.start as usize..c.far.end as usize] } else { &self.scene.near[c.near.start as usize..c.near.end as usize] };
             // roadside objects (the far level's fourth range) are left out in the distance
             let keep = if dist > OBJECT_DISTANCE_M { level.len().min(3) } else { level.len() };
             for p in &level[..keep] {

@@ -29,9 +29,11 @@ pub struct DrawRange {
     pub radius: f32,
 }
 
-/// A chunk of the scene along s: drawn whole when far, piece by piece when near the camera
-/// (llvmpipe clips a draw with vertices behind the camera slowly, at a cost growing with the
-/// draw's size, so the pieces around the camera must be small). `pieces` cover `whole` exactly.
+/// A chunk of the scene along s, at two levels of detail: small pieces near the camera (llvmpipe
+/// clips a draw with vertices behind the camera slowly, at a cost growing with the draw's size,
+/// so the pieces around the camera must be small), a few coarse ranges farther away. The levels'
+/// ranges are indices into [`Scene::near`] and [`Scene::far`], where the chunks' ranges lie back
+/// to back in chunk order (culling walks them in memory order).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DrawChunk {
     /// Centre of the chunk's road and the distance from it to the chunk's ends, for the choice of
@@ -40,10 +42,10 @@ pub struct DrawChunk {
     pub road_half_length: f32,
     /// Near level: per row (every `NEAR_STEP_M`, bumps included) the road with its kerbs, the left
     /// side, the right side; then each object.
-    pub near: Vec<DrawRange>,
+    pub near: std::ops::Range<u32>,
     /// Far level (rows every `COARSE_STEP_M`, fewer strips, no bumps): the road, the left side, the
     /// right side, the objects.
-    pub far: Vec<DrawRange>,
+    pub far: std::ops::Range<u32>,
 }
 
 fn bounds(first: u32, verts: &[Vertex]) -> DrawRange {
@@ -68,6 +70,10 @@ fn bounds(first: u32, verts: &[Vertex]) -> DrawRange {
 pub struct Scene {
     pub vertices: Vec<Vertex>,
     pub chunks: Vec<DrawChunk>,
+    /// The near-level draw ranges of every chunk.
+    pub near: Vec<DrawRange>,
+    /// The far-level draw ranges of every chunk.
+    pub far: Vec<DrawRange>,
 }
 
 /// Row spacing of the near level of detail, m.
@@ -133,6 +139,8 @@ impl Scene {
         let mut b = Builder { track, out: Vec::new(), layer: 0 };
         let mut chunks = Vec::new();
         let mut coarse: Vec<Vertex> = Vec::new();
+        let mut near_ranges: Vec<DrawRange> = Vec::new();
+        let mut far_ranges: Vec<DrawRange> = Vec::new();
         let edge = |hw: f64| hw + spec.kerb_width_m + spec.runoff_width_m;
 
         // corner starts, for the distance markers: (s, outside side sign)
@@ -146,7 +154,8 @@ impl Scene {
         }
 
         for chunk in track.mesh_chunks() {
-            let mut pieces = Vec::new();
+            let near_start = near_ranges.len() as u32;
+            let pieces = &mut near_ranges;
             // the near level: rows every `NEAR_STEP_M` with the bumps, a piece per row and group
             // (road with kerbs, left side, right side)
             for row in ground(track, &chunk, NEAR_STEP_M, 4, true) {
@@ -223,7 +232,9 @@ impl Scene {
                 }
             }
             // the far level, kept in its own list (appended after all near vertices)
-            let mut far = Vec::new();
+            let near = near_start..near_ranges.len() as u32;
+            let far_start = far_ranges.len() as u32;
+            let far = &mut far_ranges;
             // one row per chunk on straights (nothing to follow), rows every COARSE_STEP_M in bends
             let straight = [chunk.s_start_m, 0.5 * (chunk.s_start_m + chunk.s_end_m), chunk.s_end_m - 1e-6]
                 .iter()
@@ -245,17 +256,16 @@ impl Scene {
             let mid = track.frame(0.5 * (chunk.s_start_m + chunk.s_end_m)).pos_m;
             let road_center = [mid[0] as f32, mid[1] as f32, mid[2] as f32];
             let road_half_length = (0.5 * (chunk.s_end_m - chunk.s_start_m)) as f32;
-            chunks.push(DrawChunk { road_center, road_half_length, near: pieces, far });
+            let far = far_start..far_ranges.len() as u32;
+            chunks.push(DrawChunk { road_center, road_half_length, near, far });
         }
         let offset = b.out.len() as u32;
-        for c in &mut chunks {
-            for r in &mut c.far {
-                r.first += offset;
-            }
+        for r in &mut far_ranges {
+            r.first += offset;
         }
         let mut vertices = b.out;
         vertices.extend_from_slice(&coarse);
-        Scene { vertices, chunks }
+        Scene { vertices, chunks, near: near_ranges, far: far_ranges }
     }
 }
 

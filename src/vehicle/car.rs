@@ -88,6 +88,9 @@ pub struct Car {
     /// With `false` the tires carry the car (Fz) but give no longitudinal or lateral force (for
     /// energy checks: the car then coasts without friction).
     pub planar_tire_forces: bool,
+    /// Per wheel, the ground triangle (collider, face) its ray hit in the last substep: tried
+    /// first, since a wheel stays on one triangle for several substeps.
+    ray_cache: [Option<(ColliderHandle, u32)>; 4],
 }
 
 /// Collision groups: the car, the track's ground (road, kerbs, grass), the track's barriers.
@@ -217,6 +220,7 @@ impl Car {
             pre_angvel: Vector::ZERO,
             controls: Controls::default(),
             planar_tire_forces: true,
+            ray_cache: [None; 4],
         }
     }
 
@@ -260,23 +264,22 @@ impl Car {
 
         // ray casts first (immutable world), then forces
         let mut hits: [Option<(f64, Vector, Material)>; 4] = [None; 4];
-        {
-            let qp = world.query_pipeline_with_filter(QueryFilter::only_fixed());
-            for i in 0..4 {
-                let origin = world.bodies[self.hubs[i]].translation();
-                let ray = Ray::new(origin, dir);
-                if let Some((h, hit)) = qp.cast_ray_and_get_normal(&ray, r as f32, true) {
-                    let mut n = hit.normal;
-                    if n.dot(up) < 0.0 {
-                        n = -n;
-                    }
-                    // the hit triangle of a trimesh is the intersection's sub-shape
-                    let face = hit.subshape as u32;
-                    hits[i] = Some((hit.time_of_impact as f64, n, track.material(h, face)));
-                }
+        for i in 0..4 {
+            let origin = world.bodies[self.hubs[i]].translation();
+            let ray = Ray::new(origin, dir);
+            let Some((h, face, hit)) = cast_wheel_ray(&mut self.ray_cache[i], world, track, &ray, r as f32) else {
+                continue;
+            };
+            let mut n = hit.normal;
+            if n.dot(up) < 0.0 {
+                n = -n;
             }
+            hits[i] = Some((hit.time_of_impact as f64, n, track.material(h, face)));
         }
 
+        // wheel headings in the chassis frame (the front wheels steered)
+        let (steer_sin, steer_cos) = self.steer_rad.sin_cos();
+        let headings = [Vector::new(steer_cos as f32, steer_sin as f32, 0.0), Vector::X];
         let mut travel = [0.0f64; 4];
         for i in 0..4 {
             let axle = i / 2;
@@ -304,8 +307,7 @@ impl Car {
             let fz = (spec.tire.vertical_stiffness_n_per_m * compression + spec.tire.vertical_damping_n_s_per_m * rate).max(0.0);
             let contact = hpos + dir * toi as f32;
             // wheel heading in the ground plane
-            let steer = if i < 2 { self.steer_rad } else { 0.0 };
-            let heading = rot * Vector::new(steer.cos() as f32, steer.sin() as f32, 0.0);
+            let heading = rot * headings[axle];
             let f_dir = (heading - n * heading.dot(n)).normalize();
             let l_dir = n.cross(f_dir);
             let vel = hub.velocity_at_point(contact);
@@ -322,9 +324,10 @@ impl Car {
             }
             // linearly implicit spin update
             let on = if self.planar_tire_forces { 1.0 } else { 0.0 };
-            let f0 = on * tire.force(fz, kappa0, alpha, mu).fx_n;
+            let curves = tire.curves(fz, alpha, mu);
+            let f0 = on * curves.force(kappa0).fx_n;
             let eps = 1e-3;
-            let slope = on * ((tire.force(fz, kappa0 + eps, alpha, mu).fx_n - tire.force(fz, kappa0 - eps, alpha, mu).fx_n) / (2.0 * eps)).max(0.0);
+            let slope = on * ((curves.force(kappa0 + eps).fx_n - curves.force(kappa0 - eps).fx_n) / (2.0 * eps)).max(0.0);
             let k_w = slope * r / v_ref; // dFx/dω
             let i_eff = inertia + dt_s * r * k_w;
             let om_free = w.omega_radps + (drive_nm - r * f0) * dt_s / i_eff;
@@ -332,7 +335,7 @@ impl Car {
             let d_res = resist * dt_s / i_eff;
             let om = if om_free.abs() <= d_res { 0.0 } else { om_free - om_free.signum() * d_res };
             let kappa = (om * r - vx) / v_ref;
-            let force = if self.planar_tire_forces { tire.force(fz, kappa, alpha, mu) } else { TireForce::default() };
+            let force = if self.planar_tire_forces { curves.force(kappa) } else { TireForce::default() };
             let f = n * fz as f32 + f_dir * force.fx_n as f32 + l_dir * force.fy_n as f32;
             *w = Wheel {
                 omega_radps: om,
@@ -447,4 +450,27 @@ impl Car {
         let local = ch.rotation().inverse() * v;
         (v3(v), v3(local))
     }
+}
+
+/// The track surface under a wheel along `ray` within `max_toi_m`: (collider, triangle,
+/// intersection). The ground is one layer (road, kerbs and grass are one height field along the
+/// track), so a ray that hits the wheel's triangle of the last substep (`cache`) hits nothing
+/// nearer on the ground and that triangle is the answer; otherwise (a new triangle, a barrier,
+/// the air) the world's query pipeline casts the ray against every fixed collider.
+pub fn cast_wheel_ray(cache: &mut Option<(ColliderHandle, u32)>, world: &PhysicsWorld, track: &TrackColliders, ray: &Ray, max_toi_m: f32) -> Option<(ColliderHandle, u32, RayIntersection)> {
+    if let Some((h, face)) = *cache {
+        if let Some(co) = world.colliders.get(h) {
+            if let Some(mesh) = co.shape().as_trimesh() {
+                if let Some(hit) = mesh.triangle(face).cast_ray_and_get_normal(co.position(), ray, max_toi_m, true) {
+                    return Some((h, face, hit));
+                }
+            }
+        }
+    }
+    let qp = world.query_pipeline_with_filter(QueryFilter::only_fixed());
+    let (h, hit) = qp.cast_ray_and_get_normal(ray, max_toi_m, true)?;
+    // the hit triangle of a trimesh is the intersection's sub-shape
+    let face = hit.subshape as u32;
+    *cache = if track.is_barrier(h) { None } else { Some((h, face)) };
+    Some((h, face, hit))
 }

@@ -5,7 +5,7 @@ pub mod powertrain;
 pub mod spec;
 pub mod tire;
 
-pub use car::{Car, Controls, Wheel};
+pub use car::{Car, Controls, Wheel, cast_wheel_ray};
 pub use powertrain::Powertrain;
 pub use spec::CarSpec;
-pub use tire::{PacejkaCoefficients, TireForce};
+pub use tire::{PacejkaCoefficients, SlipCurves, TireForce};

@@ -58,41 +58,99 @@ fn mf(b: f64, c: f64, d: f64, e: f64, x: f64) -> f64 {
     d * (c * (bx - e * (bx - bx.atan())).atan()).sin()
 }
 
-impl PacejkaCoefficients {
-    /// Forces for load `fz_n` (N), longitudinal slip `kappa`, slip angle `alpha_rad`, surface
-    /// friction scale `mu_scale`.
-    pub fn force(&self, fz_n: f64, kappa: f64, alpha_rad: f64, mu_scale: f64) -> TireForce {
-        if fz_n <= 0.0 {
+/// The slip curves of one tire at one load, slip angle and surface: everything of the Magic
+/// Formula that does not depend on the longitudinal slip κ, so that several κ can be evaluated
+/// (the car's implicit spin update needs Fx at three) at the cost of the κ-dependent terms only.
+/// [`SlipCurves::force`] gives exactly what [`PacejkaCoefficients::force`] gives.
+#[derive(Debug, Clone, Copy)]
+pub struct SlipCurves {
+    /// Peak longitudinal force Dx, N (0 when the tire carries no load).
+    dx: f64,
+    bx: f64,
+    cx: f64,
+    ex: f64,
+    /// Peak lateral force Dy, N.
+    dy: f64,
+    /// Pure-slip lateral force Fy0, N.
+    fy0: f64,
+    /// Slip angle, rad.
+    alpha_rad: f64,
+    /// Combined-slip stiffness of Fy's weighting function, Byκ.
+    byk: f64,
+    rbx1: f64,
+    rbx2: f64,
+    rcx1: f64,
+    rcy1: f64,
+    loaded: bool,
+}
+
+impl SlipCurves {
+    /// Forces at longitudinal slip `kappa`.
+    #[inline]
+    pub fn force(&self, kappa: f64) -> TireForce {
+        if !self.loaded {
             return TireForce::default();
         }
-        let fz0 = self.nominal_load_n;
-        let dfz = (fz_n - fz0) / fz0;
-        // longitudinal, pure slip
-        let dx = mu_scale * self.pdx1 * (1.0 + self.pdx2 * dfz) * fz_n;
-        let kx = self.pkx1 * fz_n;
-        let bx = kx / (self.pcx1 * dx).max(1e-9);
-        let fx0 = mf(bx, self.pcx1, dx, self.pex1, kappa);
-        // lateral, pure slip
-        let dy = mu_scale * self.pdy1 * (1.0 + self.pdy2 * dfz) * fz_n;
-        let ky = self.pky1 * fz0 * (2.0 * (fz_n / (self.pky2 * fz0)).atan()).sin();
-        let by = ky / (self.pcy1 * dy).max(1e-9);
-        let fy0 = mf(by, self.pcy1, dy, self.pey1, alpha_rad);
+        let fx0 = mf(self.bx, self.cx, self.dx, self.ex, kappa);
         // combined slip weighting
         let bxa = self.rbx1 * (self.rbx2 * kappa).atan().cos();
-        let gxa = (self.rcx1 * (bxa * alpha_rad).atan()).cos();
-        let byk = self.rby1 * (self.rby2 * alpha_rad).atan().cos();
-        let gyk = (self.rcy1 * (byk * kappa).atan()).cos();
-        let (mut fx, mut fy) = (fx0 * gxa, fy0 * gyk);
+        let gxa = (self.rcx1 * (bxa * self.alpha_rad).atan()).cos();
+        let gyk = (self.rcy1 * (self.byk * kappa).atan()).cos();
+        let (mut fx, mut fy) = (fx0 * gxa, self.fy0 * gyk);
         // MF 5.2's weighting functions can overshoot the ellipse of the pure-slip peaks by ~10 %
         // with race-tire stiffnesses; cap the resultant on that ellipse so the tire never gives more
         // than the friction available.
-        let e = (fx / dx).powi(2) + (fy / dy).powi(2);
+        let e = (fx / self.dx).powi(2) + (fy / self.dy).powi(2);
         if e > 1.0 {
             let k = 1.0 / e.sqrt();
             fx *= k;
             fy *= k;
         }
         TireForce { fx_n: fx, fy_n: -fy }
+    }
+}
+
+impl PacejkaCoefficients {
+    /// Forces for load `fz_n` (N), longitudinal slip `kappa`, slip angle `alpha_rad`, surface
+    /// friction scale `mu_scale`.
+    pub fn force(&self, fz_n: f64, kappa: f64, alpha_rad: f64, mu_scale: f64) -> TireForce {
+        self.curves(fz_n, alpha_rad, mu_scale).force(kappa)
+    }
+
+    /// The κ-independent part of the Magic Formula for load `fz_n` (N), slip angle `alpha_rad`
+    /// and surface friction scale `mu_scale`.
+    pub fn curves(&self, fz_n: f64, alpha_rad: f64, mu_scale: f64) -> SlipCurves {
+        let mut c = SlipCurves {
+            dx: 0.0,
+            bx: 0.0,
+            cx: self.pcx1,
+            ex: self.pex1,
+            dy: 0.0,
+            fy0: 0.0,
+            alpha_rad,
+            byk: 0.0,
+            rbx1: self.rbx1,
+            rbx2: self.rbx2,
+            rcx1: self.rcx1,
+            rcy1: self.rcy1,
+            loaded: fz_n > 0.0,
+        };
+        if !c.loaded {
+            return c;
+        }
+        let fz0 = self.nominal_load_n;
+        let dfz = (fz_n - fz0) / fz0;
+        // longitudinal, pure slip
+        c.dx = mu_scale * self.pdx1 * (1.0 + self.pdx2 * dfz) * fz_n;
+        let kx = self.pkx1 * fz_n;
+        c.bx = kx / (self.pcx1 * c.dx).max(1e-9);
+        // lateral, pure slip
+        c.dy = mu_scale * self.pdy1 * (1.0 + self.pdy2 * dfz) * fz_n;
+        let ky = self.pky1 * fz0 * (2.0 * (fz_n / (self.pky2 * fz0)).atan()).sin();
+        let by = ky / (self.pcy1 * c.dy).max(1e-9);
+        c.fy0 = mf(by, self.pcy1, c.dy, self.pey1, alpha_rad);
+        c.byk = self.rby1 * (self.rby2 * alpha_rad).atan().cos();
+        c
     }
 
     /// Peak longitudinal friction coefficient (pure slip) at load `fz_n` on a surface of scale `mu_scale`.
