@@ -204,6 +204,38 @@ pub fn ppo_update(run: &crate::env::RunFile, backend: crate::ppo::BackendKind, m
     Ok((minibatch * steps) as f64 / t0.elapsed().as_secs_f64())
 }
 
+/// Training speed with a run file's settings: [`ppo_end_to_end`].
+#[derive(Debug, Clone, Copy)]
+pub struct EndToEnd {
+    /// Environment steps per second over the whole run (building the environments and the first
+    /// update's warm-up included; the learner's construction is not).
+    pub overall_steps_per_s: f64,
+    /// Environment steps per second from the end of the first update to the end of the last (the
+    /// steady rate of a long run; `None` with fewer than 2 updates).
+    pub steady_steps_per_s: Option<f64>,
+}
+
+/// Trains `updates` updates of `run` (no test episodes) into a temporary folder and times them.
+pub fn ppo_end_to_end(run: &crate::env::RunFile, run_text: &str, backend: crate::ppo::BackendKind, updates: u64) -> anyhow::Result<EndToEnd> {
+    let dir = std::env::temp_dir().join(format!("griplimit-bench-ppo-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    let batch = run.ppo.n_steps * run.env.instances;
+    let mut r = run.clone();
+    r.ppo.total_steps = updates.max(1) * batch as u64;
+    r.ppo.test_every_steps = u64::MAX / 2;
+    let mut learner = crate::ppo::make_learner(&r, backend)?;
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let t0 = Instant::now();
+    let st = crate::ppo::trainer::train(&r, &format!("{run_text}\n# bench"), learner.as_mut(), &dir, false, &stop)?;
+    let overall_steps_per_s = st.global_step as f64 / t0.elapsed().as_secs_f64();
+    let cols = crate::plot::laps::read_columns(&dir.join("progress.csv"))?;
+    std::fs::remove_dir_all(&dir).ok();
+    let col = |name: &str| cols.iter().find(|c| c.0 == name).map(|c| c.1.clone()).unwrap_or_default();
+    let (steps, wall) = (col("global_step"), col("wall_s"));
+    let steady_steps_per_s = (steps.len() >= 2 && wall.len() == steps.len()).then(|| (steps[steps.len() - 1] - steps[0]) / (wall[wall.len() - 1] - wall[0]));
+    Ok(EndToEnd { overall_steps_per_s, steady_steps_per_s })
+}
+
 /// Policy evaluations per second (the rollout's forward pass, no gradients) on batches of `batch`
 /// stacked frames: returns frames per second.
 pub fn ppo_inference(run: &crate::env::RunFile, backend: crate::ppo::BackendKind, batch: usize, calls: usize) -> anyhow::Result<f64> {

@@ -185,7 +185,7 @@ enum BenchKind {
         #[arg(long, default_value_t = 5)]
         steps: usize,
         /// Training updates for the end-to-end row.
-        #[arg(long, default_value_t = 2)]
+        #[arg(long, default_value_t = 4)]
         updates: u64,
         /// Backends to measure (default: every one compiled in that works here).
         #[arg(long, value_enum)]
@@ -239,6 +239,14 @@ fn main() {
     if let Err(e) = run(Cli::parse()) {
         eprintln!("error: {e:#}");
         std::process::exit(1);
+    }
+}
+
+/// libtorch's OpenMP threads spin between operations unless told otherwise, taking the cores from
+/// the environments' workers; the variable only works when set before the process starts.
+fn warn_spinning_threads(backend: BackendKind) {
+    if backend == BackendKind::TchCpu && std::env::var_os("OMP_WAIT_POLICY").is_none() {
+        eprintln!("note: OMP_WAIT_POLICY is not set: libtorch's idle threads spin and slow the environments (source scripts/torch_env.sh, which sets it to PASSIVE)");
     }
 }
 
@@ -459,6 +467,7 @@ fn run(cli: Cli) -> Result<()> {
             let run = griplimit::env::RunFile::from_toml_str(&text, &config)?;
             let mut learner = griplimit::ppo::make_learner(&run, backend)?;
             eprintln!("train: learner on burn backend {} ({} threads)", learner.backend().name(), learner.backend().threads());
+            warn_spinning_threads(learner.backend());
             let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
             let s2 = stop.clone();
             ctrlc::set_handler(move || s2.store(true, std::sync::atomic::Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
@@ -506,31 +515,22 @@ fn run(cli: Cli) -> Result<()> {
                 backend
             };
             println!("bench ppo: burn 0.22.1, {} cores, minibatch {}, {} ({} instances, {} epochs of {} steps)", cores, run.ppo.minibatch_size, config.display(), run.env.instances, run.ppo.epochs, run.ppo.n_steps);
-            println!("{:<10} {:>8} {:<46} {:>12}", "backend", "threads", "row", "per second");
+            println!("{:<10} {:>8} {:<50} {:>12}", "backend", "threads", "row", "per second");
             for b in backends {
                 let rb = b.resolve()?;
+                warn_spinning_threads(rb);
+                let row = |name: &str, v: f64| println!("{:<10} {:>8} {name:<50} {v:>12.0}", rb.name(), rb.threads());
                 for (name, obs) in [("update, CNN (Mnih 2013) on 4x84x84: samples", griplimit::env::ObservationKind::Pixels), ("update, MLP on the state vector: samples", griplimit::env::ObservationKind::State)] {
                     let mut r = run.clone();
                     r.env.observation = obs;
-                    let sps = griplimit::bench::ppo_update(&r, rb, run.ppo.minibatch_size, steps)?;
-                    println!("{:<10} {:>8} {name:<46} {sps:>12.0}", rb.name(), rb.threads());
+                    row(name, griplimit::bench::ppo_update(&r, rb, run.ppo.minibatch_size, steps)?);
                 }
-                let inf = griplimit::bench::ppo_inference(&run, rb, run.env.instances, steps * 10)?;
-                println!("{:<10} {:>8} {:<46} {inf:>12.0}", rb.name(), rb.threads(), format!("inference, CNN, batch {}: frames", run.env.instances));
-                let dir = std::env::temp_dir().join(format!("griplimit-bench-ppo-{}", std::process::id()));
-                std::fs::remove_dir_all(&dir).ok();
-                let batch = run.ppo.n_steps * run.env.instances;
-                let mut r = run.clone();
-                r.ppo.total_steps = updates * batch as u64;
-                r.ppo.test_every_steps = u64::MAX / 2;
-                let text2 = format!("{text}\n# bench");
-                let mut learner = griplimit::ppo::make_learner(&r, rb)?;
-                let stop = std::sync::atomic::AtomicBool::new(false);
-                let t0 = std::time::Instant::now();
-                let st = griplimit::ppo::trainer::train(&r, &text2, learner.as_mut(), &dir, false, &stop)?;
-                let e2e = st.global_step as f64 / t0.elapsed().as_secs_f64();
-                std::fs::remove_dir_all(&dir).ok();
-                println!("{:<10} {:>8} {:<46} {e2e:>12.0}", rb.name(), rb.threads(), format!("end to end, {:?}, {} updates: env steps", run.env.observation, updates));
+                row(&format!("inference, CNN, batch {}: frames", run.env.instances), griplimit::bench::ppo_inference(&run, rb, run.env.instances, steps * 10)?);
+                let e2e = griplimit::bench::ppo_end_to_end(&run, &text, rb, updates)?;
+                row(&format!("end to end, {:?}, {} updates: env steps", run.env.observation, updates), e2e.overall_steps_per_s);
+                if let Some(v) = e2e.steady_steps_per_s {
+                    row(&format!("end to end, updates 2..{updates} (no start-up): env steps"), v);
+                }
             }
             Ok(())
         }
