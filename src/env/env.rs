@@ -258,6 +258,12 @@ impl EnvCore {
         }
     }
 
+    /// Hands over the frame stack of the episode that ends, for an auto-reset (the next
+    /// `begin_episode` starts an empty stack).
+    pub fn take_frames(&mut self) -> VecDeque<Vec<u8>> {
+        std::mem::take(&mut self.frames)
+    }
+
     /// The current observation (pixels need their frames pushed first).
     pub fn observation(&self) -> Observation {
         match self.shared.env.observation {
@@ -324,4 +330,14 @@ impl Env {
     pub fn action_space(&self) -> BoxSpace {
         self.core.shared.action_space()
     }
+}
+
+/// A frame stack moved on by one frame (the oldest dropped, `frame` appended), flattened oldest
+/// first: what [`EnvCore::push_frame`] then [`EnvCore::observation`] give.
+pub fn stack_with(mut stack: VecDeque<Vec<u8>>, frame: &[u8]) -> Vec<u8> {
+    if let Some(mut old) = stack.pop_front() {
+        old.copy_from_slice(frame);
+        stack.push_back(old);
+    }
+    stack.into_iter().flatten().collect()
 }

@@ -57,22 +57,49 @@ impl Group {
             let (reward, terminated, truncated, info) = c.physics_step(*a)?;
             out.push((reward, terminated, truncated, info));
         }
-        self.render(None)?;
         let done: Vec<usize> = out.iter().enumerate().filter(|(_, o)| o.1 || o.2).map(|(k, _)| k).collect();
-        let mut finals = vec![None; self.cores.len()];
+        let n = self.cores.len();
+        let mut finals: Vec<Option<Observation>> = vec![None; n];
+        let Some(r) = self.renderer.as_mut() else {
+            for &k in &done {
+                finals[k] = Some(self.cores[k].observation());
+                self.cores[k].begin_episode(None)?;
+            }
+            return Ok(Self::results(&self.cores, out, finals));
+        };
+        // one batch: every instance's view after the step (for a finished episode: its last view),
+        // then the first view of each episode that starts now
+        let mut poses: Vec<_> = self.cores.iter().map(|c| c.camera_pose()).collect();
+        let mut ended = Vec::with_capacity(done.len());
         for &k in &done {
-            finals[k] = Some(self.cores[k].observation());
+            ended.push(self.cores[k].take_frames());
             self.cores[k].begin_episode(None)?;
+            poses.push(self.cores[k].camera_pose());
         }
-        self.render(Some(&done))?;
-        Ok(out
-            .into_iter()
+        let frames = r.render(&poses)?;
+        let size = frames.len() / poses.len();
+        let frame = |j: usize| &frames[j * size..(j + 1) * size];
+        for (k, c) in self.cores.iter_mut().enumerate() {
+            if !done.contains(&k) {
+                c.push_frame(frame(k));
+            }
+        }
+        for (j, (&k, stack)) in done.iter().zip(ended).enumerate() {
+            // the finished episode's final observation: its stack moved on by its last view
+            finals[k] = Some(Observation::Pixels(super::env::stack_with(stack, frame(k))));
+            self.cores[k].push_frame(frame(n + j));
+        }
+        Ok(Self::results(&self.cores, out, finals))
+    }
+
+    fn results(cores: &[EnvCore], out: Vec<(f64, bool, bool, Info)>, mut finals: Vec<Option<Observation>>) -> Vec<StepResult> {
+        out.into_iter()
             .enumerate()
             .map(|(k, (reward, terminated, truncated, mut info))| {
                 info.final_observation = finals[k].take();
-                StepResult { observation: self.cores[k].observation(), reward, terminated, truncated, info }
+                StepResult { observation: cores[k].observation(), reward, terminated, truncated, info }
             })
-            .collect())
+            .collect()
     }
 }
 
@@ -95,7 +122,8 @@ impl VecEnv {
         }
         for g in &mut groups {
             if g.cores.first().is_some_and(|c| c.needs_pixels()) {
-                g.renderer = Some(Renderer::new(&shared.track, shared.render_config(g.cores.len() as u32))?);
+                // room for every instance's view plus the first view of each episode that restarts
+                g.renderer = Some(Renderer::new(&shared.track, shared.render_config(2 * g.cores.len() as u32))?);
             }
         }
         Ok(Self { shared, groups, n })
