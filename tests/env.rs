@@ -217,30 +217,43 @@ fn vec_env_auto_resets_and_keeps_the_final_observation() {
 
 #[test]
 fn vec_env_of_n_equals_n_single_envs() {
+    // observations, rewards, ends and the final observations of finished episodes, with workers
+    // taking the instances' physics in any order
     let sh = shared(|t| random_start(t).replace("max_steps = 6000", "max_steps = 25"));
+    assert_eq!(sh.env.observation, griplimit::env::ObservationKind::Pixels);
     let n = 3;
     let acts = |k: usize, i: usize| [0.8 - 0.1 * i as f64, ((k + i) as f64 * 0.2).sin() * 0.4];
-    let mut v = VecEnv::new(sh.clone(), n, 2).unwrap();
-    let first = v.reset(100).unwrap();
-    let mut vec_trace: Vec<Vec<(Observation, f64, bool)>> = (0..n).map(|i| vec![(first[i].0.clone(), 0.0, false)]).collect();
-    for k in 0..40 {
-        let a: Vec<[f64; 2]> = (0..n).map(|i| acts(k, i)).collect();
-        for (i, r) in v.step(&a).unwrap().into_iter().enumerate() {
-            vec_trace[i].push((r.observation, r.reward, r.truncated || r.terminated));
+    type Trace = Vec<(Observation, f64, bool, Option<Observation>)>;
+    let mut traces: Vec<Vec<Trace>> = Vec::new();
+    for threads in [2, 3] {
+        let mut v = VecEnv::new(sh.clone(), n, threads).unwrap();
+        let first = v.reset(100).unwrap();
+        let mut vec_trace: Vec<Trace> = (0..n).map(|i| vec![(first[i].0.clone(), 0.0, false, None)]).collect();
+        for k in 0..40 {
+            let a: Vec<[f64; 2]> = (0..n).map(|i| acts(k, i)).collect();
+            for (i, r) in v.step(&a).unwrap().into_iter().enumerate() {
+                vec_trace[i].push((r.observation, r.reward, r.truncated || r.terminated, r.info.final_observation));
+            }
         }
+        traces.push(vec_trace);
     }
+    let mut ends = 0;
     for i in 0..n {
         let mut env = Env::new(sh.clone(), i as u64).unwrap();
         let (o, _) = env.reset(Some(100 + i as u64)).unwrap();
-        let mut trace = vec![(o, 0.0, false)];
+        let mut trace = vec![(o, 0.0, false, None)];
         for k in 0..40 {
             let r = env.step(acts(k, i)).unwrap();
             let done = r.truncated || r.terminated;
-            let obs = if done { env.reset(None).unwrap().0 } else { r.observation };
-            trace.push((obs, r.reward, done));
+            ends += done as usize;
+            let (obs, fin) = if done { (env.reset(None).unwrap().0, Some(r.observation)) } else { (r.observation, None) };
+            trace.push((obs, r.reward, done, fin));
         }
-        assert_eq!(trace, vec_trace[i], "instance {i}");
+        for t in &traces {
+            assert_eq!(trace, t[i], "instance {i}");
+        }
     }
+    assert!(ends >= n, "every instance restarts at least once ({ends} ends)");
 }
 
 #[test]
