@@ -104,10 +104,7 @@ pub const PROGRESS_COLUMNS: [&str; 29] = [
     "ends_finished", "ends_off_track", "ends_turned_back", "ends_damaged", "ends_backwards", "ends_low_progress", "ends_truncated",
 ];
 
-/// TensorBoard tags of the `ends_*` columns.
-const END_TAGS: [&str; 7] = ["episodes/ends_finished", "episodes/ends_off_track", "episodes/ends_turned_back", "episodes/ends_damaged", "episodes/ends_backwards", "episodes/ends_low_progress", "episodes/ends_truncated"];
-
-/// How training episodes ended, in the order of the `ends_*` columns.
+/// How training episodes ended, in the order of the `ends_*` columns (TensorBoard: `episodes/ends_*`).
 const END_REASONS: [&str; 7] = ["finished", "off_track", "turned_back", "damaged", "backwards", "low_progress", "truncated"];
 
 fn rng_state(r: &ChaCha8Rng) -> ([u8; 32], u128) {
@@ -237,6 +234,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let (mut ep_ret, mut ep_len, mut ep_dist, mut ep_n) = (0.0, 0.0, 0.0, 0u64);
         let (mut env_s, mut policy_s) = (0.0, 0.0);
         let mut ends = [0u64; END_REASONS.len()];
+        let end_tags: Vec<String> = END_REASONS.iter().map(|r| format!("episodes/ends_{r}")).collect();
         for t in 0..cfg.n_steps {
             flat.clear();
             for o in &obs {
@@ -367,7 +365,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
             ("losses/approx_kl", row[12]), ("losses/clip_frac", row[13]), ("losses/explained_variance", row[14]), ("test/distance_m", row[15]), ("test/lap_time_s", row[16]),
         ]
         .into_iter()
-        .chain(END_TAGS.iter().zip(&row[22..]).map(|(t, &v)| (*t, v)))
+        .chain(end_tags.iter().zip(&row[22..]).map(|(t, &v)| (t.as_str(), v)))
         .collect();
         tb.scalars(state.global_step, &tags)?;
         tb.flush()?;
@@ -453,4 +451,13 @@ pub fn checkpoint(learner: &dyn Learner, state: &TrainState, rng: &ChaCha8Rng, d
         std::fs::remove_dir_all(&old)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn end_columns_follow_the_end_reasons() {
+        let cols: Vec<String> = super::END_REASONS.iter().map(|r| format!("ends_{r}")).collect();
+        assert_eq!(super::PROGRESS_COLUMNS[super::PROGRESS_COLUMNS.len() - cols.len()..], cols[..]);
+    }
 }
