@@ -58,16 +58,16 @@ pub fn physics(track: Arc<Track>, car: &CarSpec, sim: &SimConfig, cars: usize, t
     PhysicsBenchRow { cars, threads, control_steps: steps * cars as u64, wall_s: t0.elapsed().as_secs_f64() }
 }
 
-/// CPU time of this process (all threads, the software rasteriser's included), s. Linux only;
-/// `None` elsewhere.
+/// CPU time of this process (all threads, the software rasteriser's included, finished ones
+/// too), s, to the microsecond (`getrusage`); `None` if the call fails.
 pub fn process_cpu_time_s() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // fields after the command name (which is in parentheses and may contain spaces)
-    let rest = &stat[stat.rfind(')')? + 2..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let utime: f64 = f.get(11)?.parse().ok()?;
-    let stime: f64 = f.get(12)?.parse().ok()?;
-    Some((utime + stime) / 100.0)
+    // SAFETY: getrusage only writes the struct it is given
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } != 0 {
+        return None;
+    }
+    let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
+    Some(t(u.ru_utime) + t(u.ru_stime))
 }
 
 /// One row of `bench render`.
