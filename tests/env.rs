@@ -298,3 +298,28 @@ fn episodes_are_recorded_as_csv_and_json() {
     assert_eq!(griplimit::telemetry::read_csv(&dir.join("episode_00000.csv")).unwrap().len(), 20);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_car_that_stops_is_only_truncated_unless_the_stall_rule_is_on() {
+    // a standing start, 5 s of part throttle, then full brakes: the car stops with a positive episode
+    // reward, which the paper's low-progress rule never ends
+    let standing = |t: String| state(t).replace("max_steps = 6000", "max_steps = 700");
+    let drive_then_stop = |k: usize, _: &Env| if k < 100 { [0.3, 0.0] } else { [-1.0, 0.0] };
+    let mut paper_env = Env::new(shared(standing), 1).unwrap();
+    paper_env.reset(Some(3)).unwrap();
+    let (rewards, info, terminated) = run(&mut paper_env, 800, drive_then_stop);
+    assert!(!terminated && rewards.len() == 700, "the paper's rules, past their 500 steps: {:?}", info.termination);
+    assert!(info.sample.speed_mps < 0.5 && info.episode.as_ref().unwrap().episode_return > 0.0, "{:?}", info.episode);
+    // with the stall rule: 40 steps (2 s) below 1 m/s end it as low progress, with its reward
+    let stall = |t: String| standing(t).replace("low_progress_steps = 500", "low_progress_steps = 500\nstall_speed_mps = 1.0\nstall_steps = 40");
+    let sh = shared(stall);
+    let mut env = Env::new(sh.clone(), 1).unwrap();
+    env.reset(Some(3)).unwrap();
+    let (rewards, info, terminated) = run(&mut env, 800, drive_then_stop);
+    assert!(terminated && info.termination == Some(Termination::LowProgress), "{:?}", info.termination);
+    assert!(rewards.len() > 140 && rewards.len() < 400, "ended after {} steps", rewards.len());
+    assert!((rewards.last().unwrap() - sh.reward.low_progress).abs() < 1.0, "last reward {}", rewards.last().unwrap());
+    // set half of it: an error naming both keys
+    let e = EnvFile::from_toml_str(&paper().replace("low_progress_steps = 500", "low_progress_steps = 500\nstall_steps = 40"), Path::new("configs/train/bad.toml")).unwrap_err().to_string();
+    assert!(e.contains("bad.toml") && e.contains("reward.stall_speed_mps") && e.contains("stall_steps"), "{e}");
+}

@@ -89,6 +89,15 @@ pub struct RewardConfig {
     pub low_progress: f64,
     /// Low progress: more than this many steps and the episode reward still < 0 (Table 1: 500).
     pub low_progress_steps: u64,
+    /// Beyond the paper (default 0: off): the episode also ends as low progress, with its reward,
+    /// once the car has been slower than this for `stall_steps` consecutive steps, m/s. The paper's
+    /// rule never ends an episode whose reward is exactly 0, so a car that stops is otherwise only
+    /// truncated (README "Known limitations").
+    #[serde(default)]
+    pub stall_speed_mps: f64,
+    /// Consecutive steps below `stall_speed_mps` that end the episode (default 0: off).
+    #[serde(default)]
+    pub stall_steps: u64,
 }
 
 impl EnvConfig {
@@ -124,6 +133,10 @@ impl RewardConfig {
         ck.positive("reward.off_track_limit", self.off_track_limit)?;
         ck.range("reward.turn_back_deg", self.turn_back_deg, 1.0, 180.0)?;
         ck.non_negative("reward.backwards_tolerance_m", self.backwards_tolerance_m)?;
+        ck.range("reward.stall_speed_mps", self.stall_speed_mps, 0.0, 100.0)?;
+        if (self.stall_speed_mps > 0.0) != (self.stall_steps > 0) {
+            return Err(ck.fail("reward.stall_speed_mps / reward.stall_steps", "expected both set (> 0) to end stalled episodes, or both 0 (off)"));
+        }
         for (k, v) in [("finish", self.finish), ("off_track", self.off_track), ("turn_back", self.turn_back), ("damage", self.damage), ("backwards", self.backwards), ("low_progress", self.low_progress)] {
             if !v.is_finite() {
                 return Err(ck.fail(&format!("reward.{k}"), "expected a finite number"));

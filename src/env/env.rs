@@ -125,6 +125,8 @@ pub struct EnvCore {
     steps: u64,
     episode_return: f64,
     max_abs_track_pos: f64,
+    /// Consecutive steps below the reward's `stall_speed_mps`.
+    slow_steps: u64,
     frames: VecDeque<Vec<u8>>,
     record_dir: Option<PathBuf>,
     recorder: Option<Recorder>,
@@ -141,6 +143,7 @@ impl EnvCore {
             steps: 0,
             episode_return: 0.0,
             max_abs_track_pos: 0.0,
+            slow_steps: 0,
             frames: VecDeque::new(),
             record_dir: None,
             recorder: None,
@@ -171,6 +174,7 @@ impl EnvCore {
         self.steps = 0;
         self.episode_return = 0.0;
         self.max_abs_track_pos = 0.0;
+        self.slow_steps = 0;
         self.frames.clear();
         self.recorder = match &self.record_dir {
             Some(d) => Some(Recorder::create(&d.join(format!("episode_{:05}", self.episodes)))?),
@@ -201,6 +205,7 @@ impl EnvCore {
         let mut reward = signal - penalty;
         let sample = self.sim.sample();
         self.max_abs_track_pos = self.max_abs_track_pos.max(sample.track_pos.abs());
+        self.slow_steps = if sample.speed_mps < cfg.stall_speed_mps { self.slow_steps + 1 } else { 0 };
         let facts = StepFacts {
             distance_m: self.sim.distance_m,
             finish_distance_m: sh.finish_distance_m(),
@@ -210,6 +215,7 @@ impl EnvCore {
             damage: sample.damage,
             steps: self.steps,
             episode_reward: self.episode_return + reward,
+            slow_steps: self.slow_steps,
         };
         let term = termination(&facts, cfg);
         if let Some(t) = term {

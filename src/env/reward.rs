@@ -68,10 +68,12 @@ pub struct StepFacts {
     pub steps: u64,
     /// Episode reward including this step's progress and penalty (before r_ter).
     pub episode_reward: f64,
+    /// Consecutive steps, this one included, below `stall_speed_mps`.
+    pub slow_steps: u64,
 }
 
 /// The first termination reason that applies, in the order: finished, damaged, off track, turned
-/// back, backwards, low progress.
+/// back, backwards, low progress (the paper's rule, or the optional stall rule).
 pub fn termination(f: &StepFacts, cfg: &RewardConfig) -> Option<Termination> {
     if f.distance_m > f.finish_distance_m {
         Some(Termination::Finished)
@@ -83,7 +85,7 @@ pub fn termination(f: &StepFacts, cfg: &RewardConfig) -> Option<Termination> {
         Some(Termination::TurnedBack)
     } else if f.progress_m < -cfg.backwards_tolerance_m {
         Some(Termination::Backwards)
-    } else if f.steps > cfg.low_progress_steps && f.episode_reward < 0.0 {
+    } else if (f.steps > cfg.low_progress_steps && f.episode_reward < 0.0) || (cfg.stall_steps > 0 && f.slow_steps >= cfg.stall_steps) {
         Some(Termination::LowProgress)
     } else {
         None
