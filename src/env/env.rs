@@ -258,9 +258,7 @@ impl EnvCore {
                 self.frames.push_back(frame.to_vec());
             }
         } else {
-            let mut old = self.frames.pop_front().expect("stack is full");
-            old.copy_from_slice(frame);
-            self.frames.push_back(old);
+            roll(&mut self.frames, frame);
         }
     }
 
@@ -341,9 +339,14 @@ impl Env {
 /// A frame stack moved on by one frame (the oldest dropped, `frame` appended), flattened oldest
 /// first: what [`EnvCore::push_frame`] then [`EnvCore::observation`] give.
 pub fn stack_with(mut stack: VecDeque<Vec<u8>>, frame: &[u8]) -> Vec<u8> {
+    roll(&mut stack, frame);
+    stack.into_iter().flatten().collect()
+}
+
+/// Drops the oldest frame of a full stack and appends `frame`, reusing the dropped buffer.
+fn roll(stack: &mut VecDeque<Vec<u8>>, frame: &[u8]) {
     if let Some(mut old) = stack.pop_front() {
         old.copy_from_slice(frame);
         stack.push_back(old);
     }
-    stack.into_iter().flatten().collect()
 }

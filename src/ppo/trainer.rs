@@ -226,6 +226,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
     let mut b_done = vec![0f32; batch];
     let mut flat = Vec::with_capacity(n_envs * obs_dim);
     let mut last_test: Option<EpisodeSummary> = None;
+    let end_tags: Vec<String> = END_REASONS.iter().map(|r| format!("episodes/ends_{r}")).collect();
 
     let start_step = state.global_step;
     while state.update < num_updates && !stop.load(Ordering::SeqCst) && budget.is_none_or(|b| state.global_step - start_step < b) {
@@ -234,7 +235,6 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let (mut ep_ret, mut ep_len, mut ep_dist, mut ep_n) = (0.0, 0.0, 0.0, 0u64);
         let (mut env_s, mut policy_s) = (0.0, 0.0);
         let mut ends = [0u64; END_REASONS.len()];
-        let end_tags: Vec<String> = END_REASONS.iter().map(|r| format!("episodes/ends_{r}")).collect();
         for t in 0..cfg.n_steps {
             flat.clear();
             for o in &obs {

@@ -63,12 +63,11 @@ fn mf(b: f64, c: f64, d: f64, e: f64, x: f64) -> f64 {
 /// (the car's implicit spin update needs Fx at three) at the cost of the κ-dependent terms only.
 /// [`SlipCurves::force`] gives exactly what [`PacejkaCoefficients::force`] gives.
 #[derive(Debug, Clone, Copy)]
-pub struct SlipCurves {
+pub struct SlipCurves<'a> {
+    p: &'a PacejkaCoefficients,
     /// Peak longitudinal force Dx, N (0 when the tire carries no load).
     dx: f64,
     bx: f64,
-    cx: f64,
-    ex: f64,
     /// Peak lateral force Dy, N.
     dy: f64,
     /// Pure-slip lateral force Fy0, N.
@@ -77,25 +76,22 @@ pub struct SlipCurves {
     alpha_rad: f64,
     /// Combined-slip stiffness of Fy's weighting function, Byκ.
     byk: f64,
-    rbx1: f64,
-    rbx2: f64,
-    rcx1: f64,
-    rcy1: f64,
     loaded: bool,
 }
 
-impl SlipCurves {
+impl SlipCurves<'_> {
     /// Forces at longitudinal slip `kappa`.
     #[inline]
     pub fn force(&self, kappa: f64) -> TireForce {
         if !self.loaded {
             return TireForce::default();
         }
-        let fx0 = mf(self.bx, self.cx, self.dx, self.ex, kappa);
+        let p = self.p;
+        let fx0 = mf(self.bx, p.pcx1, self.dx, p.pex1, kappa);
         // combined slip weighting
-        let bxa = self.rbx1 * (self.rbx2 * kappa).atan().cos();
-        let gxa = (self.rcx1 * (bxa * self.alpha_rad).atan()).cos();
-        let gyk = (self.rcy1 * (self.byk * kappa).atan()).cos();
+        let bxa = p.rbx1 * (p.rbx2 * kappa).atan().cos();
+        let gxa = (p.rcx1 * (bxa * self.alpha_rad).atan()).cos();
+        let gyk = (p.rcy1 * (self.byk * kappa).atan()).cos();
         let (mut fx, mut fy) = (fx0 * gxa, self.fy0 * gyk);
         // MF 5.2's weighting functions can overshoot the ellipse of the pure-slip peaks by ~10 %
         // with race-tire stiffnesses; cap the resultant on that ellipse so the tire never gives more
@@ -119,22 +115,8 @@ impl PacejkaCoefficients {
 
     /// The κ-independent part of the Magic Formula for load `fz_n` (N), slip angle `alpha_rad`
     /// and surface friction scale `mu_scale`.
-    pub fn curves(&self, fz_n: f64, alpha_rad: f64, mu_scale: f64) -> SlipCurves {
-        let mut c = SlipCurves {
-            dx: 0.0,
-            bx: 0.0,
-            cx: self.pcx1,
-            ex: self.pex1,
-            dy: 0.0,
-            fy0: 0.0,
-            alpha_rad,
-            byk: 0.0,
-            rbx1: self.rbx1,
-            rbx2: self.rbx2,
-            rcx1: self.rcx1,
-            rcy1: self.rcy1,
-            loaded: fz_n > 0.0,
-        };
+    pub fn curves(&self, fz_n: f64, alpha_rad: f64, mu_scale: f64) -> SlipCurves<'_> {
+        let mut c = SlipCurves { p: self, dx: 0.0, bx: 0.0, dy: 0.0, fy0: 0.0, alpha_rad, byk: 0.0, loaded: fz_n > 0.0 };
         if !c.loaded {
             return c;
         }
