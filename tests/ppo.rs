@@ -241,6 +241,61 @@ fn a_libtorch_checkpoint_loads_on_flex() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// On libtorch the CNN's convolutions take libtorch's own gradients (src/ppo/model/tch_trunk.rs):
+/// every parameter's gradient and the loss's diagnostics equal those of burn's autodiff through the
+/// whole network, to float rounding, on a minibatch that is not a multiple of anything convenient.
+#[cfg(feature = "tch")]
+#[test]
+fn libtorch_trunk_gradients_equal_burn_autodiff() {
+    use burn::module::{Module, ModuleVisitor, Param};
+    use burn::optim::GradientsParams;
+    use griplimit::ppo::model::CnnPolicy;
+    use rand::Rng;
+    /// Every parameter's gradient, in the module's order (ids differ between two networks).
+    struct Collect<'a>(&'a GradientsParams, Vec<Vec<f32>>);
+    impl ModuleVisitor for Collect<'_> {
+        fn visit_float<const D: usize>(&mut self, p: &Param<Tensor<D>>) {
+            let g = self.0.get::<D>(p.id).unwrap_or_else(|| panic!("no gradient for the parameter {:?}", p.id));
+            self.1.push(g.into_data().try_into_vec::<f32>().unwrap());
+        }
+    }
+    let c = cfg();
+    let n = 37;
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let obs: Vec<f32> = (0..n * 4 * 84 * 84).map(|_| rng.random::<u8>() as f32 / 255.0).collect();
+    let acts: Vec<[f32; 2]> = (0..n).map(|_| [rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5)]).collect();
+    let col = |rng: &mut ChaCha8Rng, lo: f32, hi: f32| (0..n).map(|_| rng.random_range(lo..hi)).collect::<Vec<f32>>();
+    let (logp, adv, ret, val) = (col(&mut rng, -3.0, -1.0), col(&mut rng, -2.0, 2.0), col(&mut rng, -1.0, 1.0), col(&mut rng, -1.0, 1.0));
+    let mb = Minibatch { obs: &obs, n, actions: &acts, old_logp: &logp, advantages: &adv, returns: &ret, old_values: &val };
+    let make = |native: bool| BurnLearner::new(&c, BackendKind::TchCpu, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, false, d).with_native_trunk(native)).unwrap();
+    let (a, b) = (make(true), make(false));
+    let ((ga, sa), (gb, sb)) = (a.gradients(&mb), b.gradients(&mb));
+    let (mut ca, mut cb) = (Collect(&ga, Vec::new()), Collect(&gb, Vec::new()));
+    a.model.visit(&mut ca);
+    b.model.visit(&mut cb);
+    // conv1, conv2, fc, pi, v (weight and bias each) and log_std
+    assert_eq!((ca.1.len(), cb.1.len()), (11, 11));
+    for (k, (x, y)) in ca.1.iter().zip(&cb.1).enumerate() {
+        assert_eq!(x.len(), y.len());
+        let scale = y.iter().fold(0f32, |m, v| m.max(v.abs()));
+        assert!(scale > 0.0, "parameter {k}: an all-zero gradient proves nothing");
+        let err = x.iter().zip(y).fold(0f32, |m, (p, q)| m.max((p - q).abs())) / scale;
+        assert!(err < 1e-4, "parameter {k}: largest difference {err} of its largest gradient {scale}");
+    }
+    for (x, y) in [(sa.policy_loss, sb.policy_loss), (sa.value_loss, sb.value_loss), (sa.entropy, sb.entropy), (sa.approx_kl, sb.approx_kl)] {
+        assert!((x - y).abs() <= 1e-5 * (1.0 + y.abs()), "{x} vs {y}");
+    }
+    // and training through it is reproducible bit for bit: two learners, two steps each
+    let (mut a, mut b) = (a, make(true));
+    for l in [&mut a, &mut b] {
+        l.update(&mb, 1e-3);
+        l.update(&mb, 1e-3);
+    }
+    let mut r = ChaCha8Rng::seed_from_u64(0);
+    let (x, y) = (a.act(&obs, n, &mut r.clone(), false), b.act(&obs, n, &mut r, false));
+    assert_eq!((x.actions, x.values), (y.actions, y.values));
+}
+
 /// The first layer computed as space-to-depth + 2x2 conv is the 8x8/4 convolution: same parameters,
 /// same outputs (to float rounding), and also on a size that does not divide by 4.
 #[test]

@@ -27,6 +27,21 @@ const LOG_2PI: f32 = 1.837_877_1;
 pub trait PolicyNet: Module + Clone + std::fmt::Debug {
     fn forward(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>);
     fn log_std(&self) -> Tensor<1>;
+    /// The PPO loss's parameter gradients and diagnostics on one minibatch (`obs_dim` values per
+    /// observation): burn's autodiff through [`PolicyNet::forward`], unless the network has a
+    /// faster way on `backend` that gives the same gradients.
+    fn loss_grads(&self, mb: &Minibatch, obs_dim: usize, cfg: &PpoConfig, device: &Device, backend: BackendKind) -> (GradientsParams, UpdateStats) {
+        let _ = backend;
+        autodiff_loss_grads(self, mb, obs_dim, cfg, device)
+    }
+}
+
+/// [`PolicyNet::loss_grads`] by burn's autodiff.
+pub fn autodiff_loss_grads<M: PolicyNet>(net: &M, mb: &Minibatch, obs_dim: usize, cfg: &PpoConfig, device: &Device) -> (GradientsParams, UpdateStats) {
+    let x = Tensor::<2>::from_data(TensorData::new(mb.obs.to_vec(), [mb.n, obs_dim]), device);
+    let (mean, value) = net.forward(x);
+    let (loss, stats) = ppo_loss(mean, net.log_std(), value, mb, cfg, device);
+    (GradientsParams::from_grads(loss.backward(), net), stats)
 }
 
 fn ortho(d_in: usize, d_out: usize, gain: f64, device: &Device) -> Linear {
@@ -52,6 +67,9 @@ pub struct CnnPolicy {
     /// Compute the first layer as space-to-depth by 4 then a 2x2 conv on 16·frames channels.
     #[module(skip)]
     space_to_depth: bool,
+    /// On libtorch, train the two convolutions with libtorch's own gradients ([`tch_trunk`]).
+    #[module(skip)]
+    native_trunk: bool,
 }
 
 impl CnnPolicy {
@@ -73,6 +91,7 @@ impl CnnPolicy {
             log_std: Param::from_tensor(Tensor::full([2], init_log_std as f32, device)),
             shape: [frames, height, width],
             space_to_depth: space_to_depth && height % 4 == 0 && width % 4 == 0,
+            native_trunk: true,
         }
     }
 
@@ -99,20 +118,43 @@ impl CnnPolicy {
         self.space_to_depth = on && h % 4 == 0 && w % 4 == 0;
         self
     }
+
+    /// The same network with its gradients on libtorch taken by burn's autodiff throughout
+    /// (`false`) or, the default, by libtorch for the two convolutions ([`tch_trunk`]); other
+    /// backends always use burn's autodiff.
+    pub fn with_native_trunk(mut self, on: bool) -> Self {
+        self.native_trunk = on;
+        self
+    }
+
+    /// From the second convolution's pre-activation [B, 32, h2, w2] to (mean, value).
+    fn head(&self, conv2_out: Tensor<4>) -> (Tensor<2>, Tensor<2>) {
+        let x: Tensor<2> = burn::tensor::activation::relu(conv2_out).flatten(1, 3);
+        let x = burn::tensor::activation::relu(self.fc.forward(x));
+        (self.pi.forward(x.clone()), self.v.forward(x))
+    }
 }
 
 impl PolicyNet for CnnPolicy {
     fn forward(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         let x = burn::tensor::activation::relu(self.conv1(obs));
-        let x = burn::tensor::activation::relu(self.conv2.forward(x));
-        let x: Tensor<2> = x.flatten(1, 3);
-        let x = burn::tensor::activation::relu(self.fc.forward(x));
-        (self.pi.forward(x.clone()), self.v.forward(x))
+        self.head(self.conv2.forward(x))
     }
     fn log_std(&self) -> Tensor<1> {
         self.log_std.val()
     }
+    fn loss_grads(&self, mb: &Minibatch, obs_dim: usize, cfg: &PpoConfig, device: &Device, backend: BackendKind) -> (GradientsParams, UpdateStats) {
+        #[cfg(feature = "tch")]
+        if self.native_trunk && !self.space_to_depth && matches!(backend, BackendKind::TchCpu | BackendKind::TchCuda) {
+            return tch_trunk::loss_grads(self, mb, cfg, device);
+        }
+        let _ = backend;
+        autodiff_loss_grads(self, mb, obs_dim, cfg, device)
+    }
 }
+
+#[cfg(feature = "tch")]
+mod tch_trunk;
 
 /// Separate actor and critic MLPs with tanh hidden layers.
 #[derive(Module, Debug)]
@@ -280,6 +322,11 @@ impl<M: PolicyNet> BurnLearner<M> {
         Ok(Self { model, optim: adam.init(), adam, device, backend, cfg: cfg.clone(), obs_dim })
     }
 
+    /// The PPO loss's gradients on one minibatch (before clipping) and its diagnostics.
+    pub fn gradients(&self, mb: &Minibatch) -> (GradientsParams, UpdateStats) {
+        self.model.loss_grads(mb, self.obs_dim, &self.cfg, &self.device, self.backend)
+    }
+
     /// Mean and value on the inference device (no autodiff tape).
     pub fn infer(&self, obs: &[f32], n: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
         let infer = self.model.valid();
@@ -323,10 +370,7 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
     }
 
     fn update(&mut self, mb: &Minibatch, lr: f64) -> UpdateStats {
-        let x = Tensor::<2>::from_data(TensorData::new(mb.obs.to_vec(), [mb.n, self.obs_dim]), &self.device);
-        let (mean, value) = self.model.forward(x);
-        let (loss, stats) = ppo_loss(mean, self.model.log_std(), value, mb, &self.cfg, &self.device);
-        let mut grads = GradientsParams::from_grads(loss.backward(), &self.model);
+        let (mut grads, stats) = self.gradients(mb);
         clip_grad_norm(&self.model, &mut grads, self.cfg.max_grad_norm);
         self.model = self.optim.step(lr, self.model.clone(), grads);
         stats
