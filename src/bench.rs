@@ -196,6 +196,7 @@ pub fn ppo_update(run: &crate::env::RunFile, backend: crate::ppo::BackendKind, m
     let v: Vec<f32> = (0..minibatch).map(|_| rng.random::<f32>()).collect();
     let logp = vec![-2.0f32; minibatch];
     let mb = crate::ppo::trainer::Minibatch { obs: &obs, n: minibatch, actions: &acts, old_logp: &logp, advantages: &v, returns: &v, old_values: &v };
+    learner.set_phase(crate::ppo::trainer::Phase::Learn);
     learner.update(&mb, 1e-4); // warm-up
     let t0 = Instant::now();
     for _ in 0..steps {
@@ -236,8 +237,8 @@ pub fn ppo_end_to_end(run: &crate::env::RunFile, run_text: &str, backend: crate:
     Ok(EndToEnd { overall_steps_per_s, steady_steps_per_s })
 }
 
-/// Policy evaluations per second (the rollout's forward pass, no gradients) on batches of `batch`
-/// stacked frames: returns frames per second.
+/// Policy evaluations per second (the rollout's forward pass, no gradients, with the backend set up
+/// as in a rollout) on batches of `batch` stacked frames: returns frames per second.
 pub fn ppo_inference(run: &crate::env::RunFile, backend: crate::ppo::BackendKind, batch: usize, calls: usize) -> anyhow::Result<f64> {
     use rand::{Rng, SeedableRng};
     let mut r = run.clone();
@@ -246,6 +247,7 @@ pub fn ppo_inference(run: &crate::env::RunFile, backend: crate::ppo::BackendKind
     let obs_dim = obs_dim(&r);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     let obs: Vec<f32> = (0..batch * obs_dim).map(|_| rng.random::<f32>()).collect();
+    learner.set_phase(crate::ppo::trainer::Phase::Rollout);
     learner.act(&obs, batch, &mut rng, false); // warm-up
     let t0 = Instant::now();
     for _ in 0..calls {

@@ -242,11 +242,16 @@ fn main() {
     }
 }
 
-/// libtorch's OpenMP threads spin between operations unless told otherwise, taking the cores from
-/// the environments' workers; the variable only works when set before the process starts.
+/// libtorch's OpenMP threads: with `OMP_WAIT_POLICY=ACTIVE` idle ones spin without end, through the
+/// rollout too, and take the cores from the environments' workers; with `PASSIVE` they are woken for
+/// every operation. libgomp's default (a short spin, then sleep) is what the trainer is tuned for.
 fn warn_spinning_threads(backend: BackendKind) {
-    if backend == BackendKind::TchCpu && std::env::var_os("OMP_WAIT_POLICY").is_none() {
-        eprintln!("note: OMP_WAIT_POLICY is not set: libtorch's idle threads spin and slow the environments (source scripts/torch_env.sh, which sets it to PASSIVE)");
+    let policy = std::env::var("OMP_WAIT_POLICY").unwrap_or_default().to_ascii_uppercase();
+    if backend == BackendKind::TchCpu && !policy.is_empty() {
+        eprintln!(
+            "note: OMP_WAIT_POLICY={policy}: {} (unset it for libgomp's default; README \"Choosing the backend\")",
+            if policy == "ACTIVE" { "libtorch's idle threads spin through the rollout and slow the environments" } else { "libtorch's threads sleep between operations and the gradient steps are slower" }
+        );
     }
 }
 
@@ -525,7 +530,8 @@ fn run(cli: Cli) -> Result<()> {
                     r.env.observation = obs;
                     row(name, griplimit::bench::ppo_update(&r, rb, run.ppo.minibatch_size, steps)?);
                 }
-                row(&format!("inference, CNN, batch {}: frames", run.env.instances), griplimit::bench::ppo_inference(&run, rb, run.env.instances, steps * 10)?);
+                let v = griplimit::bench::ppo_inference(&run, rb, run.env.instances, steps * 10)?;
+                println!("{:<10} {:>8} {:<50} {v:>12.0}", rb.name(), rb.rollout_threads(), format!("inference, CNN, batch {} (as in a rollout): frames", run.env.instances));
                 let e2e = griplimit::bench::ppo_end_to_end(&run, &text, rb, updates)?;
                 row(&format!("end to end, {:?}, {} updates: env steps", run.env.observation, updates), e2e.overall_steps_per_s);
                 if let Some(v) = e2e.steady_steps_per_s {

@@ -204,3 +204,39 @@ fn target_kl_stops_the_update_early() {
     assert!(steps[1].iter().all(|&n| (1..=2).contains(&n)), "{:?}", steps[1]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A pixel run (camera frames, the paper's CNN, frames kept as bytes in the rollout) trains and
+/// reproduces itself bit for bit.
+#[test]
+fn a_pixel_run_trains_and_reproduces() {
+    let dir = std::env::temp_dir().join(format!("griplimit-train-px-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/oval_pixels.toml")).unwrap();
+    let text = text
+        .replace("instances = 16", "instances = 2")
+        .replace("total_steps = 2_000_000", "total_steps = 32")
+        .replace("n_steps = 128", "n_steps = 8")
+        .replace("minibatch_size = 512", "minibatch_size = 8")
+        .replace("epochs = 4", "epochs = 2")
+        .replace("test_every_steps = 10_000", "test_every_steps = 1_000_000");
+    assert!(text.contains("instances = 2") && text.contains("n_steps = 8") && text.contains("minibatch_size = 8"));
+    let cfg = dir.join("tiny_pixels.toml");
+    std::fs::write(&cfg, text).unwrap();
+    let mut runs = Vec::new();
+    for name in ["a", "b"] {
+        let p = dir.join(name);
+        let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&p).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        runs.push(rows(&p));
+    }
+    assert_eq!(runs[0].len(), 2);
+    // 2 updates of 2 epochs of 2 minibatches, and the policy moved
+    assert!(runs[0].iter().all(|r| r[21] == 4.0), "{:?}", runs[0]);
+    assert!(runs[0][1][12].abs() > 0.0, "approx_kl is zero: the network did not change");
+    for (a, b) in runs[0].iter().zip(&runs[1]) {
+        for c in (0..a.len()).filter(|&c| !timing(c)) {
+            assert!(a[c].to_bits() == b[c].to_bits() || (a[c].is_nan() && b[c].is_nan()), "column {c}: {} vs {}", a[c], b[c]);
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

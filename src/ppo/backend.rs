@@ -93,15 +93,34 @@ impl BackendKind {
         matches!(self, BackendKind::Auto | BackendKind::Flex)
     }
 
-    /// Worker threads the backend uses for one operation.
+    /// Worker threads the backend uses for one operation (on libtorch's CPU backend: in the
+    /// gradient steps; the rollout's forward passes use one, `BurnLearner::set_phase`).
     pub fn threads(self) -> usize {
         match self {
             // libtorch's CPU threads (for CUDA: the threads of its CPU-side work)
             #[cfg(feature = "tch")]
-            BackendKind::TchCpu | BackendKind::TchCuda => tch::get_num_threads().max(1) as usize,
+            BackendKind::TchCpu | BackendKind::TchCuda => tch_threads(),
             _ => rayon::current_num_threads(),
         }
     }
+}
+
+impl BackendKind {
+    /// Threads per operation for the rollout's forward passes: one on libtorch's CPU backend (its
+    /// OpenMP workers would otherwise spin between the passes and take the cores from the
+    /// environments' workers, or, told to sleep, be woken for every operation; measured, README
+    /// "Choosing the backend"), else [`BackendKind::threads`].
+    pub fn rollout_threads(self) -> usize {
+        if self == BackendKind::TchCpu { 1 } else { self.threads() }
+    }
+}
+
+/// libtorch's threads per operation as the process found them (its default: one per core, or
+/// `OMP_NUM_THREADS`); the trainer lowers the count during rollouts and restores this one.
+#[cfg(feature = "tch")]
+fn tch_threads() -> usize {
+    static THREADS: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *THREADS.get_or_init(|| tch::get_num_threads().max(1) as usize)
 }
 
 /// Whether libtorch sees a CUDA device (always false without the `tch` feature).

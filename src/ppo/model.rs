@@ -8,7 +8,7 @@
 //! Both output a diagonal Gaussian (state-independent learnable log-std) and a value. The backend
 //! (flex, or libtorch on the CPU or CUDA) is chosen at run time: [`super::backend::BackendKind`].
 
-use super::trainer::{ActOut, Learner, Minibatch, UpdateStats};
+use super::trainer::{ActOut, Learner, Minibatch, Phase, UpdateStats};
 use super::PpoConfig;
 use super::backend::BackendKind;
 use anyhow::{Context, Result};
@@ -378,6 +378,19 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
 
     fn backend(&self) -> BackendKind {
         self.backend
+    }
+
+    /// On libtorch's CPU backend the rollout's forward passes run on
+    /// [`BackendKind::rollout_threads`] and the gradient steps on [`BackendKind::threads`].
+    fn set_phase(&mut self, phase: Phase) {
+        #[cfg(feature = "tch")]
+        if self.backend == BackendKind::TchCpu {
+            tch::set_num_threads(match phase {
+                Phase::Rollout => self.backend.rollout_threads(),
+                Phase::Learn => self.backend.threads(),
+            } as i32);
+        }
+        let _ = phase;
     }
 
     fn save(&self, dir: &Path) -> Result<()> {

@@ -45,6 +45,15 @@ pub struct UpdateStats {
     pub clip_frac: f64,
 }
 
+/// What the trainer is doing, for learners whose backend tunes itself to it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Stepping the environments: one small forward pass per step, between the environments' work.
+    Rollout,
+    /// Gradient steps on the rollout, with the environments idle.
+    Learn,
+}
+
 /// The network and its optimiser, as the trainer needs them.
 pub trait Learner {
     /// Actions for `n` observations (flattened, f32); sampled with `rng` unless `deterministic`.
@@ -57,6 +66,10 @@ pub trait Learner {
     fn load(&mut self, dir: &Path) -> Result<()>;
     /// The burn backend the network runs on.
     fn backend(&self) -> super::backend::BackendKind;
+    /// Tells the learner what comes next (nothing to do unless its backend tunes itself to it).
+    fn set_phase(&mut self, phase: Phase) {
+        let _ = phase;
+    }
 }
 
 /// Observation as network input: pixels scaled to [0, 1].
@@ -64,6 +77,42 @@ pub fn obs_to_f32(o: &Observation, out: &mut Vec<f32>) {
     match o {
         Observation::Pixels(p) => out.extend(p.iter().map(|&v| v as f32 / 255.0)),
         Observation::State(s) => out.extend_from_slice(s),
+    }
+}
+
+/// The rollout's observations as the environments gave them: pixels as bytes (for the paper's 3,072
+/// stacked frames of 4x84x84, 87 MB instead of 347 MB as f32), state vectors as f32.
+enum RolloutObs {
+    Pixels(Vec<u8>),
+    State(Vec<f32>),
+}
+
+impl RolloutObs {
+    fn new(first: &Observation, len: usize) -> Self {
+        match first {
+            Observation::Pixels(_) => RolloutObs::Pixels(vec![0; len]),
+            Observation::State(_) => RolloutObs::State(vec![0.0; len]),
+        }
+    }
+
+    /// Stores observation `o` as row `i` of `dim` values.
+    fn store(&mut self, i: usize, dim: usize, o: &Observation) {
+        match (self, o) {
+            (RolloutObs::Pixels(b), Observation::Pixels(p)) => b[i * dim..(i + 1) * dim].copy_from_slice(p),
+            (RolloutObs::State(b), Observation::State(v)) => b[i * dim..(i + 1) * dim].copy_from_slice(v),
+            _ => unreachable!("an environment's observations are all of one kind"),
+        }
+    }
+
+    /// Rows `rows` as network input (as [`obs_to_f32`]) into `out`, one row per thread task.
+    fn gather(&self, rows: &[usize], dim: usize, out: &mut Vec<f32>) {
+        use rayon::prelude::*;
+        out.resize(rows.len() * dim, 0.0);
+        let dst = out.par_chunks_mut(dim).zip(rows.par_iter());
+        match self {
+            RolloutObs::Pixels(b) => dst.for_each(|(o, &i)| o.iter_mut().zip(&b[i * dim..(i + 1) * dim]).for_each(|(o, &v)| *o = v as f32 / 255.0)),
+            RolloutObs::State(b) => dst.for_each(|(o, &i)| o.copy_from_slice(&b[i * dim..(i + 1) * dim])),
+        }
     }
 }
 
@@ -218,7 +267,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
     let t_start = std::time::Instant::now();
     let wall0 = state.wall_s;
 
-    let mut b_obs = vec![0f32; batch * obs_dim];
+    let mut b_obs = RolloutObs::new(&obs[0], batch * obs_dim);
     let mut b_act = vec![[0f32; 2]; batch];
     let mut b_logp = vec![0f32; batch];
     let mut b_val = vec![0f32; batch];
@@ -235,12 +284,13 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let (mut ep_ret, mut ep_len, mut ep_dist, mut ep_n) = (0.0, 0.0, 0.0, 0u64);
         let (mut env_s, mut policy_s) = (0.0, 0.0);
         let mut ends = [0u64; END_REASONS.len()];
+        learner.set_phase(Phase::Rollout);
         for t in 0..cfg.n_steps {
             flat.clear();
-            for o in &obs {
+            for (e, o) in obs.iter().enumerate() {
                 obs_to_f32(o, &mut flat);
+                b_obs.store(t * n_envs + e, obs_dim, o);
             }
-            b_obs[t * n_envs * obs_dim..(t + 1) * n_envs * obs_dim].copy_from_slice(&flat);
             let t0 = std::time::Instant::now();
             let a = learner.act(&flat, n_envs, &mut rng, false);
             let actions: Vec<[f64; 2]> = a.actions.iter().map(|x| [x[0] as f64, x[1] as f64]).collect();
@@ -292,6 +342,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let (adv, ret) = gae(&b_rew, &b_val, &b_done, &last_values, n_envs, cfg.gamma as f32, cfg.gae_lambda as f32);
 
         // optimise: epochs of shuffled minibatches
+        learner.set_phase(Phase::Learn);
         let t_learn = std::time::Instant::now();
         let mut idx: Vec<usize> = (0..batch).collect();
         let mut stats = Vec::new();
@@ -299,10 +350,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         'epochs: for _ in 0..cfg.epochs {
             idx.shuffle(&mut rng);
             for chunk in idx.chunks(cfg.minibatch_size) {
-                mb_obs.clear();
-                for &i in chunk {
-                    mb_obs.extend_from_slice(&b_obs[i * obs_dim..(i + 1) * obs_dim]);
-                }
+                b_obs.gather(chunk, obs_dim, &mut mb_obs);
                 let pick = |v: &[f32]| chunk.iter().map(|&i| v[i]).collect::<Vec<f32>>();
                 let (acts, logp, advs, rets, vals) = (chunk.iter().map(|&i| b_act[i]).collect::<Vec<_>>(), pick(&b_logp), pick(&adv), pick(&ret), pick(&b_val));
                 let mb = Minibatch { obs: &mb_obs, n: chunk.len(), actions: &acts, old_logp: &logp, advantages: &advs, returns: &rets, old_values: &vals };
@@ -327,6 +375,7 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         // the paper's test episode with the mean action, every `test_every_steps`
         let t_test = std::time::Instant::now();
         if state.global_step >= state.next_test_step {
+            learner.set_phase(Phase::Rollout);
             let ep = test_episode(learner, shared.clone(), cfg.test_max_steps, &tests_dir, state.global_step, cfg.seed)?;
             state.best_test_distance_m = state.best_test_distance_m.max(ep.distance_m);
             if ep.lap_time_s.is_some() && state.first_lap_step.is_none() {
