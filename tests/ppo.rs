@@ -269,22 +269,28 @@ fn libtorch_trunk_gradients_equal_burn_autodiff() {
     let mb = Minibatch { obs: &obs, n, actions: &acts, old_logp: &logp, advantages: &adv, returns: &ret, old_values: &val };
     let make = |native: bool| BurnLearner::new(&c, BackendKind::TchCpu, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, false, d).with_native_trunk(native)).unwrap();
     let (a, b) = (make(true), make(false));
-    let ((ga, sa), (gb, sb)) = (a.gradients(&mb), b.gradients(&mb));
-    let (mut ca, mut cb) = (Collect(&ga, Vec::new()), Collect(&gb, Vec::new()));
-    a.model.visit(&mut ca);
-    b.model.visit(&mut cb);
-    // conv1, conv2, fc, pi, v (weight and bias each) and log_std
-    assert_eq!((ca.1.len(), cb.1.len()), (11, 11));
-    for (k, (x, y)) in ca.1.iter().zip(&cb.1).enumerate() {
-        assert_eq!(x.len(), y.len());
-        let scale = y.iter().fold(0f32, |m, v| m.max(v.abs()));
-        assert!(scale > 0.0, "parameter {k}: an all-zero gradient proves nothing");
-        let err = x.iter().zip(y).fold(0f32, |m, (p, q)| m.max((p - q).abs())) / scale;
-        assert!(err < 1e-4, "parameter {k}: largest difference {err} of its largest gradient {scale}");
-    }
-    for (x, y) in [(sa.policy_loss, sb.policy_loss), (sa.value_loss, sb.value_loss), (sa.entropy, sb.entropy), (sa.approx_kl, sb.approx_kl)] {
-        assert!((x - y).abs() <= 1e-5 * (1.0 + y.abs()), "{x} vs {y}");
-    }
+    let compare = |mb: &Minibatch| {
+        let ((ga, sa), (gb, sb)) = (a.gradients(mb), b.gradients(mb));
+        let (mut ca, mut cb) = (Collect(&ga, Vec::new()), Collect(&gb, Vec::new()));
+        a.model.visit(&mut ca);
+        b.model.visit(&mut cb);
+        // conv1, conv2, fc, pi, v (weight and bias each) and log_std
+        assert_eq!((ca.1.len(), cb.1.len()), (11, 11));
+        for (k, (x, y)) in ca.1.iter().zip(&cb.1).enumerate() {
+            assert_eq!(x.len(), y.len());
+            let scale = y.iter().fold(0f32, |m, v| m.max(v.abs()));
+            assert!(scale > 0.0, "parameter {k}: an all-zero gradient proves nothing");
+            let err = x.iter().zip(y).fold(0f32, |m, (p, q)| m.max((p - q).abs())) / scale;
+            assert!(err < 1e-4, "parameter {k}: largest difference {err} of its largest gradient {scale}");
+        }
+        for (x, y) in [(sa.policy_loss, sb.policy_loss), (sa.value_loss, sb.value_loss), (sa.entropy, sb.entropy), (sa.approx_kl, sb.approx_kl)] {
+            assert!((x - y).abs() <= 1e-5 * (1.0 + y.abs()), "{x} vs {y}");
+        }
+    };
+    compare(&mb);
+    // a smaller minibatch after a larger one (the input buffer is reused in part)
+    let k = 20;
+    compare(&Minibatch { obs: &obs[..k * 4 * 84 * 84], n: k, actions: &acts[..k], old_logp: &logp[..k], advantages: &adv[..k], returns: &ret[..k], old_values: &val[..k] });
     // and training through it is reproducible bit for bit: two learners, two steps each
     let (mut a, mut b) = (a, make(true));
     for l in [&mut a, &mut b] {

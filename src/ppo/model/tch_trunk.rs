@@ -55,16 +55,18 @@ thread_local! {
     static INPUT: std::cell::RefCell<Option<tch::Tensor>> = const { std::cell::RefCell::new(None) };
 }
 
-/// The observations as a CPU tensor `[n, h, w, f]` (channels-last), in a buffer reused between calls.
+/// The observations as a CPU tensor `[n, h, w, f]` (channels-last), in a buffer reused between calls
+/// (the first `n` rows of one made for the largest minibatch so far).
 fn input_nhwc(obs: &[f32], n: usize, f: usize, h: usize, w: usize) -> tch::Tensor {
     INPUT.with_borrow_mut(|slot| {
-        let size = [n as i64, h as i64, w as i64, f as i64];
-        if slot.as_ref().is_none_or(|t| t.size() != size) {
-            *slot = Some(tch::Tensor::empty(size, (tch::Kind::Float, tch::Device::Cpu)));
+        let frame = [h as i64, w as i64, f as i64];
+        if slot.as_ref().is_none_or(|t| t.size()[1..] != frame || t.size()[0] < n as i64) {
+            *slot = Some(tch::Tensor::empty([n as i64, frame[0], frame[1], frame[2]], (tch::Kind::Float, tch::Device::Cpu)));
         }
-        let t = slot.as_ref().expect("just made").shallow_clone();
-        // SAFETY: `t` is a contiguous f32 CPU tensor of exactly n·h·w·f elements that nothing else
-        // reads while it is filled (the previous step's graph, which held it, is gone).
+        let t = slot.as_ref().expect("just made").narrow(0, 0, n as i64);
+        // SAFETY: `t`, the first n rows of a contiguous f32 CPU tensor, is n·h·w·f contiguous elements
+        // that nothing else reads while they are filled (the previous step's graph, which held them,
+        // is gone).
         let buf = unsafe { std::slice::from_raw_parts_mut(t.data_ptr() as *mut f32, n * h * w * f) };
         channels_last(obs, f, h * w, buf);
         t
