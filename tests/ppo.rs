@@ -268,7 +268,18 @@ fn libtorch_trunk_gradients_equal_burn_autodiff() {
     let (logp, adv, ret, val) = (col(&mut rng, -3.0, -1.0), col(&mut rng, -2.0, 2.0), col(&mut rng, -1.0, 1.0), col(&mut rng, -1.0, 1.0));
     let mb = Minibatch { obs: &obs, n, actions: &acts, old_logp: &logp, advantages: &adv, returns: &ret, old_values: &val };
     let make = |native: bool| BurnLearner::new(&c, BackendKind::TchCpu, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, false, d).with_native_trunk(native)).unwrap();
-    let (a, b) = (make(true), make(false));
+    // the device's random stream is shared by the tests that run at the same time, so the second
+    // and third network take the first one's parameters from a checkpoint instead of from the seed
+    let dir = std::env::temp_dir().join(format!("griplimit-trunk-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let a = make(true);
+    a.save(&dir).unwrap();
+    let copy = |native: bool| {
+        let mut l = make(native);
+        l.load(&dir).unwrap();
+        l
+    };
+    let (b, mut c) = (copy(false), copy(true));
     let compare = |mb: &Minibatch| {
         let ((ga, sa), (gb, sb)) = (a.gradients(mb), b.gradients(mb));
         let (mut ca, mut cb) = (Collect(&ga, Vec::new()), Collect(&gb, Vec::new()));
@@ -291,15 +302,16 @@ fn libtorch_trunk_gradients_equal_burn_autodiff() {
     // a smaller minibatch after a larger one (the input buffer is reused in part)
     let k = 20;
     compare(&Minibatch { obs: &obs[..k * 4 * 84 * 84], n: k, actions: &acts[..k], old_logp: &logp[..k], advantages: &adv[..k], returns: &ret[..k], old_values: &val[..k] });
-    // and training through it is reproducible bit for bit: two learners, two steps each
-    let (mut a, mut b) = (a, make(true));
-    for l in [&mut a, &mut b] {
+    // and training through it is reproducible bit for bit: two equal learners, two steps each
+    let mut a = a;
+    for l in [&mut a, &mut c] {
         l.update(&mb, 1e-3);
         l.update(&mb, 1e-3);
     }
     let mut r = ChaCha8Rng::seed_from_u64(0);
-    let (x, y) = (a.act(&obs, n, &mut r.clone(), false), b.act(&obs, n, &mut r, false));
+    let (x, y) = (a.act(&obs, n, &mut r.clone(), false), c.act(&obs, n, &mut r, false));
     assert_eq!((x.actions, x.values), (y.actions, y.values));
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// The first layer computed as space-to-depth + 2x2 conv is the 8x8/4 convolution: same parameters,
