@@ -524,14 +524,14 @@ fn run(cli: Cli) -> Result<()> {
             for b in backends {
                 let rb = b.resolve()?;
                 warn_spinning_threads(rb);
-                let row = |name: &str, v: f64| println!("{:<10} {:>8} {name:<50} {v:>12.0}", rb.name(), rb.threads());
+                let row_on = |threads: usize, name: &str, v: f64| println!("{:<10} {:>8} {name:<50} {v:>12.0}", rb.name(), threads);
+                let row = |name: &str, v: f64| row_on(rb.threads(), name, v);
                 for (name, obs) in [("update, CNN (Mnih 2013) on 4x84x84: samples", griplimit::env::ObservationKind::Pixels), ("update, MLP on the state vector: samples", griplimit::env::ObservationKind::State)] {
                     let mut r = run.clone();
                     r.env.observation = obs;
                     row(name, griplimit::bench::ppo_update(&r, rb, run.ppo.minibatch_size, steps)?);
                 }
-                let v = griplimit::bench::ppo_inference(&run, rb, run.env.instances, steps * 10)?;
-                println!("{:<10} {:>8} {:<50} {v:>12.0}", rb.name(), rb.rollout_threads(), format!("inference, CNN, batch {} (as in a rollout): frames", run.env.instances));
+                row_on(rb.rollout_threads(), &format!("inference, CNN, batch {} (as in a rollout): frames", run.env.instances), griplimit::bench::ppo_inference(&run, rb, run.env.instances, steps * 10)?);
                 let e2e = griplimit::bench::ppo_end_to_end(&run, &text, rb, updates)?;
                 row(&format!("end to end, {:?}, {} updates: env steps", run.env.observation, updates), e2e.overall_steps_per_s);
                 if let Some(v) = e2e.steady_steps_per_s {

@@ -103,9 +103,7 @@ impl BackendKind {
             _ => rayon::current_num_threads(),
         }
     }
-}
 
-impl BackendKind {
     /// Threads per operation for the rollout's forward passes: one on libtorch's CPU backend (its
     /// OpenMP workers would otherwise spin between the passes and take the cores from the
     /// environments' workers, or, told to sleep, be woken for every operation; measured, README

@@ -72,10 +72,16 @@ pub trait Learner {
     }
 }
 
+/// A pixel as network input, in [0, 1].
+#[inline]
+fn pixel_to_f32(v: u8) -> f32 {
+    v as f32 / 255.0
+}
+
 /// Observation as network input: pixels scaled to [0, 1].
 pub fn obs_to_f32(o: &Observation, out: &mut Vec<f32>) {
     match o {
-        Observation::Pixels(p) => out.extend(p.iter().map(|&v| v as f32 / 255.0)),
+        Observation::Pixels(p) => out.extend(p.iter().map(|&v| pixel_to_f32(v))),
         Observation::State(s) => out.extend_from_slice(s),
     }
 }
@@ -110,7 +116,7 @@ impl RolloutObs {
         out.resize(rows.len() * dim, 0.0);
         let dst = out.par_chunks_mut(dim).zip(rows.par_iter());
         match self {
-            RolloutObs::Pixels(b) => dst.for_each(|(o, &i)| o.iter_mut().zip(&b[i * dim..(i + 1) * dim]).for_each(|(o, &v)| *o = v as f32 / 255.0)),
+            RolloutObs::Pixels(b) => dst.for_each(|(o, &i)| o.iter_mut().zip(&b[i * dim..(i + 1) * dim]).for_each(|(o, &v)| *o = pixel_to_f32(v))),
             RolloutObs::State(b) => dst.for_each(|(o, &i)| o.copy_from_slice(&b[i * dim..(i + 1) * dim])),
         }
     }
