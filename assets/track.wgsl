@@ -1,4 +1,4 @@
-// The agent's camera: flat-shaded track, kerbs, grass, barriers and roadside objects with depth.
+// The cameras: flat-shaded track, kerbs, grass, barriers and roadside objects with depth.
 // Colours are procedural from the track coordinates (s, d) so edge lines, kerb stripes and the
 // mowing pattern of the grass move through the image as optical flow.
 
@@ -71,15 +71,61 @@ fn shade(in: VertexOut) -> vec3<f32> {
     return mix(c, SKY, fog);
 }
 
-// Grayscale for the agent (ITU-R BT.601 luma) into an R8 target.
-@fragment
-fn fs_gray(in: VertexOut) -> @location(0) vec4<f32> {
-    let y = dot(shade(in), vec3<f32>(0.299, 0.587, 0.114));
-    return vec4<f32>(y, y, y, 1.0);
-}
-
 // Colour for people into an RGBA8 target.
 @fragment
 fn fs_rgb(in: VertexOut) -> @location(0) vec4<f32> {
     return vec4<f32>(shade(in), 1.0);
+}
+
+// The agent's grayscale camera (ITU-R BT.601 luma into an R8 target). It computes the same shade
+// as `shade` but in luma from the start, with two varyings instead of four: llvmpipe's triangle
+// setup costs per varying, and the agent's views are dominated by setup (about 850 triangles on
+// 7,056 pixels).
+struct GrayOut {
+    @builtin(position) clip: vec4<f32>,
+    // s (m), d (m), half width (m), distance from the eye (m)
+    @location(0) t: vec4<f32>,
+    // material, luma of the vertex colour (both constant per triangle)
+    @location(1) @interpolate(flat) m: vec2<f32>,
+};
+
+const LUMA: vec3<f32> = vec3<f32>(0.299, 0.587, 0.114);
+
+@vertex
+fn vs_gray(v: VertexIn) -> GrayOut {
+    var out: GrayOut;
+    out.clip = cam.view_proj * vec4<f32>(v.pos, 1.0);
+    out.t = vec4<f32>(v.track.xyz, distance(v.pos, cam.eye.xyz));
+    out.m = vec2<f32>(v.track.w, dot(v.color, LUMA));
+    return out;
+}
+
+@fragment
+fn fs_gray(in: GrayOut) -> @location(0) vec4<f32> {
+    let s = in.t.x;
+    let d = in.t.y;
+    let hw = in.t.z;
+    var y = in.m.y;
+    switch u32(in.m.x + 0.5) {
+        case 0u: { // road: asphalt with white edge lines
+            y = dot(vec3<f32>(0.24, 0.24, 0.26), LUMA) + 0.02 * stripe(s, 3.0);
+            if (abs(d) > hw - 0.3) {
+                y = 0.92;
+            }
+        }
+        case 1u: { // kerb: red and white stripes
+            y = mix(dot(vec3<f32>(0.80, 0.10, 0.10), LUMA), 0.95, stripe(s, 2.0));
+        }
+        case 2u: { // grass: mowing stripes
+            y = mix(dot(vec3<f32>(0.30, 0.56, 0.20), LUMA), dot(vec3<f32>(0.38, 0.66, 0.25), LUMA), stripe(s, 6.0));
+        }
+        case 3u: { // barrier: grey with dark posts
+            y = mix(dot(vec3<f32>(0.52, 0.54, 0.58), LUMA), 0.20, step(0.85, fract(s / 4.0)));
+        }
+        default: { // objects: their own colour
+        }
+    }
+    let fog = clamp((in.t.w - cam.fog.x) / (cam.fog.y - cam.fog.x), 0.0, 1.0);
+    let g = mix(y, dot(SKY, LUMA), fog);
+    return vec4<f32>(g, g, g, 1.0);
 }

@@ -175,6 +175,9 @@ enum BenchKind {
         /// Instances of the second row (default: the run file's `env.instances`).
         #[arg(long)]
         instances: Option<usize>,
+        /// Workers of the second row (default: one per core); per core divides by the cores used.
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// PPO update samples per second (CNN on pixels, MLP on state vectors) and end-to-end training
     /// steps per second with the run file's settings.
@@ -412,7 +415,7 @@ fn run(cli: Cli) -> Result<()> {
             println!("per view after culling: {:.1} draws, {:.0} triangles (mean of {} views along the centreline)", draws as f64 / poses.len() as f64, tris as f64 / poses.len() as f64, poses.len());
             drop(probe);
             println!("{:>9} {:>6} {:>7} {:>11} {:>15} {:>13}", "renderers", "batch", "views", "views/s", "views/CPU-s", "ms/view");
-            let mut rows = vec![(1usize, 1usize), (1, 16), (1, 32)];
+            let mut rows = vec![(1usize, 1usize), (1, 2), (1, 4), (1, 8), (1, 16), (1, 32)];
             if cores > 1 {
                 rows.push((cores, 16));
             }
@@ -540,17 +543,18 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Bench { what: BenchKind::Env { config, steps, instances } } => {
+        Command::Bench { what: BenchKind::Env { config, steps, instances, threads } } => {
             let file = griplimit::env::EnvFile::load(&config)?;
             let shared = file.shared()?;
             let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
             let n = instances.unwrap_or(file.env.instances);
             println!("bench env: {} ({:?} observations, {} frames of {}x{}), {}, {} cores", shared.track.name, file.env.observation, file.env.frame_stack, file.env.width, file.env.height, shared.car.name, cores);
             println!("{:>9} {:>8} {:>8} {:>10} {:>16} {:>15}", "instances", "threads", "steps", "steps/s", "steps/s/core", "steps/CPU-s");
-            for (n, t) in [(1usize, 1usize), (n, cores)] {
+            for (n, t) in [(1usize, 1usize), (n, threads.unwrap_or(cores).max(1))] {
                 let row = griplimit::bench::env(shared.clone(), n, t, if n == 1 { steps * 4 } else { steps })?;
                 let per_cpu = row.cpu_s.map(|c| format!("{:.0}", row.steps as f64 / c)).unwrap_or_else(|| "n/a".into());
-                println!("{:>9} {:>8} {:>8} {:>10.0} {:>16.0} {:>15}", row.instances, row.threads, row.steps, row.steps as f64 / row.wall_s, row.steps as f64 / row.wall_s / row.threads as f64, per_cpu);
+                let used_cores = row.threads.min(cores) as f64;
+                println!("{:>9} {:>8} {:>8} {:>10.0} {:>16.0} {:>15}", row.instances, row.threads, row.steps, row.steps as f64 / row.wall_s, row.steps as f64 / row.wall_s / used_cores, per_cpu);
             }
             Ok(())
         }

@@ -110,3 +110,25 @@ fn bad_render_configs_are_errors() {
     let e = Renderer::new(&t, RenderConfig::agent(0)).err().unwrap().to_string();
     assert!(e.contains("max_batch"), "{e}");
 }
+
+#[test]
+fn the_agents_gray_view_is_the_luma_of_the_colour_view() {
+    // the gray pipeline shades in luma with its own (fewer) varyings; it must show the same scene
+    let (t, c) = setup();
+    let mut gray = Renderer::new(&t, RenderConfig::agent(3)).unwrap();
+    let mut rgb = Renderer::new(&t, RenderConfig { format: ImageFormat::Rgb, ..RenderConfig::agent(3) }).unwrap();
+    // a straight, a bend with kerbs, a spot with roadside boards and trees
+    let poses: Vec<_> = [20.0, 640.0, 2410.0].iter().map(|&s| pose(&t, &c, StartState::at(s))).collect();
+    let g = gray.render(&poses).unwrap();
+    let col = rgb.render(&poses).unwrap();
+    let mut worst = 0i32;
+    for (k, px) in col.chunks_exact(3).enumerate() {
+        let y = 0.299 * px[0] as f64 + 0.587 * px[1] as f64 + 0.114 * px[2] as f64;
+        worst = worst.max((g[k] as i32 - y.round() as i32).abs());
+    }
+    // each RGB channel is rounded to a byte before its luma is taken: at most ~1 level apart
+    assert!(worst <= 2, "gray and the luma of the colour view differ by {worst} levels");
+    // and the view is not trivially uniform
+    let distinct: std::collections::BTreeSet<u8> = g.iter().copied().collect();
+    assert!(distinct.len() > 20, "only {} gray levels", distinct.len());
+}

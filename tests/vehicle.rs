@@ -289,3 +289,51 @@ fn cached_wheel_ray_matches_the_full_query() {
     // the cache answers most casts
     assert!(cached > 4 * fresh, "cached {cached}, fresh {fresh}");
 }
+
+#[test]
+fn the_multibody_mass_matrix_equals_the_dense_sum_over_links() {
+    // vendor/rapier3d assembles the mass matrix on each link's own degrees of freedom; check it
+    // against M = Σ Jᵢᵀ diag(mᵢ, Iᵢ) Jᵢ + armature over all columns, on a car that rolls, pitches
+    // and yaws (so every block of M is populated)
+    use rapier3d::na::{DMatrix, Matrix6};
+    use rapier3d::prelude::Vector;
+    let spec = car();
+    let mut sim = Sim::new(track("brondehach"), &spec, SimConfig::default(), StartState { speed_mps: 25.0, ..StartState::at(600.0) });
+    for k in 0..60 {
+        sim.step(Controls::new(0.5, if k < 30 { 0.6 } else { -0.4 }));
+    }
+    let link = *sim.world.multibody_joints.rigid_body_link(sim.car.chassis).expect("the chassis is a multibody root");
+    let world = &mut sim.world;
+    let mb = world.multibody_joints.get_multibody_mut(link.multibody).unwrap();
+    // re-assembles M (patched code) at the current pose and returns diag(M⁻¹)
+    let inv_diag = mb.dof_inverse_inertia(&world.bodies);
+    let n = mb.ndofs();
+    assert_eq!(n, 10, "free chassis (6) and four suspension joints");
+    let mut m = DMatrix::<f32>::zeros(n, n);
+    for i in 0..mb.num_links() {
+        let rb = &world.bodies[mb.link(i).unwrap().rigid_body_handle()];
+        let mp = rb.mass_properties();
+        let mass = mp.effective_mass();
+        let inertia = mp.effective_angular_inertia();
+        let mut m6 = Matrix6::<f32>::zeros();
+        for a in 0..3 {
+            m6[(a, a)] = mass[a];
+            let col = inertia * [Vector::X, Vector::Y, Vector::Z][a];
+            for b in 0..3 {
+                m6[(3 + b, 3 + a)] = col[b];
+            }
+        }
+        let j = mb.body_jacobian(i);
+        m += j.transpose() * m6 * j;
+    }
+    for k in 0..n {
+        m[(k, k)] += mb.armature()[k];
+    }
+    let dense_inv = m.clone().try_inverse().expect("the mass matrix is invertible");
+    for k in 0..n {
+        let (a, b) = (inv_diag[k], dense_inv[(k, k)]);
+        assert!((a - b).abs() <= 1e-3 * b.abs(), "diag(M⁻¹)[{k}]: rapier {a} vs dense {b}");
+    }
+    // the coupling between the chassis and each hub is there (non-zero off-diagonal blocks)
+    assert!((6..10).all(|h| (0..6).any(|r| m[(r, h)].abs() > 1e-3)), "chassis-hub coupling missing");
+}

@@ -1,108 +1,70 @@
-//! N instances stepped in parallel on one worker thread per core. A step has two phases: physics,
-//! where the workers take instances one at a time from a shared counter (so an instance that costs
-//! more — a crash, a reset — does not leave the other core idle), then the camera, where each worker
-//! draws the views of its own instances with its own renderer in one batch. Auto-reset: when an
-//! episode ends, `info` keeps its final observation and summary and the returned observation is the
-//! first of the next episode (the Stable-Baselines convention, which the paper used).
+//! N instances stepped in parallel on `W` workers: the calling thread and `W − 1` threads of a
+//! pool kept for the VecEnv's life (a step costs a wake-up, not a thread start). A step has two
+//! phases:
+//! 1. physics: the workers take instances one at a time from a shared counter, so an instance that
+//!    costs more (a crash, a reset) does not leave the other cores idle. Right after its physics
+//!    step an instance notes its camera pose; if its episode ended, it also sets its frame stack
+//!    aside, starts the next episode and notes that episode's first camera pose.
+//! 2. camera: the views (one per instance, plus the first view of each episode that restarts) are
+//!    dealt out to the workers as contiguous runs of instances with near-equal numbers of views;
+//!    each worker draws its run in one batch with its own renderer, fills the frame stacks and
+//!    builds the instances' results.
 //!
-//! Results do not depend on the number of workers or on which worker steps an instance: each
-//! instance has its own physics world and random generator, and a view's pixels do not depend on
-//! the batch it is drawn in.
+//! Auto-reset: when an episode ends, `info` keeps its final observation and summary and the
+//! returned observation is the first of the next episode (the Stable-Baselines convention, which
+//! the paper used).
+//!
+//! Results do not depend on the number of workers or on which worker steps or draws an instance:
+//! each instance has its own physics world and random generator, and a view's pixels do not
+//! depend on the renderer or on the batch it is drawn in.
 
 use super::env::{EnvCore, Info, Observation, Shared, StepResult};
 use super::observation::BoxSpace;
-use crate::render::Renderer;
+use crate::render::{CameraPose, Renderer};
 use anyhow::Result;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 use std::sync::{Arc, Barrier, Mutex, MutexGuard};
 
-/// One worker's instances and its renderer.
-struct Group {
-    /// Indices of this group's instances in the VecEnv.
-    index: Vec<usize>,
-    renderer: Option<Renderer>,
+/// What the physics phase leaves for the camera phase, per instance.
+#[derive(Default)]
+struct Slot {
+    /// (reward, terminated, truncated, info) of the step.
+    result: Option<std::io::Result<(f64, bool, bool, Info)>>,
+    /// Camera pose after the step.
+    pose: Option<CameraPose>,
+    /// For an episode that ended: the next episode's first camera pose (pixels).
+    restart_pose: Option<CameraPose>,
+    /// For an episode that ended: its frame stack (pixels) or its last observation (state).
+    ended_frames: Option<VecDeque<Vec<u8>>>,
+    final_state: Option<Observation>,
 }
 
-/// The outcome of one instance's physics step.
-type PhysicsOut = std::io::Result<(f64, bool, bool, Info)>;
-
-fn lock(core: &Mutex<EnvCore>) -> MutexGuard<'_, EnvCore> {
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     // a worker that panicked poisons nothing we rely on: its panic is re-raised at the join
-    core.lock().unwrap_or_else(|e| e.into_inner())
+    m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-impl Group {
-    fn reset(&mut self, cores: &[Mutex<EnvCore>], seed: u64) -> Result<Vec<(Observation, Info)>> {
-        let mut mine: Vec<MutexGuard<EnvCore>> = self.index.iter().map(|&i| lock(&cores[i])).collect();
-        for (c, &i) in mine.iter_mut().zip(&self.index) {
-            c.begin_episode(Some(seed + i as u64))?;
-        }
-        if let Some(r) = self.renderer.as_mut() {
-            let poses: Vec<_> = mine.iter().map(|c| c.camera_pose()).collect();
-            let frames = r.render(&poses)?;
-            let size = frames.len() / poses.len();
-            for (j, c) in mine.iter_mut().enumerate() {
-                c.push_frame(&frames[j * size..(j + 1) * size]);
-            }
-        }
-        Ok(mine
-            .iter()
-            .map(|c| {
-                let info = Info { sample: c.sim.sample(), progress_m: 0.0, action_penalty: 0.0, termination: None, episode: None, final_observation: None };
-                (c.observation(), info)
-            })
-            .collect())
+/// The worker of each instance when the instances with `weights` (views each) are dealt out as
+/// contiguous runs, worker w taking the fraction `shares[w]` of the views: the run an instance's
+/// midpoint falls in.
+fn owners(weights: &[u8], shares: &[f64]) -> Vec<usize> {
+    let total: f64 = weights.iter().map(|&w| w as f64).sum::<f64>().max(1.0);
+    let sum: f64 = shares.iter().sum();
+    let mut bounds: Vec<f64> = shares.iter().scan(0.0, |acc, s| {
+        *acc += s / sum;
+        Some(*acc)
+    }).collect();
+    if let Some(last) = bounds.last_mut() {
+        *last = f64::INFINITY;
     }
-
-    /// After the physics phase: this group's views in one batch (for a finished episode its last
-    /// view, then the first view of the episode that restarts), the auto-resets, the results.
-    fn finish(&mut self, cores: &[Mutex<EnvCore>], physics: &[Mutex<Option<PhysicsOut>>]) -> Result<Vec<StepResult>> {
-        let mut mine: Vec<MutexGuard<EnvCore>> = self.index.iter().map(|&i| lock(&cores[i])).collect();
-        let mut out = Vec::with_capacity(mine.len());
-        for &i in &self.index {
-            let r = physics[i].lock().unwrap_or_else(|e| e.into_inner()).take().expect("every instance was stepped");
-            out.push(r?);
-        }
-        let done: Vec<usize> = out.iter().enumerate().filter(|(_, o)| o.1 || o.2).map(|(k, _)| k).collect();
-        let n = mine.len();
-        let mut finals: Vec<Option<Observation>> = vec![None; n];
-        let Some(r) = self.renderer.as_mut() else {
-            for &k in &done {
-                finals[k] = Some(mine[k].observation());
-                mine[k].begin_episode(None)?;
-            }
-            return Ok(results(&mine, out, finals));
-        };
-        let mut poses: Vec<_> = mine.iter().map(|c| c.camera_pose()).collect();
-        let mut ended = Vec::with_capacity(done.len());
-        for &k in &done {
-            ended.push(mine[k].take_frames());
-            mine[k].begin_episode(None)?;
-            poses.push(mine[k].camera_pose());
-        }
-        let frames = r.render(&poses)?;
-        let size = frames.len() / poses.len();
-        let frame = |j: usize| &frames[j * size..(j + 1) * size];
-        for (k, c) in mine.iter_mut().enumerate() {
-            if !done.contains(&k) {
-                c.push_frame(frame(k));
-            }
-        }
-        for (j, (&k, stack)) in done.iter().zip(ended).enumerate() {
-            // the finished episode's final observation: its stack moved on by its last view
-            finals[k] = Some(Observation::Pixels(super::env::stack_with(stack, frame(k))));
-            mine[k].push_frame(frame(n + j));
-        }
-        Ok(results(&mine, out, finals))
-    }
-}
-
-fn results(cores: &[MutexGuard<EnvCore>], out: Vec<(f64, bool, bool, Info)>, mut finals: Vec<Option<Observation>>) -> Vec<StepResult> {
-    out.into_iter()
-        .enumerate()
-        .map(|(k, (reward, terminated, truncated, mut info))| {
-            info.final_observation = finals[k].take();
-            StepResult { observation: cores[k].observation(), reward, terminated, truncated, info }
+    let mut before = 0.0;
+    weights
+        .iter()
+        .map(|&w| {
+            let mid = (before + 0.5 * w as f64) / total;
+            before += w as f64;
+            bounds.iter().position(|&b| mid < b).unwrap_or(shares.len() - 1)
         })
         .collect()
 }
@@ -111,22 +73,50 @@ fn results(cores: &[MutexGuard<EnvCore>], out: Vec<(f64, bool, bool, Info)>, mut
 pub struct VecEnv {
     pub shared: Arc<Shared>,
     cores: Vec<Mutex<EnvCore>>,
-    groups: Vec<Group>,
+    slots: Vec<Mutex<Slot>>,
+    /// Views of each instance in this step's camera phase (1, or 2 when its episode restarts).
+    weights: Vec<AtomicU8>,
+    /// One renderer per worker (pixel observations only).
+    renderers: Vec<Option<Renderer>>,
+    /// Workers 1.. of a step (worker 0 is the calling thread); `None` with one worker.
+    pool: Option<rayon::ThreadPool>,
+    /// Per worker, a running mean of its camera phase's seconds per view: the views are dealt out
+    /// in inverse proportion, so the workers finish together. (Which worker draws a view does not
+    /// change its pixels, so this changes no result.)
+    view_cost_s: Vec<Mutex<f64>>,
 }
 
 impl VecEnv {
-    /// `n` instances on `threads` worker threads (for the camera, instances dealt out round-robin).
+    /// `n` instances on `threads` workers (the calling thread is one of them).
     pub fn new(shared: Arc<Shared>, n: usize, threads: usize) -> Result<Self> {
-        let threads = threads.clamp(1, n.max(1));
+        let workers = threads.clamp(1, n.max(1));
         let cores: Vec<Mutex<EnvCore>> = (0..n).map(|i| Mutex::new(EnvCore::new(shared.clone(), i as u64))).collect();
-        let mut groups: Vec<Group> = (0..threads).map(|t| Group { index: (t..n).step_by(threads).collect(), renderer: None }).collect();
-        for g in &mut groups {
-            if g.index.first().is_some_and(|&i| lock(&cores[i]).needs_pixels()) {
-                // room for every instance's view plus the first view of each episode that restarts
-                g.renderer = Some(Renderer::new(&shared.track, shared.render_config(2 * g.index.len() as u32))?);
-            }
-        }
-        Ok(Self { shared, cores, groups })
+        let pixels = cores.first().is_some_and(|c| lock(c).needs_pixels());
+        // a worker's run holds at most ~n/W instances and their restarts, plus one instance
+        let max_batch = (2 * n.div_ceil(workers) + 2).min(256) as u32;
+        let renderers = (0..workers)
+            .map(|_| if pixels { Renderer::new(&shared.track, shared.render_config(max_batch)).map(Some) } else { Ok(None) })
+            .collect::<Result<Vec<_>, _>>()?;
+        let pool = if workers > 1 {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(workers - 1)
+                    .thread_name(|i| format!("griplimit-env-{}", i + 1))
+                    .build()
+                    .map_err(|e| anyhow::anyhow!("cannot start the environment's {} worker threads: {e}", workers - 1))?,
+            )
+        } else {
+            None
+        };
+        Ok(Self {
+            shared,
+            slots: (0..n).map(|_| Mutex::new(Slot::default())).collect(),
+            weights: (0..n).map(|_| AtomicU8::new(1)).collect(),
+            cores,
+            view_cost_s: (0..workers).map(|_| Mutex::new(1e-3)).collect(),
+            renderers,
+            pool,
+        })
     }
 
     pub fn len(&self) -> usize {
@@ -137,61 +127,110 @@ impl VecEnv {
         self.cores.is_empty()
     }
 
+    /// Number of workers a step runs on.
+    pub fn workers(&self) -> usize {
+        self.renderers.len()
+    }
+
     /// Resets every instance; instance i is seeded with `seed + i`.
     pub fn reset(&mut self, seed: u64) -> Result<Vec<(Observation, Info)>> {
+        let n = self.cores.len();
+        let owner = owners(&vec![1u8; n], &vec![1.0; self.workers()]);
         let cores = &self.cores;
-        let results: Vec<Result<Vec<(Observation, Info)>>> = std::thread::scope(|scope| {
-            let hs: Vec<_> = self.groups.iter_mut().map(|g| scope.spawn(move || g.reset(cores, seed))).collect();
-            hs.into_iter().map(|h| h.join().expect("env worker panicked")).collect()
+        let parts = on_workers(&self.pool, &mut self.renderers, |w, renderer| -> Result<Vec<(usize, (Observation, Info))>> {
+            let mine: Vec<usize> = (0..n).filter(|&k| owner[k] == w).collect();
+            let mut guards: Vec<MutexGuard<EnvCore>> = mine.iter().map(|&k| lock(&cores[k])).collect();
+            for (c, &k) in guards.iter_mut().zip(&mine) {
+                c.begin_episode(Some(seed + k as u64))?;
+            }
+            if let Some(r) = renderer {
+                let poses: Vec<CameraPose> = guards.iter().map(|c| c.camera_pose()).collect();
+                let frames = render_all(r, &poses)?;
+                for (c, f) in guards.iter_mut().zip(frames.chunks_exact(frame_len(r))) {
+                    c.push_frame(f);
+                }
+            }
+            Ok(guards
+                .iter()
+                .zip(&mine)
+                .map(|(c, &k)| {
+                    let info = Info { sample: c.sim.sample(), progress_m: 0.0, action_penalty: 0.0, termination: None, episode: None, final_observation: None };
+                    (k, (c.observation(), info))
+                })
+                .collect())
         });
-        self.gather(results)
+        gather(n, parts)
     }
 
     /// Steps every instance with its action (index order).
     pub fn step(&mut self, actions: &[[f64; 2]]) -> Result<Vec<StepResult>> {
         let n = self.cores.len();
         anyhow::ensure!(actions.len() == n, "expected {n} actions, got {}", actions.len());
-        let cores = &self.cores;
         let next = AtomicUsize::new(0);
-        let physics: Vec<Mutex<Option<PhysicsOut>>> = (0..n).map(|_| Mutex::new(None)).collect();
-        let barrier = Barrier::new(self.groups.len());
-        let results: Vec<Result<Vec<StepResult>>> = std::thread::scope(|scope| {
-            let hs: Vec<_> = self
-                .groups
-                .iter_mut()
-                .map(|g| {
-                    let (next, physics, barrier) = (&next, &physics, &barrier);
-                    scope.spawn(move || {
-                        // a panic must still reach the barrier, or the other workers wait forever
-                        let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| loop {
-                            let i = next.fetch_add(1, Ordering::Relaxed);
-                            if i >= n {
-                                break;
-                            }
-                            let r = lock(&cores[i]).physics_step(actions[i]);
-                            *physics[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
-                        }));
-                        barrier.wait();
-                        if let Err(panic) = stepped {
-                            std::panic::resume_unwind(panic);
+        let barrier = Barrier::new(self.workers());
+        let shares: Vec<f64> = self.view_cost_s.iter().map(|c| 1.0 / *lock(c)).collect();
+        let (cores, slots, weights, view_cost_s) = (&self.cores, &self.slots, &self.weights, &self.view_cost_s);
+        let parts = on_workers(&self.pool, &mut self.renderers, |w, renderer| -> Result<Vec<(usize, StepResult)>> {
+            // phase 1; a panic must still reach the barrier, or the other workers wait forever
+            let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                if k >= n {
+                    break;
+                }
+                let mut core = lock(&cores[k]);
+                let mut slot = lock(&slots[k]);
+                physics_phase(&mut core, &mut slot, actions[k]);
+                weights[k].store(if slot.restart_pose.is_some() { 2 } else { 1 }, Ordering::Relaxed);
+            }));
+            barrier.wait();
+            if let Err(panic) = stepped {
+                std::panic::resume_unwind(panic);
+            }
+            // phase 2: this worker's run of instances
+            let wts: Vec<u8> = weights.iter().map(|x| x.load(Ordering::Relaxed)).collect();
+            let t_camera = std::time::Instant::now();
+            let owner = owners(&wts, &shares);
+            let mine: Vec<usize> = (0..n).filter(|&k| owner[k] == w).collect();
+            let mut guards: Vec<MutexGuard<EnvCore>> = mine.iter().map(|&k| lock(&cores[k])).collect();
+            let mut my_slots: Vec<Slot> = mine.iter().map(|&k| std::mem::take(&mut *lock(&slots[k]))).collect();
+            if let Some(r) = renderer {
+                let mut poses = Vec::with_capacity(2 * mine.len());
+                for s in &my_slots {
+                    poses.extend(s.pose);
+                    poses.extend(s.restart_pose);
+                }
+                let frames = render_all(r, &poses)?;
+                let mut views = frames.chunks_exact(frame_len(r));
+                for (c, s) in guards.iter_mut().zip(&mut my_slots) {
+                    let Some(view) = views.next() else { break };
+                    match s.ended_frames.take() {
+                        // the finished episode's final observation: its stack moved on by its last view
+                        Some(stack) => {
+                            s.final_state = Some(Observation::Pixels(super::env::stack_with(stack, view)));
+                            c.push_frame(views.next().expect("a restart view follows"));
                         }
-                        g.finish(cores, physics)
-                    })
+                        None => c.push_frame(view),
+                    }
+                }
+            }
+            let out = guards
+                .iter()
+                .zip(my_slots)
+                .zip(&mine)
+                .map(|((c, s), &k)| {
+                    let (reward, terminated, truncated, mut info) = s.result.expect("every instance was stepped")?;
+                    info.final_observation = s.final_state;
+                    Ok((k, StepResult { observation: c.observation(), reward, terminated, truncated, info }))
                 })
                 .collect();
-            hs.into_iter().map(|h| h.join().expect("env worker panicked")).collect()
-        });
-        self.gather(results)
-    }
-
-    fn gather<T>(&self, results: Vec<Result<Vec<T>>>) -> Result<Vec<T>> {
-        let mut slots: Vec<Option<T>> = (0..self.cores.len()).map(|_| None).collect();
-        for (g, r) in self.groups.iter().zip(results) {
-            for (&i, v) in g.index.iter().zip(r?) {
-                slots[i] = Some(v);
+            let views: usize = mine.iter().map(|&k| wts[k] as usize).sum();
+            if views > 0 {
+                let mut c = lock(&view_cost_s[w]);
+                *c = 0.8 * *c + 0.2 * t_camera.elapsed().as_secs_f64() / views as f64;
             }
-        }
-        Ok(slots.into_iter().map(|s| s.expect("every instance answered")).collect())
+            out
+        });
+        gather(n, parts)
     }
 
     pub fn observation_space(&self) -> BoxSpace {
@@ -200,5 +239,103 @@ impl VecEnv {
 
     pub fn action_space(&self) -> BoxSpace {
         self.shared.action_space()
+    }
+}
+
+/// Runs `work(w, renderer_w)` for every worker w, worker 0 on the calling thread and the others on
+/// `pool`; returns the workers' outputs in worker order.
+fn on_workers<T: Send>(pool: &Option<rayon::ThreadPool>, renderers: &mut [Option<Renderer>], work: impl Fn(usize, Option<&mut Renderer>) -> T + Sync) -> Vec<T> {
+    let mut renderers: Vec<Option<&mut Renderer>> = renderers.iter_mut().map(|r| r.as_mut()).collect();
+    let out: Vec<Mutex<Option<T>>> = (0..renderers.len()).map(|_| Mutex::new(None)).collect();
+    let r0 = renderers.remove(0);
+    match pool {
+        None => *lock(&out[0]) = Some(work(0, r0)),
+        Some(pool) => pool.in_place_scope(|scope| {
+            for (w, r) in renderers.into_iter().enumerate() {
+                let (work, out) = (&work, &out);
+                scope.spawn(move |_| *lock(&out[w + 1]) = Some(work(w + 1, r)));
+            }
+            *lock(&out[0]) = Some(work(0, r0));
+        }),
+    }
+    out.into_iter().map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()).expect("every worker ran")).collect()
+}
+
+/// One instance's physics phase: the step, its camera pose, and for an episode that ended, the
+/// start of the next one.
+fn physics_phase(core: &mut EnvCore, slot: &mut Slot, action: [f64; 2]) {
+    *slot = Slot::default();
+    let r = core.physics_step(action);
+    let done = matches!(&r, Ok((_, terminated, truncated, _)) if *terminated || *truncated);
+    let pixels = core.needs_pixels();
+    if pixels {
+        slot.pose = Some(core.camera_pose());
+    }
+    slot.result = Some(r);
+    if !done {
+        return;
+    }
+    if pixels {
+        slot.ended_frames = Some(core.take_frames());
+    } else {
+        slot.final_state = Some(core.observation());
+    }
+    match core.begin_episode(None) {
+        Ok(()) => slot.restart_pose = pixels.then(|| core.camera_pose()),
+        Err(e) => {
+            slot.result = Some(Err(e));
+            slot.ended_frames = None;
+        }
+    }
+}
+
+/// Bytes of one view of `r`.
+fn frame_len(r: &Renderer) -> usize {
+    r.config.width as usize * r.config.height as usize * r.config.format.channels()
+}
+
+/// All `poses` in batches of the renderer's `max_batch`, back to back.
+fn render_all(r: &mut Renderer, poses: &[CameraPose]) -> Result<Vec<u8>, crate::render::RenderError> {
+    let mut out = Vec::with_capacity(poses.len() * frame_len(r));
+    for batch in poses.chunks(r.config.max_batch as usize) {
+        out.extend_from_slice(&r.render(batch)?);
+    }
+    Ok(out)
+}
+
+/// The workers' (instance, result) lists in instance order.
+fn gather<T>(n: usize, parts: Vec<Result<Vec<(usize, T)>>>) -> Result<Vec<T>> {
+    let mut slots: Vec<Option<T>> = (0..n).map(|_| None).collect();
+    for part in parts {
+        for (k, v) in part? {
+            slots[k] = Some(v);
+        }
+    }
+    Ok(slots.into_iter().map(|s| s.expect("every instance answered")).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::owners;
+
+    #[test]
+    fn runs_are_contiguous_and_balanced() {
+        // 24 instances, 5 of them restarting (2 views each), on 2 workers: 29 views, 14 or 15 each
+        let mut w = vec![1u8; 24];
+        for k in [0, 1, 2, 3, 20] {
+            w[k] = 2;
+        }
+        let load = |o: &[usize], t: usize| o.iter().zip(&w).filter(|(x, _)| **x == t).map(|(_, &v)| v as usize).sum::<usize>();
+        let o = owners(&w, &[1.0, 1.0]);
+        assert!(o.windows(2).all(|p| p[0] <= p[1]), "contiguous: {o:?}");
+        assert!(load(&o, 0).abs_diff(load(&o, 1)) <= 2, "{} vs {}", load(&o, 0), load(&o, 1));
+        // a worker twice as fast takes about two thirds of the views
+        let o = owners(&w, &[2.0, 1.0]);
+        assert!(o.windows(2).all(|p| p[0] <= p[1]));
+        assert!((18..=21).contains(&load(&o, 0)), "{}", load(&o, 0));
+        // every worker gets something when there are more instances than workers
+        assert_eq!(owners(&[1; 3], &[1.0; 3]), vec![0, 1, 2]);
+        assert_eq!(owners(&[1; 1], &[1.0]), vec![0]);
+        assert!(owners(&[2, 1, 1, 1], &[1.0, 1.0]).iter().all(|&x| x < 2));
     }
 }

@@ -187,7 +187,10 @@ impl Renderer {
             layout: Some(&layout),
             vertex: wgpu::VertexState {
                 module: &shader,
-                entry_point: Some("vs_main"),
+                entry_point: Some(match config.format {
+                    ImageFormat::Gray => "vs_gray",
+                    ImageFormat::Rgb => "vs_main",
+                }),
                 compilation_options: Default::default(),
                 buffers: &[Some(wgpu::VertexBufferLayout {
                     array_stride: std::mem::size_of::<Vertex>() as u64,
