@@ -117,7 +117,7 @@ impl Shared {
     }
 }
 
-/// One instance without its renderer (a VecEnv renders the instances of a thread in one batch).
+/// One instance without its renderer (a VecEnv renders each worker's run of instances in one batch).
 pub struct EnvCore {
     pub shared: Arc<Shared>,
     pub sim: Sim,

@@ -6,9 +6,9 @@
 //!    step an instance notes its camera pose; if its episode ended, it also sets its frame stack
 //!    aside, starts the next episode and notes that episode's first camera pose.
 //! 2. camera: the views (one per instance, plus the first view of each episode that restarts) are
-//!    dealt out to the workers as contiguous runs of instances with near-equal numbers of views;
-//!    each worker draws its run in one batch with its own renderer, fills the frame stacks and
-//!    builds the instances' results.
+//!    dealt out to the workers as contiguous runs of instances, in inverse proportion to each
+//!    worker's measured time per view (so the workers finish together); each worker draws its run
+//!    in one batch with its own renderer, fills the frame stacks and builds the instances' results.
 //!
 //! Auto-reset: when an episode ends, `info` keeps its final observation and summary and the
 //! returned observation is the first of the next episode (the Stable-Baselines convention, which
