@@ -41,10 +41,11 @@ pub struct DrawChunk {
     pub road_center: [f32; 3],
     pub road_half_length: f32,
     /// Near level: per row (every `NEAR_STEP_M`, bumps included) the road with its kerbs, the left
-    /// side, the right side; then each object.
+    /// side, the right side; then the terrain beyond each barrier (at the far level's rows: it has
+    /// no bumps and the barriers hide most of it); then each object.
     pub near: std::ops::Range<u32>,
-    /// Far level (rows every `COARSE_STEP_M`, fewer strips, no bumps): the road, the left side, the
-    /// right side, the objects.
+    /// Far level (rows every `COARSE_STEP_M`, fewer strips, no bumps): the road, the left side and
+    /// the right side (each with its terrain), the objects.
     pub far: std::ops::Range<u32>,
 }
 
@@ -165,6 +166,14 @@ impl Scene {
                     pieces.push(bounds(start, &b.out[start as usize..]));
                 }
             }
+            // the terrain beyond the barriers has no bumps and is mostly hidden by them: the near
+            // level takes the far level's rows for it, one piece per side
+            let coarse_step = coarse_step_m(track, &chunk);
+            for side in terrain(track, &chunk, coarse_step) {
+                let start = b.out.len() as u32;
+                b.out.extend_from_slice(&side);
+                pieces.push(bounds(start, &b.out[start as usize..]));
+            }
             let objects_start = b.out.len();
             // trees: one every ~12 m on a random side
             let mut s = chunk.s_start_m + rng.random_range(0.0..12.0);
@@ -235,16 +244,15 @@ impl Scene {
             let near = near_start..near_ranges.len() as u32;
             let far_start = far_ranges.len() as u32;
             let far = &mut far_ranges;
-            // one row per chunk on straights (nothing to follow), rows every COARSE_STEP_M in bends
-            let straight = [chunk.s_start_m, 0.5 * (chunk.s_start_m + chunk.s_end_m), chunk.s_end_m - 1e-6]
-                .iter()
-                .all(|&s| track.segments[track.segment_at(s.rem_euclid(track.length_m))].kind == SegmentKind::Straight);
-            let step = if straight { chunk.s_end_m - chunk.s_start_m } else { COARSE_STEP_M };
-            let rows = ground(track, &chunk, step, 1, false);
+            let rows = ground(track, &chunk, coarse_step, 1, false);
+            let sides = terrain(track, &chunk, coarse_step);
             for g in 0..3 {
                 let start = coarse.len();
                 for row in &rows {
                     coarse.extend_from_slice(&row[g]);
+                }
+                if g > 0 {
+                    coarse.extend_from_slice(&sides[g - 1]);
                 }
                 far.push(bounds(start as u32, &coarse[start..]));
             }
@@ -269,62 +277,103 @@ impl Scene {
     }
 }
 
+/// Rows of a chunk every `step_m` (or fewer, equal ones): (s0, s1, half width at s0, at s1).
+fn rows(track: &Track, chunk: &crate::track::MeshChunk, step_m: f64) -> Vec<(f64, f64, f64, f64)> {
+    let len = chunk.s_end_m - chunk.s_start_m;
+    let n = (len / step_m).ceil().max(1.0) as usize;
+    (0..n)
+        .map(|r| {
+            let s0 = chunk.s_start_m + len * r as f64 / n as f64;
+            let s1 = chunk.s_start_m + len * (r + 1) as f64 / n as f64;
+            (s0, s1, track.frame(s0).half_width_m, track.frame(s1).half_width_m)
+        })
+        .collect()
+}
+
+/// Two triangles of a strip of a row from lateral offsets `d0` to `d1` (m, at s0 and at s1),
+/// raised by `z0` and `z1` (m), with the bump field where `bumps`: corners (s0, d0[0]) (s0, d1[0])
+/// at s0 and (s1, d0[1]) (s1, d1[1]) at s1.
+#[allow(clippy::too_many_arguments)]
+fn strip(out: &mut Vec<Vertex>, track: &Track, row: (f64, f64, f64, f64), d0: [f64; 2], d1: [f64; 2], z0: [f64; 2], z1: [f64; 2], mat: f32, bumps: bool) {
+    let (s0, s1, hw0, hw1) = row;
+    let v = |s: f64, d: f64, z: f64, hw: f64| {
+        let mut p = track.surface_point(s, d, bumps);
+        p[2] += z;
+        Vertex { pos: [p[0] as f32, p[1] as f32, p[2] as f32], track: [s as f32, d as f32, hw as f32, mat], color: [0.0; 3] }
+    };
+    let a0 = v(s0, d0[0], z0[0], hw0);
+    let a1 = v(s0, d1[0], z1[0], hw0);
+    let b0 = v(s1, d0[1], z0[1], hw1);
+    let b1 = v(s1, d1[1], z1[1], hw1);
+    out.extend_from_slice(&[a0, b0, b1, a0, b1, a1]);
+}
+
 /// The ground of one chunk as rows of three groups of triangles (road with its kerbs, the left
-/// side, the right side), each side with its barrier and terrain strip. Rows every `step_m`, the
-/// road in `road_strips` strips, the bump field optional.
+/// side, the right side), each side with its grass and barrier. Rows every `step_m`, the road in
+/// `road_strips` strips, the bump field optional. A side without a kerb has its grass from the
+/// road edge to the barrier in one strip.
 fn ground(track: &Track, chunk: &crate::track::MeshChunk, step_m: f64, road_strips: usize, bumps: bool) -> Vec<[Vec<Vertex>; 3]> {
     let spec = &track.spec;
-    let len = chunk.s_end_m - chunk.s_start_m;
-    let rows = (len / step_m).ceil().max(1.0) as usize;
     let g = Material::Grass as u8 as f32;
+    let kerb_mat = Material::Kerb as u8 as f32;
     let barrier = Material::Barrier as u8 as f32;
-    let point = |s: f64, d: f64, z: f64, on_road: bool| {
-        let mut p = track.surface_point(s, d, bumps && on_road);
-        p[2] += z;
-        p
-    };
-    let mut out = Vec::with_capacity(rows);
-    for r in 0..rows {
-        let s0 = chunk.s_start_m + len * r as f64 / rows as f64;
-        let s1 = chunk.s_start_m + len * (r + 1) as f64 / rows as f64;
-        let seg = &track.segments[track.segment_at(0.5 * (s0 + s1))];
-        let (hw0, hw1) = (track.frame(s0).half_width_m, track.frame(s1).half_width_m);
-        let strip = |out: &mut Vec<Vertex>, d0: [f64; 2], d1: [f64; 2], z0: [f64; 2], z1: [f64; 2], mat: f32, on_road: bool| {
-            // corners: (s0, d0[0]) (s0, d1[0]) at s0; (s1, d0[1]) (s1, d1[1]) at s1
-            let v = |s: f64, d: f64, z: f64, hw: f64| {
-                let p = point(s, d, z, on_road);
-                Vertex { pos: [p[0] as f32, p[1] as f32, p[2] as f32], track: [s as f32, d as f32, hw as f32, mat], color: [0.0; 3] }
-            };
-            let a0 = v(s0, d0[0], z0[0], hw0);
-            let a1 = v(s0, d1[0], z1[0], hw0);
-            let b0 = v(s1, d0[1], z0[1], hw1);
-            let b1 = v(s1, d1[1], z1[1], hw1);
-            out.extend_from_slice(&[a0, b0, b1, a0, b1, a1]);
-        };
-        let k = [hw0 + spec.kerb_width_m, hw1 + spec.kerb_width_m];
-        let e = [k[0] + spec.runoff_width_m, k[1] + spec.runoff_width_m];
+    let hb = spec.barrier_height_m;
+    rows(track, chunk, step_m)
+        .into_iter()
+        .map(|row| {
+            let (s0, s1, hw0, hw1) = row;
+            let seg = &track.segments[track.segment_at(0.5 * (s0 + s1))];
+            let k = [hw0 + spec.kerb_width_m, hw1 + spec.kerb_width_m];
+            let e = [k[0] + spec.runoff_width_m, k[1] + spec.runoff_width_m];
+            let mut road = Vec::new();
+            for j in 0..road_strips {
+                let f0 = -1.0 + 2.0 * j as f64 / road_strips as f64;
+                let f1 = -1.0 + 2.0 * (j + 1) as f64 / road_strips as f64;
+                strip(&mut road, track, row, [f0 * hw0, f0 * hw1], [f1 * hw0, f1 * hw1], [0.0; 2], [0.0; 2], Material::Road as u8 as f32, bumps);
+            }
+            let kerb = [seg.kerb_left, seg.kerb_right];
+            if kerb[1] {
+                strip(&mut road, track, row, [-k[0], -k[1]], [-hw0, -hw1], [0.0; 2], [0.0; 2], kerb_mat, bumps);
+            }
+            if kerb[0] {
+                strip(&mut road, track, row, [hw0, hw1], k, [0.0; 2], [0.0; 2], kerb_mat, bumps);
+            }
+            let mut sides = [Vec::new(), Vec::new()];
+            for (i, sign) in [(0usize, 1.0f64), (1, -1.0)] {
+                let m = |a: [f64; 2]| [sign * a[0], sign * a[1]];
+                let grass_from = if kerb[i] { k } else { [hw0, hw1] };
+                strip(&mut sides[i], track, row, m(grass_from), m(e), [0.0; 2], [0.0; 2], g, bumps);
+                strip(&mut sides[i], track, row, m(e), m(e), [0.0; 2], [hb; 2], barrier, bumps);
+            }
+            let [left, right] = sides;
+            [road, left, right]
+        })
+        .collect()
+}
+
+/// The terrain strips beyond the barriers of one chunk (left, right): `TERRAIN_WIDTH_M` wide,
+/// 0.2 m below the track's plane, no bumps, rows every `step_m`.
+fn terrain(track: &Track, chunk: &crate::track::MeshChunk, step_m: f64) -> [Vec<Vertex>; 2] {
+    let spec = &track.spec;
+    let g = Material::Grass as u8 as f32;
+    let mut sides = [Vec::new(), Vec::new()];
+    for row in rows(track, chunk, step_m) {
+        let (_, _, hw0, hw1) = row;
+        let e = [hw0 + spec.kerb_width_m + spec.runoff_width_m, hw1 + spec.kerb_width_m + spec.runoff_width_m];
         let t = [e[0] + TERRAIN_WIDTH_M, e[1] + TERRAIN_WIDTH_M];
-        let hb = spec.barrier_height_m;
-        let neg = |a: [f64; 2]| [-a[0], -a[1]];
-        let mut road = Vec::new();
-        for j in 0..road_strips {
-            let f0 = -1.0 + 2.0 * j as f64 / road_strips as f64;
-            let f1 = -1.0 + 2.0 * (j + 1) as f64 / road_strips as f64;
-            strip(&mut road, [f0 * hw0, f0 * hw1], [f1 * hw0, f1 * hw1], [0.0; 2], [0.0; 2], Material::Road as u8 as f32, true);
-        }
-        let kerb_mat = |on: bool| if on { Material::Kerb as u8 as f32 } else { g };
-        strip(&mut road, neg(k), [-hw0, -hw1], [0.0; 2], [0.0; 2], kerb_mat(seg.kerb_right), true);
-        strip(&mut road, [hw0, hw1], k, [0.0; 2], [0.0; 2], kerb_mat(seg.kerb_left), true);
-        let mut sides = [Vec::new(), Vec::new()];
         for (i, sign) in [(0usize, 1.0f64), (1, -1.0)] {
             let m = |a: [f64; 2]| [sign * a[0], sign * a[1]];
-            let out = &mut sides[i];
-            strip(out, m(k), m(e), [0.0; 2], [0.0; 2], g, true);
-            strip(out, m(e), m(e), [0.0; 2], [hb; 2], barrier, true);
-            strip(out, m(e), m(t), [-0.2; 2], [-0.2; 2], g, false);
+            strip(&mut sides[i], track, row, m(e), m(t), [-0.2; 2], [-0.2; 2], g, false);
         }
-        let [left, right] = sides;
-        out.push([road, left, right]);
     }
-    out
+    sides
+}
+
+/// Row spacing of the far level (and of the terrain at both levels): one row per chunk on
+/// straights (nothing to follow), `COARSE_STEP_M` in bends, m.
+fn coarse_step_m(track: &Track, chunk: &crate::track::MeshChunk) -> f64 {
+    let straight = [chunk.s_start_m, 0.5 * (chunk.s_start_m + chunk.s_end_m), chunk.s_end_m - 1e-6]
+        .iter()
+        .all(|&s| track.segments[track.segment_at(s.rem_euclid(track.length_m))].kind == SegmentKind::Straight);
+    if straight { chunk.s_end_m - chunk.s_start_m } else { COARSE_STEP_M }
 }
