@@ -8,6 +8,7 @@ mod env;
 pub mod observation;
 pub mod reward;
 mod vec_env;
+pub mod workers;
 
 pub use config::{EnvConfig, ObservationKind, RewardConfig, RewardKind, StartKind};
 pub use env::{Env, EnvCore, Info, Observation, Shared, StepResult};

@@ -1,5 +1,5 @@
-//! N instances stepped in parallel on `W` workers: the calling thread and `W − 1` threads of a
-//! pool kept for the VecEnv's life (a step costs a wake-up, not a thread start). A step has two
+//! N instances stepped in parallel on `W` workers: the calling thread and `W − 1` threads kept
+//! for the VecEnv's life, which wait for the next step spinning (`super::workers`). A step has two
 //! phases:
 //! 1. physics: the workers take instances one at a time from a shared counter, so an instance that
 //!    costs more (a crash, a reset) does not leave the other cores idle. Right after its physics
@@ -23,8 +23,9 @@ use super::observation::BoxSpace;
 use crate::render::{CameraPose, Renderer};
 use anyhow::Result;
 use std::collections::VecDeque;
+use super::workers::{SpinBarrier, Workers};
 use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
-use std::sync::{Arc, Barrier, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex, MutexGuard};
 
 /// What the physics phase leaves for the camera phase, per instance.
 #[derive(Default)]
@@ -76,10 +77,9 @@ pub struct VecEnv {
     slots: Vec<Mutex<Slot>>,
     /// Views of each instance in this step's camera phase (1, or 2 when its episode restarts).
     weights: Vec<AtomicU8>,
-    /// One renderer per worker (pixel observations only).
-    renderers: Vec<Option<Renderer>>,
-    /// Workers 1.. of a step (worker 0 is the calling thread); `None` with one worker.
-    pool: Option<rayon::ThreadPool>,
+    /// One renderer per worker (pixel observations only); worker w locks only its own.
+    renderers: Vec<Mutex<Option<Renderer>>>,
+    workers: Workers,
     /// Per worker, a running mean of its camera phase's seconds per view: the views are dealt out
     /// in inverse proportion, so the workers finish together. (Which worker draws a view does not
     /// change its pixels, so this changes no result.)
@@ -95,19 +95,9 @@ impl VecEnv {
         // a worker's run holds at most ~n/W instances and their restarts, plus one instance
         let max_batch = (2 * n.div_ceil(workers) + 2).min(256) as u32;
         let renderers = (0..workers)
-            .map(|_| if pixels { Renderer::new(&shared.track, shared.render_config(max_batch)).map(Some) } else { Ok(None) })
+            .map(|_| if pixels { Renderer::new(&shared.track, shared.render_config(max_batch)).map(|r| Mutex::new(Some(r))) } else { Ok(Mutex::new(None)) })
             .collect::<Result<Vec<_>, _>>()?;
-        let pool = if workers > 1 {
-            Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(workers - 1)
-                    .thread_name(|i| format!("griplimit-env-{}", i + 1))
-                    .build()
-                    .map_err(|e| anyhow::anyhow!("cannot start the environment's {} worker threads: {e}", workers - 1))?,
-            )
-        } else {
-            None
-        };
+        let pool = Workers::new(workers, "griplimit-env").map_err(|e| anyhow::anyhow!("cannot start the environment's {} worker threads: {e}", workers - 1))?;
         Ok(Self {
             shared,
             slots: (0..n).map(|_| Mutex::new(Slot::default())).collect(),
@@ -115,7 +105,7 @@ impl VecEnv {
             cores,
             view_cost_s: (0..workers).map(|_| Mutex::new(1e-3)).collect(),
             renderers,
-            pool,
+            workers: pool,
         })
     }
 
@@ -137,7 +127,7 @@ impl VecEnv {
         let n = self.cores.len();
         let owner = owners(&vec![1u8; n], &vec![1.0; self.workers()]);
         let cores = &self.cores;
-        let parts = on_workers(&self.pool, &mut self.renderers, |w, renderer| -> Result<Vec<(usize, (Observation, Info))>> {
+        let parts = on_workers(&self.workers, &self.renderers, |w, renderer| -> Result<Vec<(usize, (Observation, Info))>> {
             let mine: Vec<usize> = (0..n).filter(|&k| owner[k] == w).collect();
             let mut guards: Vec<MutexGuard<EnvCore>> = mine.iter().map(|&k| lock(&cores[k])).collect();
             for (c, &k) in guards.iter_mut().zip(&mine) {
@@ -167,10 +157,10 @@ impl VecEnv {
         let n = self.cores.len();
         anyhow::ensure!(actions.len() == n, "expected {n} actions, got {}", actions.len());
         let next = AtomicUsize::new(0);
-        let barrier = Barrier::new(self.workers());
+        let barrier = SpinBarrier::new(self.workers());
         let shares: Vec<f64> = self.view_cost_s.iter().map(|c| 1.0 / *lock(c)).collect();
         let (cores, slots, weights, view_cost_s) = (&self.cores, &self.slots, &self.weights, &self.view_cost_s);
-        let parts = on_workers(&self.pool, &mut self.renderers, |w, renderer| -> Result<Vec<(usize, StepResult)>> {
+        let parts = on_workers(&self.workers, &self.renderers, |w, renderer| -> Result<Vec<(usize, StepResult)>> {
             // phase 1; a panic must still reach the barrier, or the other workers wait forever
             let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| loop {
                 let k = next.fetch_add(1, Ordering::Relaxed);
@@ -242,22 +232,14 @@ impl VecEnv {
     }
 }
 
-/// Runs `work(w, renderer_w)` for every worker w, worker 0 on the calling thread and the others on
-/// `pool`; returns the workers' outputs in worker order.
-fn on_workers<T: Send>(pool: &Option<rayon::ThreadPool>, renderers: &mut [Option<Renderer>], work: impl Fn(usize, Option<&mut Renderer>) -> T + Sync) -> Vec<T> {
-    let mut renderers: Vec<Option<&mut Renderer>> = renderers.iter_mut().map(|r| r.as_mut()).collect();
+/// Runs `work(w, renderer_w)` for every worker w, worker 0 on the calling thread; returns the
+/// workers' outputs in worker order.
+fn on_workers<T: Send>(workers: &Workers, renderers: &[Mutex<Option<Renderer>>], work: impl Fn(usize, Option<&mut Renderer>) -> T + Sync) -> Vec<T> {
     let out: Vec<Mutex<Option<T>>> = (0..renderers.len()).map(|_| Mutex::new(None)).collect();
-    let r0 = renderers.remove(0);
-    match pool {
-        None => *lock(&out[0]) = Some(work(0, r0)),
-        Some(pool) => pool.in_place_scope(|scope| {
-            for (w, r) in renderers.into_iter().enumerate() {
-                let (work, out) = (&work, &out);
-                scope.spawn(move |_| *lock(&out[w + 1]) = Some(work(w + 1, r)));
-            }
-            *lock(&out[0]) = Some(work(0, r0));
-        }),
-    }
+    workers.run(&|w| {
+        let mut r = lock(&renderers[w]);
+        *lock(&out[w]) = Some(work(w, r.as_mut()));
+    });
     out.into_iter().map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()).expect("every worker ran")).collect()
 }
 
