@@ -15,7 +15,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// How long an idle worker spins before it sleeps.
-pub const SPIN: Duration = Duration::from_millis(20);
+pub const SPIN: Duration = Duration::from_millis(5);
 
 /// Busy-wait iterations before a waiting thread yields its core at each turn (about 0.1 ms): a
 /// waiter yields, so another thread that is ready on the core (a rayon task, libtorch) runs.
