@@ -127,7 +127,7 @@ impl VecEnv {
         let n = self.cores.len();
         let owner = owners(&vec![1u8; n], &vec![1.0; self.workers()]);
         let cores = &self.cores;
-        let parts = on_workers(&self.workers, &self.renderers, |w, renderer| -> Result<Vec<(usize, (Observation, Info))>> {
+        let parts = on_workers(&mut self.workers, &self.renderers, |w, renderer| -> Result<Vec<(usize, (Observation, Info))>> {
             let mine: Vec<usize> = (0..n).filter(|&k| owner[k] == w).collect();
             let mut guards: Vec<MutexGuard<EnvCore>> = mine.iter().map(|&k| lock(&cores[k])).collect();
             for (c, &k) in guards.iter_mut().zip(&mine) {
@@ -160,7 +160,7 @@ impl VecEnv {
         let barrier = SpinBarrier::new(self.workers());
         let shares: Vec<f64> = self.view_cost_s.iter().map(|c| 1.0 / *lock(c)).collect();
         let (cores, slots, weights, view_cost_s) = (&self.cores, &self.slots, &self.weights, &self.view_cost_s);
-        let parts = on_workers(&self.workers, &self.renderers, |w, renderer| -> Result<Vec<(usize, StepResult)>> {
+        let parts = on_workers(&mut self.workers, &self.renderers, |w, renderer| -> Result<Vec<(usize, StepResult)>> {
             // phase 1; a panic must still reach the barrier, or the other workers wait forever
             let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| loop {
                 let k = next.fetch_add(1, Ordering::Relaxed);
@@ -234,7 +234,7 @@ impl VecEnv {
 
 /// Runs `work(w, renderer_w)` for every worker w, worker 0 on the calling thread; returns the
 /// workers' outputs in worker order.
-fn on_workers<T: Send>(workers: &Workers, renderers: &[Mutex<Option<Renderer>>], work: impl Fn(usize, Option<&mut Renderer>) -> T + Sync) -> Vec<T> {
+fn on_workers<T: Send>(workers: &mut Workers, renderers: &[Mutex<Option<Renderer>>], work: impl Fn(usize, Option<&mut Renderer>) -> T + Sync) -> Vec<T> {
     let out: Vec<Mutex<Option<T>>> = (0..renderers.len()).map(|_| Mutex::new(None)).collect();
     workers.run(&|w| {
         let mut r = lock(&renderers[w]);

@@ -90,8 +90,8 @@ impl Workers {
     }
 
     /// Runs `job(w)` on every worker (w = 0 on the calling thread) and returns when all are done.
-    /// A panic in any worker is raised here, after all have finished.
-    pub fn run(&self, job: &(dyn Fn(usize) + Sync)) {
+    /// A panic in any worker is raised here, after all have finished. (`&mut`: one job at a time.)
+    pub fn run(&mut self, job: &(dyn Fn(usize) + Sync)) {
         let s = &*self.shared;
         if !self.threads.is_empty() {
             // SAFETY: the lifetime is erased only for the workers' copy of the pointer, which they
@@ -202,7 +202,7 @@ mod tests {
 
     #[test]
     fn every_worker_runs_each_job_and_panics_reach_the_caller() {
-        let pool = Workers::new(3, "test-worker").unwrap();
+        let mut pool = Workers::new(3, "test-worker").unwrap();
         assert_eq!(pool.len(), 3);
         for round in 0..50u64 {
             let hits: Vec<AtomicU64> = (0..3).map(|_| AtomicU64::new(0)).collect();
