@@ -39,6 +39,16 @@ fn vs_main(v: VertexIn) -> VertexOut {
 
 const SKY: vec3<f32> = vec3<f32>(0.70, 0.80, 0.92);
 
+// The palette, shared by the colour and the grayscale shading.
+const ASPHALT: vec3<f32> = vec3<f32>(0.24, 0.24, 0.26);
+const EDGE_LINE: f32 = 0.92; // white: the same in all three channels
+const KERB_RED: vec3<f32> = vec3<f32>(0.80, 0.10, 0.10);
+const KERB_WHITE: f32 = 0.95;
+const GRASS: vec3<f32> = vec3<f32>(0.30, 0.56, 0.20);
+const GRASS_MOWN: vec3<f32> = vec3<f32>(0.38, 0.66, 0.25);
+const BARRIER: vec3<f32> = vec3<f32>(0.52, 0.54, 0.58);
+const POST: f32 = 0.20;
+
 fn stripe(x: f32, period: f32) -> f32 {
     return step(0.5, fract(x / period));
 }
@@ -50,19 +60,19 @@ fn shade(in: VertexOut) -> vec3<f32> {
     var c = in.color;
     switch in.material {
         case 0u: { // road: asphalt with white edge lines
-            c = vec3<f32>(0.24, 0.24, 0.26) + 0.02 * stripe(s, 3.0);
+            c = ASPHALT + 0.02 * stripe(s, 3.0);
             if (abs(d) > hw - 0.3) {
-                c = vec3<f32>(0.92, 0.92, 0.92);
+                c = vec3<f32>(EDGE_LINE);
             }
         }
         case 1u: { // kerb: red and white stripes
-            c = mix(vec3<f32>(0.80, 0.10, 0.10), vec3<f32>(0.95, 0.95, 0.95), stripe(s, 2.0));
+            c = mix(KERB_RED, vec3<f32>(KERB_WHITE), stripe(s, 2.0));
         }
         case 2u: { // grass: mowing stripes
-            c = mix(vec3<f32>(0.30, 0.56, 0.20), vec3<f32>(0.38, 0.66, 0.25), stripe(s, 6.0));
+            c = mix(GRASS, GRASS_MOWN, stripe(s, 6.0));
         }
         case 3u: { // barrier: grey with dark posts
-            c = mix(vec3<f32>(0.52, 0.54, 0.58), vec3<f32>(0.20, 0.20, 0.20), step(0.85, fract(s / 4.0)));
+            c = mix(BARRIER, vec3<f32>(POST), step(0.85, fract(s / 4.0)));
         }
         default: { // objects: their own colour
         }
@@ -79,7 +89,7 @@ fn fs_rgb(in: VertexOut) -> @location(0) vec4<f32> {
 
 // The agent's grayscale camera (ITU-R BT.601 luma into an R8 target). It computes the same shade
 // as `shade` but in luma from the start, with two varyings instead of four: llvmpipe's triangle
-// setup costs per varying, and the agent's views are dominated by setup (about 850 triangles on
+// setup costs per varying, and the agent's views are dominated by setup (about 680 triangles on
 // 7,056 pixels).
 struct GrayOut {
     @builtin(position) clip: vec4<f32>,
@@ -108,19 +118,19 @@ fn fs_gray(in: GrayOut) -> @location(0) vec4<f32> {
     var y = in.m.y;
     switch u32(in.m.x + 0.5) {
         case 0u: { // road: asphalt with white edge lines
-            y = dot(vec3<f32>(0.24, 0.24, 0.26), LUMA) + 0.02 * stripe(s, 3.0);
+            y = dot(ASPHALT, LUMA) + 0.02 * stripe(s, 3.0);
             if (abs(d) > hw - 0.3) {
-                y = 0.92;
+                y = EDGE_LINE;
             }
         }
         case 1u: { // kerb: red and white stripes
-            y = mix(dot(vec3<f32>(0.80, 0.10, 0.10), LUMA), 0.95, stripe(s, 2.0));
+            y = mix(dot(KERB_RED, LUMA), KERB_WHITE, stripe(s, 2.0));
         }
         case 2u: { // grass: mowing stripes
-            y = mix(dot(vec3<f32>(0.30, 0.56, 0.20), LUMA), dot(vec3<f32>(0.38, 0.66, 0.25), LUMA), stripe(s, 6.0));
+            y = mix(dot(GRASS, LUMA), dot(GRASS_MOWN, LUMA), stripe(s, 6.0));
         }
         case 3u: { // barrier: grey with dark posts
-            y = mix(dot(vec3<f32>(0.52, 0.54, 0.58), LUMA), 0.20, step(0.85, fract(s / 4.0)));
+            y = mix(dot(BARRIER, LUMA), POST, step(0.85, fract(s / 4.0)));
         }
         default: { // objects: their own colour
         }

@@ -178,19 +178,16 @@ impl Renderer {
         });
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("track.wgsl"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("track"), bind_group_layouts: &[Some(&bgl)], immediate_size: 0 });
-        let color_format = match config.format {
-            ImageFormat::Gray => wgpu::TextureFormat::R8Unorm,
-            ImageFormat::Rgb => wgpu::TextureFormat::Rgba8Unorm,
+        let (color_format, vertex_entry, fragment_entry) = match config.format {
+            ImageFormat::Gray => (wgpu::TextureFormat::R8Unorm, "vs_gray", "fs_gray"),
+            ImageFormat::Rgb => (wgpu::TextureFormat::Rgba8Unorm, "vs_main", "fs_rgb"),
         };
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("track"),
             layout: Some(&layout),
             vertex: wgpu::VertexState {
                 module: &shader,
-                entry_point: Some(match config.format {
-                    ImageFormat::Gray => "vs_gray",
-                    ImageFormat::Rgb => "vs_main",
-                }),
+                entry_point: Some(vertex_entry),
                 compilation_options: Default::default(),
                 buffers: &[Some(wgpu::VertexBufferLayout {
                     array_stride: std::mem::size_of::<Vertex>() as u64,
@@ -209,10 +206,7 @@ impl Renderer {
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &shader,
-                entry_point: Some(match config.format {
-                    ImageFormat::Gray => "fs_gray",
-                    ImageFormat::Rgb => "fs_rgb",
-                }),
+                entry_point: Some(fragment_entry),
                 compilation_options: Default::default(),
                 targets: &[Some(wgpu::ColorTargetState { format: color_format, blend: None, write_mask: wgpu::ColorWrites::ALL })],
             }),

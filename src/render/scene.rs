@@ -169,9 +169,10 @@ impl Scene {
             // the terrain beyond the barriers has no bumps and is mostly hidden by them: the near
             // level takes the far level's rows for it, one piece per side
             let coarse_step = coarse_step_m(track, &chunk);
-            for side in terrain(track, &chunk, coarse_step) {
+            let terrain_sides = terrain(track, &chunk, coarse_step);
+            for side in &terrain_sides {
                 let start = b.out.len() as u32;
-                b.out.extend_from_slice(&side);
+                b.out.extend_from_slice(side);
                 pieces.push(bounds(start, &b.out[start as usize..]));
             }
             let objects_start = b.out.len();
@@ -245,14 +246,13 @@ impl Scene {
             let far_start = far_ranges.len() as u32;
             let far = &mut far_ranges;
             let rows = ground(track, &chunk, coarse_step, 1, false);
-            let sides = terrain(track, &chunk, coarse_step);
             for g in 0..3 {
                 let start = coarse.len();
                 for row in &rows {
                     coarse.extend_from_slice(&row[g]);
                 }
                 if g > 0 {
-                    coarse.extend_from_slice(&sides[g - 1]);
+                    coarse.extend_from_slice(&terrain_sides[g - 1]);
                 }
                 far.push(bounds(start as u32, &coarse[start..]));
             }
