@@ -40,6 +40,13 @@ pub struct Info {
     pub final_observation: Option<Observation>,
 }
 
+impl Info {
+    /// The info of an episode's first observation (nothing has happened yet).
+    pub fn at_start(sample: Sample) -> Self {
+        Self { sample, progress_m: 0.0, action_penalty: 0.0, termination: None, episode: None, final_observation: None }
+    }
+}
+
 /// What `step` returns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepResult {
@@ -316,8 +323,7 @@ impl Env {
     pub fn reset(&mut self, seed: Option<u64>) -> anyhow::Result<(Observation, Info)> {
         self.core.begin_episode(seed)?;
         self.render_frame()?;
-        let info = Info { sample: self.core.sim.sample(), progress_m: 0.0, action_penalty: 0.0, termination: None, episode: None, final_observation: None };
-        Ok((self.core.observation(), info))
+        Ok((self.core.observation(), Info::at_start(self.core.sim.sample())))
     }
 
     /// One control step with the raw action (clipped to [−1, 1] before it reaches the car).

@@ -23,7 +23,7 @@ use super::observation::BoxSpace;
 use crate::render::{CameraPose, Renderer};
 use anyhow::Result;
 use std::collections::VecDeque;
-use super::workers::{SpinBarrier, Workers};
+use super::workers::{SpinBarrier, Workers, lock};
 use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
@@ -39,11 +39,6 @@ struct Slot {
     /// For an episode that ended: its frame stack (pixels) or its last observation (state).
     ended_frames: Option<VecDeque<Vec<u8>>>,
     final_state: Option<Observation>,
-}
-
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    // a worker that panicked poisons nothing we rely on: its panic is re-raised at the join
-    m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// The worker of each instance when the instances with `weights` (views each) are dealt out as
@@ -92,7 +87,8 @@ impl VecEnv {
         let workers = threads.clamp(1, n.max(1));
         let cores: Vec<Mutex<EnvCore>> = (0..n).map(|i| Mutex::new(EnvCore::new(shared.clone(), i as u64))).collect();
         let pixels = cores.first().is_some_and(|c| lock(c).needs_pixels());
-        // a worker's run holds at most ~n/W instances and their restarts, plus one instance
+        // an even deal gives a worker at most ~n/W instances and their restarts, plus one instance
+        // (a worker measured faster may get more: `render_all` then draws several batches)
         let max_batch = (2 * n.div_ceil(workers) + 2).min(256) as u32;
         let renderers = (0..workers)
             .map(|_| if pixels { Renderer::new(&shared.track, shared.render_config(max_batch)).map(|r| Mutex::new(Some(r))) } else { Ok(Mutex::new(None)) })
@@ -119,7 +115,7 @@ impl VecEnv {
 
     /// Number of workers a step runs on.
     pub fn workers(&self) -> usize {
-        self.renderers.len()
+        self.workers.len()
     }
 
     /// Resets every instance; instance i is seeded with `seed + i`.
@@ -136,17 +132,14 @@ impl VecEnv {
             if let Some(r) = renderer {
                 let poses: Vec<CameraPose> = guards.iter().map(|c| c.camera_pose()).collect();
                 let frames = render_all(r, &poses)?;
-                for (c, f) in guards.iter_mut().zip(frames.chunks_exact(frame_len(r))) {
+                for (c, f) in guards.iter_mut().zip(frames.chunks_exact(r.config.frame_bytes())) {
                     c.push_frame(f);
                 }
             }
             Ok(guards
                 .iter()
                 .zip(&mine)
-                .map(|(c, &k)| {
-                    let info = Info { sample: c.sim.sample(), progress_m: 0.0, action_penalty: 0.0, termination: None, episode: None, final_observation: None };
-                    (k, (c.observation(), info))
-                })
+                .map(|(c, &k)| (k, (c.observation(), Info::at_start(c.sim.sample()))))
                 .collect())
         });
         gather(n, parts)
@@ -190,7 +183,7 @@ impl VecEnv {
                     poses.extend(s.restart_pose);
                 }
                 let frames = render_all(r, &poses)?;
-                let mut views = frames.chunks_exact(frame_len(r));
+                let mut views = frames.chunks_exact(r.config.frame_bytes());
                 for (c, s) in guards.iter_mut().zip(&mut my_slots) {
                     let Some(view) = views.next() else { break };
                     match s.ended_frames.take() {
@@ -271,14 +264,9 @@ fn physics_phase(core: &mut EnvCore, slot: &mut Slot, action: [f64; 2]) {
     }
 }
 
-/// Bytes of one view of `r`.
-fn frame_len(r: &Renderer) -> usize {
-    r.config.width as usize * r.config.height as usize * r.config.format.channels()
-}
-
 /// All `poses` in batches of the renderer's `max_batch`, back to back.
 fn render_all(r: &mut Renderer, poses: &[CameraPose]) -> Result<Vec<u8>, crate::render::RenderError> {
-    let mut out = Vec::with_capacity(poses.len() * frame_len(r));
+    let mut out = Vec::with_capacity(poses.len() * r.config.frame_bytes());
     for batch in poses.chunks(r.config.max_batch as usize) {
         out.extend_from_slice(&r.render(batch)?);
     }

@@ -57,7 +57,9 @@ pub struct Workers {
     threads: Vec<JoinHandle<()>>,
 }
 
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+/// Locks `m`, ignoring poison: a worker that panicked poisons nothing the callers rely on (its
+/// panic is raised again in [`Workers::run`]).
+pub(crate) fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 

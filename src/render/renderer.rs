@@ -43,6 +43,11 @@ impl RenderConfig {
     pub fn agent(max_batch: u32) -> Self {
         Self { width: 84, height: 84, format: ImageFormat::Gray, max_batch, view_distance_m: 150.0, near_m: 0.1, far_m: 3000.0, fog_start_m: 80.0 }
     }
+
+    /// Bytes of one returned image: `height` rows of `width × channels`.
+    pub fn frame_bytes(&self) -> usize {
+        self.width as usize * self.height as usize * self.format.channels()
+    }
 }
 
 /// Why rendering could not start or failed.
@@ -412,9 +417,8 @@ impl Renderer {
         });
         self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Readback(e.to_string()))?;
         rx.recv().map_err(|e| RenderError::Readback(e.to_string()))?.map_err(|e| RenderError::Readback(e.to_string()))?;
-        let ch = self.config.format.channels();
         let (w, h) = (self.config.width as usize, self.config.height as usize);
-        let mut out = Vec::with_capacity(n as usize * w * h * ch);
+        let mut out = Vec::with_capacity(n as usize * self.config.frame_bytes());
         {
             let data = slice.get_mapped_range().map_err(|e| RenderError::Readback(e.to_string()))?;
             for img in 0..n as usize {
