@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Optional: the libtorch backend of the learner (cargo feature `tch`), ~3.7x flex's CNN update speed
-# on a 2-core CPU (README "Choosing the backend"). Installs the PyPI wheel torch==2.9.0 (the exact
+# on a 2-core CPU (docs/training.md, "Choosing the backend"). Installs the PyPI wheel torch==2.9.0 (the exact
 # libtorch version tch 0.22 links against; with its CUDA libraries, ~6.8 GB, ~1.5 min) into the
 # project-local virtual environment .venv. The same wheel drives a CUDA GPU when one is present.
 # Then:  source scripts/torch_env.sh && cargo build --release --features tch

@@ -16,5 +16,5 @@ export LD_LIBRARY_PATH="$_gl_torch_lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$_gl_root/target/tch}"
 # OMP_WAIT_POLICY is left to libgomp's default (a short spin, then sleep): the trainer runs
 # libtorch on one thread during the rollout, so no idle thread spins beside the environments'
-# workers, and all threads during the gradient steps (README "Choosing the backend").
+# workers, and all threads during the gradient steps (docs/training.md, "Choosing the backend").
 unset _gl_root _gl_torch_lib

@@ -1,9 +1,12 @@
-//! `griplimit bench physics`: control steps per second (25 substeps each) for one car and for many
-//! cars across the cores, each car in its own Rapier world driven by the baseline driver.
+//! The benchmarks behind `griplimit bench`: physics (control steps per second, one car and many
+//! across the cores), the camera (views per second and per CPU-second), the environment (steps
+//! per second) and the learner (update samples, inference frames and end-to-end training steps per
+//! second).
 
 use crate::driver::{BaselineConfig, BaselineDriver, Driver};
 use crate::sim::{Sim, SimConfig, StartState};
 use crate::track::Track;
+use crate::train::RunFile;
 use crate::vehicle::CarSpec;
 use std::sync::Arc;
 use std::time::Instant;
@@ -68,6 +71,32 @@ pub fn process_cpu_time_s() -> Option<f64> {
     }
     let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
     Some(t(u.ru_utime) + t(u.ru_stime))
+}
+
+/// What a view costs the rasteriser: [`view_cost`].
+#[derive(Debug, Clone)]
+pub struct ViewCost {
+    /// The graphics adapter, as wgpu names it.
+    pub adapter: String,
+    /// Views measured along the centreline.
+    pub views: usize,
+    /// Draw calls and triangles per view after culling, means.
+    pub mean_draws: f64,
+    pub mean_triangles: f64,
+}
+
+/// Draws and triangles per view after culling, over `views` cameras along the centreline.
+pub fn view_cost(track: &Track, cam: &crate::vehicle::spec::CameraSpec, views: usize) -> Result<ViewCost, crate::render::RenderError> {
+    let r = crate::render::Renderer::new(track, crate::render::RenderConfig::agent(1))?;
+    let poses = centreline_cameras(track, cam, views, 3.7);
+    let (mut draws, mut tris) = (0usize, 0usize);
+    for p in &poses {
+        let v = r.visible(p);
+        draws += v.len();
+        tris += v.iter().map(|d| d.1 as usize / 3).sum::<usize>();
+    }
+    let n = poses.len().max(1) as f64;
+    Ok(ViewCost { adapter: r.adapter(), views: poses.len(), mean_draws: draws as f64 / n, mean_triangles: tris as f64 / n })
 }
 
 /// One row of `bench render`.
@@ -177,26 +206,19 @@ pub fn env(shared: std::sync::Arc<crate::env::Shared>, instances: usize, threads
     Ok(EnvBenchRow { instances, threads: threads.min(instances), steps: steps * instances as u64, wall_s, cpu_s })
 }
 
-fn obs_dim(run: &crate::env::RunFile) -> usize {
-    match run.env.observation {
-        crate::env::ObservationKind::Pixels => run.env.frame_stack * (run.env.width * run.env.height) as usize,
-        crate::env::ObservationKind::State => crate::env::observation::STATE_LEN,
-    }
-}
-
 /// Gradient steps per second of the learner on `backend` on random minibatches: returns samples
 /// per second.
-pub fn ppo_update(run: &crate::env::RunFile, backend: crate::ppo::BackendKind, minibatch: usize, steps: usize) -> anyhow::Result<f64> {
+pub fn ppo_update(run: &RunFile, backend: crate::ppo::BackendKind, minibatch: usize, steps: usize) -> anyhow::Result<f64> {
     use rand::{Rng, SeedableRng};
-    let mut learner = crate::ppo::make_learner(run, backend)?;
-    let obs_dim = obs_dim(run);
+    let mut learner = crate::train::make_learner(run, backend)?;
+    let obs_dim = crate::train::obs_dim(run);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     let obs: Vec<f32> = (0..minibatch * obs_dim).map(|_| rng.random::<f32>()).collect();
     let acts: Vec<[f32; 2]> = (0..minibatch).map(|_| [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)]).collect();
     let v: Vec<f32> = (0..minibatch).map(|_| rng.random::<f32>()).collect();
     let logp = vec![-2.0f32; minibatch];
-    let mb = crate::ppo::trainer::Minibatch { obs: &obs, n: minibatch, actions: &acts, old_logp: &logp, advantages: &v, returns: &v, old_values: &v };
-    learner.set_phase(crate::ppo::trainer::Phase::Learn);
+    let mb = crate::ppo::Minibatch { obs: &obs, n: minibatch, actions: &acts, old_logp: &logp, advantages: &v, returns: &v, old_values: &v };
+    learner.set_phase(crate::ppo::Phase::Learn);
     learner.update(&mb, 1e-4); // warm-up
     let t0 = Instant::now();
     for _ in 0..steps {
@@ -217,37 +239,38 @@ pub struct EndToEnd {
 }
 
 /// Trains `updates` updates of `run` (no test episodes) into a temporary folder and times them.
-pub fn ppo_end_to_end(run: &crate::env::RunFile, run_text: &str, backend: crate::ppo::BackendKind, updates: u64) -> anyhow::Result<EndToEnd> {
+pub fn ppo_end_to_end(run: &RunFile, run_text: &str, backend: crate::ppo::BackendKind, updates: u64) -> anyhow::Result<EndToEnd> {
     let dir = std::env::temp_dir().join(format!("griplimit-bench-ppo-{}", std::process::id()));
     std::fs::remove_dir_all(&dir).ok();
     let batch = run.ppo.n_steps * run.env.instances;
     let mut r = run.clone();
     r.ppo.total_steps = updates.max(1) * batch as u64;
     r.ppo.test_every_steps = u64::MAX / 2;
-    let mut learner = crate::ppo::make_learner(&r, backend)?;
+    let mut learner = crate::train::make_learner(&r, backend)?;
     let stop = std::sync::atomic::AtomicBool::new(false);
     let t0 = Instant::now();
-    let st = crate::ppo::trainer::train(&r, &format!("{run_text}\n# bench"), learner.as_mut(), &dir, false, &stop)?;
+    let st = crate::train::train(&r, &format!("{run_text}\n# bench"), learner.as_mut(), &dir, false, &stop)?;
     let overall_steps_per_s = st.global_step as f64 / t0.elapsed().as_secs_f64();
-    let cols = crate::plot::laps::read_columns(&dir.join("progress.csv"))?;
+    let rows = crate::train::logs::read_progress(&dir.join("progress.csv"))?;
     std::fs::remove_dir_all(&dir).ok();
-    let col = |name: &str| cols.iter().find(|c| c.0 == name).map(|c| c.1.clone()).unwrap_or_default();
-    let (steps, wall) = (col("global_step"), col("wall_s"));
-    let steady_steps_per_s = (steps.len() >= 2 && wall.len() == steps.len()).then(|| (steps[steps.len() - 1] - steps[0]) / (wall[wall.len() - 1] - wall[0]));
+    let steady_steps_per_s = match (rows.first(), rows.last()) {
+        (Some(a), Some(b)) if rows.len() >= 2 => Some((b.global_step - a.global_step) as f64 / (b.wall_s.0 - a.wall_s.0)),
+        _ => None,
+    };
     Ok(EndToEnd { overall_steps_per_s, steady_steps_per_s })
 }
 
 /// Policy evaluations per second (the rollout's forward pass, no gradients, with the backend set up
 /// as in a rollout) on batches of `batch` stacked frames: returns frames per second.
-pub fn ppo_inference(run: &crate::env::RunFile, backend: crate::ppo::BackendKind, batch: usize, calls: usize) -> anyhow::Result<f64> {
+pub fn ppo_inference(run: &RunFile, backend: crate::ppo::BackendKind, batch: usize, calls: usize) -> anyhow::Result<f64> {
     use rand::{Rng, SeedableRng};
     let mut r = run.clone();
     r.env.observation = crate::env::ObservationKind::Pixels;
-    let mut learner = crate::ppo::make_learner(&r, backend)?;
-    let obs_dim = obs_dim(&r);
+    let mut learner = crate::train::make_learner(&r, backend)?;
+    let obs_dim = crate::train::obs_dim(&r);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     let obs: Vec<f32> = (0..batch * obs_dim).map(|_| rng.random::<f32>()).collect();
-    learner.set_phase(crate::ppo::trainer::Phase::Rollout);
+    learner.set_phase(crate::ppo::Phase::Rollout);
     learner.act(&obs, batch, &mut rng, false); // warm-up
     let t0 = Instant::now();
     for _ in 0..calls {

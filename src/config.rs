@@ -3,11 +3,11 @@
 //! unknown key is an error, never silently ignored.
 
 use serde::de::DeserializeOwned;
-use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// An error in a configuration file: which file, which field, what was expected.
-#[derive(Debug, Clone, PartialEq)]
+/// An error in a configuration or data file: which file, which field, what was expected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: {}{}", file.display(), if field.is_empty() { String::new() } else { format!("field `{field}`: ") }, message)]
 pub struct ConfigError {
     /// The file the value came from (or `<inline>` for text parsed from memory).
     pub file: PathBuf,
@@ -22,18 +22,6 @@ impl ConfigError {
         Self { file: file.into(), field: field.into(), message: message.into() }
     }
 }
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.field.is_empty() {
-            write!(f, "{}: {}", self.file.display(), self.message)
-        } else {
-            write!(f, "{}: field `{}`: {}", self.file.display(), self.field, self.message)
-        }
-    }
-}
-
-impl std::error::Error for ConfigError {}
 
 /// Parses TOML text into `T`; `file` is only used for the error message.
 pub fn parse_toml<T: DeserializeOwned>(text: &str, file: &Path) -> Result<T, ConfigError> {

@@ -1,21 +1,33 @@
-//! griplimit: a 3D racing sandbox in which a race car is driven at the tire grip limit.
+//! griplimit: a 3D racing sandbox in which a race car is driven at the tire grip limit, by a
+//! classical driver or by a PPO agent that learns from camera pixels.
 //!
-//! - [`track`]: TORCS-style tracks, geometry queries, the triangle mesh.
+//! The modules in layers, each importing only those above it in this list:
+//! - [`config`]: TOML files with errors that name the file, the field and what was expected;
+//!   [`files`]: atomic writes; [`progress`]: a bar on a terminal, plain lines in a log.
+//! - [`track`]: TORCS-style tracks, geometry queries, the triangle mesh and its Rapier colliders.
 //! - [`vehicle`]: the car: Rapier multibody chassis and suspension, ray-cast wheels, Pacejka tires,
 //!   engine, gearbox, differentials, brakes, aero.
-//! - [`sim`]: a track and a car in one Rapier world, stepped at a fixed rate.
-//! - [`telemetry`]: per-step samples and their CSV writer.
-//! - [`driver`]: the classical baseline driver.
+//! - [`sim`]: a track and a car in one Rapier world, stepped at a fixed rate; its per-step state.
+//! - [`telemetry`]: the per-step CSV and the episode recorder.
+//! - [`driver`]: the classical baseline driver and the drive loop.
+//! - [`render`]: the offscreen wgpu camera.
+//! - [`env`]: the RL environment (Gymnasium's API), its reward and the vectorised version.
+//! - [`ppo`]: the PPO algorithm in burn: config, GAE, networks, loss, update, backends.
+//! - [`train`]: run files, the training loop, test episodes, checkpoints and logs.
+//! - [`plot`], [`study`], [`bench`]: lap and learning plots, physics-fidelity studies, benchmarks.
 
 pub mod config;
+pub mod files;
+pub mod progress;
 pub mod track;
+pub mod vehicle;
 pub mod sim;
 pub mod telemetry;
-pub mod vehicle;
 pub mod driver;
-pub mod bench;
 pub mod render;
 pub mod env;
-pub mod plot;
-pub mod study;
 pub mod ppo;
+pub mod plot;
+pub mod train;
+pub mod study;
+pub mod bench;

@@ -20,12 +20,17 @@ fn drive_oval_prints_the_lap_and_writes_telemetry() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
     assert!(stdout.contains("lap 1 time") && stdout.contains("clean"), "{stdout}");
+    // stderr is not a terminal here: progress comes as plain lines, the first at the start and the
+    // last at the end
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = stderr.lines().filter(|l| l.starts_with("drive: ") && l.contains(" m (")).collect();
+    assert!(lines.len() >= 2 && lines[0].contains("(0 %)") && lines.last().unwrap().ends_with(" done"), "{stderr}");
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let mut want: Vec<&str> = griplimit::telemetry::COLUMNS.to_vec();
-    want.extend(griplimit::telemetry::RECORDER_COLUMNS);
-    assert_eq!(header, want);
+    // the telemetry file format (docs/environment.md, "Telemetry")
+    let want = "time_s,lap,s_m,distance_m,track_pos,lateral_m,heading_error_rad,speed_mps,vx_mps,vy_mps,wheel_fl_radps,wheel_fr_radps,wheel_rl_radps,wheel_rr_radps,ax_mps2,ay_mps2,steer,steer_rad,throttle,brake,gear,rpm,damage,x_m,y_m,z_m,yaw_rad,load_fl_n,load_fr_n,load_rl_n,load_rr_n,throttle_brake,pitch_rad,roll_rad,action_0,action_1,reward";
+    assert_eq!(header, want.split(',').collect::<Vec<_>>());
     for col in ["time_s", "s_m", "distance_m", "track_pos", "heading_error_rad", "speed_mps", "wheel_fl_radps", "wheel_rr_radps", "ax_mps2", "ay_mps2", "steer", "throttle", "brake", "gear", "rpm", "damage", "x_m", "y_m", "z_m"] {
         assert!(header.contains(&col), "missing {col}");
     }
@@ -36,8 +41,8 @@ fn drive_oval_prints_the_lap_and_writes_telemetry() {
     assert!((rows[1][0] - rows[0][0] - 0.05).abs() < 1e-9);
     assert!(!dir.join("oval.csv.tmp").exists(), "the temporary file is renamed away");
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("oval.json")).unwrap()).unwrap();
-    assert_eq!(summary["termination"], "laps_done");
-    assert!(summary["lap_time_s"].as_f64().unwrap() > 15.0);
+    assert_eq!(summary["end"], "laps_done");
+    assert!(summary["lap_times_s"][0].as_f64().unwrap() > 15.0);
     std::fs::remove_dir_all(&dir).ok();
 }
 

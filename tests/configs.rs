@@ -2,7 +2,7 @@
 //! breaks one (a typo'd key, a bad value) fails here and not in the middle of a run.
 
 use griplimit::config::Validate;
-use griplimit::env::RunFile;
+use griplimit::train::RunFile;
 use griplimit::sim::SimConfig;
 use griplimit::track::Track;
 use griplimit::vehicle::CarSpec;

@@ -1,8 +1,9 @@
 //! The racing environment: reward, every termination reason, seeds, auto-reset, VecEnv = N envs.
 
-use griplimit::config::Validate;
 use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
-use griplimit::env::{Env, EnvFile, Observation, Shared, Termination, VecEnv};
+use griplimit::config::Validate;
+use griplimit::env::{Env, Observation, Shared, Termination, VecEnv};
+use griplimit::train::RunFile;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -13,7 +14,7 @@ fn paper() -> String {
 /// The paper's run file with edits, on the oval unless `brondehach`.
 fn shared(edit: impl Fn(String) -> String) -> Arc<Shared> {
     let text = edit(paper().replace("tracks/brondehach.toml", "tracks/oval.toml"));
-    EnvFile::from_toml_str(&text, Path::new("configs/train/test.toml")).unwrap().shared().unwrap()
+    RunFile::from_toml_str(&text, Path::new("configs/train/test.toml")).unwrap().shared().unwrap()
 }
 
 fn state(t: String) -> String {
@@ -142,7 +143,8 @@ fn truncation_after_max_steps() {
     let (rw, info, terminated) = run(&mut env, 100, |_, _| [0.3, 0.0]);
     assert!(!terminated);
     assert_eq!(rw.len(), 30);
-    assert_eq!(info.episode.unwrap().termination, "truncated");
+    let ep = info.episode.unwrap();
+    assert!(ep.truncated && ep.termination.is_none());
 }
 
 fn random_start(t: String) -> String {
@@ -271,11 +273,11 @@ fn time_difference_reward_against_the_reference_lap() {
 
 #[test]
 fn run_file_errors_name_the_field() {
-    let e = EnvFile::from_toml_str(&paper().replace("frame_stack = 4", "frame_stack = 0"), Path::new("configs/train/bad.toml")).unwrap_err().to_string();
+    let e = RunFile::from_toml_str(&paper().replace("frame_stack = 4", "frame_stack = 0"), Path::new("configs/train/bad.toml")).unwrap_err().to_string();
     assert!(e.contains("bad.toml") && e.contains("env.frame_stack"), "{e}");
-    let e = EnvFile::from_toml_str(&paper().replace("[reward]", "[reward]\nbonus = 3"), Path::new("x.toml")).unwrap_err().to_string();
+    let e = RunFile::from_toml_str(&paper().replace("[reward]", "[reward]\nbonus = 3"), Path::new("x.toml")).unwrap_err().to_string();
     assert!(e.contains("unknown field") && e.contains("bonus"), "{e}");
-    let e = EnvFile::from_toml_str(&paper().replace("observation = \"pixels\"", "observation = \"lidar\""), Path::new("x.toml")).unwrap_err().to_string();
+    let e = RunFile::from_toml_str(&paper().replace("observation = \"pixels\"", "observation = \"lidar\""), Path::new("x.toml")).unwrap_err().to_string();
     assert!(e.contains("lidar"), "{e}");
 }
 
@@ -292,7 +294,8 @@ fn episodes_are_recorded_as_csv_and_json() {
     assert!(header.ends_with("action_0,action_1,reward"), "{header}");
     assert_eq!(csv.lines().count(), 21);
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("episode_00000.json")).unwrap()).unwrap();
-    assert_eq!(json["termination"], "truncated");
+    assert_eq!(json["truncated"], true);
+    assert!(json["termination"].is_null());
     assert_eq!(json["steps"], 20);
     // the recording reads back as telemetry
     assert_eq!(griplimit::telemetry::read_csv(&dir.join("episode_00000.csv")).unwrap().len(), 20);
@@ -320,6 +323,6 @@ fn a_car_that_stops_is_only_truncated_unless_the_stall_rule_is_on() {
     assert!(rewards.len() > 140 && rewards.len() < 400, "ended after {} steps", rewards.len());
     assert!((rewards.last().unwrap() - sh.reward.low_progress).abs() < 1.0, "last reward {}", rewards.last().unwrap());
     // set half of it: an error naming both keys
-    let e = EnvFile::from_toml_str(&paper().replace("low_progress_steps = 500", "low_progress_steps = 500\nstall_steps = 40"), Path::new("configs/train/bad.toml")).unwrap_err().to_string();
+    let e = RunFile::from_toml_str(&paper().replace("low_progress_steps = 500", "low_progress_steps = 500\nstall_steps = 40"), Path::new("configs/train/bad.toml")).unwrap_err().to_string();
     assert!(e.contains("bad.toml") && e.contains("reward.stall_speed_mps") && e.contains("stall_steps"), "{e}");
 }

@@ -3,10 +3,10 @@
 
 use griplimit::config::Validate;
 use burn::tensor::{Tensor, TensorData};
-use griplimit::env::RunFile;
+use griplimit::train::RunFile;
 use griplimit::ppo::gae::gae;
 use griplimit::ppo::model::{BurnLearner, MlpPolicy, gaussian_logp, ppo_loss};
-use griplimit::ppo::trainer::{Learner, Minibatch};
+use griplimit::ppo::{Learner, Minibatch};
 use griplimit::ppo::{BackendKind, PpoConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -1,7 +1,7 @@
 //! The learner's parts that do not need a network: GAE, the learning-rate schedule, TensorBoard files.
 
 use griplimit::ppo::gae::gae;
-use griplimit::ppo::tensorboard::{EventWriter, crc32c, read_scalars};
+use griplimit::train::tensorboard::{EventWriter, crc32c, read_scalars};
 
 #[test]
 fn gae_matches_a_hand_computed_example() {

@@ -1,6 +1,8 @@
 //! `griplimit train` end to end on a tiny state-vector run: logs, TensorBoard, test episodes,
 //! checkpoints, resume without lost or repeated steps, reproducibility, eval.
 
+use griplimit::telemetry::CsvF64;
+use griplimit::train::logs::{ProgressRow, read_progress};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -28,13 +30,15 @@ fn tiny_config(dir: &Path, seed: u64) -> PathBuf {
     p
 }
 
-/// Columns of progress.csv that are timings: wall_s, steps_per_s, env_s, policy_s, learn_s, test_s.
-fn timing(c: usize) -> bool {
-    c == 2 || c == 3 || (17..=20).contains(&c)
+fn rows(run: &Path) -> Vec<ProgressRow> {
+    read_progress(&run.join("progress.csv")).unwrap()
 }
 
-fn rows(run: &Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(run.join("progress.csv")).unwrap().lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect()
+/// A row without its timings (wall_s, steps_per_s, env_s, policy_s, learn_s, test_s), as text:
+/// two rows that print the same hold the same bits (NaN included).
+fn untimed(r: &ProgressRow) -> String {
+    let z = CsvF64(0.0);
+    format!("{:?}", ProgressRow { wall_s: z, steps_per_s: z, env_s: z, policy_s: z, learn_s: z, test_s: z, ..*r })
 }
 
 #[test]
@@ -47,6 +51,10 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "128"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(rows(&run).len(), 2);
+    // a log (stderr not a terminal) shows the run moving in plain lines
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.lines().any(|l| l.starts_with("train: 0/256 steps (0 %)")), "{stderr}");
+    assert!(stderr.lines().any(|l| l.starts_with("train: 128/256 steps (50 %)") && l.ends_with(" done")), "{stderr}");
     // a second `train` into the same folder without --resume is refused
     let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--resume"));
@@ -61,8 +69,8 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     assert_eq!(r.len(), 4);
     // update numbers 1..4 and steps 64, 128, 192, 256: nothing lost, nothing repeated
     for (k, row) in r.iter().enumerate() {
-        assert_eq!(row[0] as usize, k + 1);
-        assert_eq!(row[1] as u64, 64 * (k as u64 + 1));
+        assert_eq!(row.update, k as u64 + 1);
+        assert_eq!(row.global_step, 64 * (k as u64 + 1));
     }
     // every diagnostic column is logged
     let header = std::fs::read_to_string(run.join("progress.csv")).unwrap().lines().next().unwrap().to_string();
@@ -71,7 +79,8 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     }
     // every training episode that ended is counted under one reason
     for row in &r {
-        assert_eq!(row[22..29].iter().sum::<f64>(), row[5], "episodes vs their ends: {row:?}");
+        let ends = row.ends_finished + row.ends_off_track + row.ends_turned_back + row.ends_damaged + row.ends_backwards + row.ends_low_progress + row.ends_truncated;
+        assert_eq!(ends, row.episodes, "episodes vs their ends: {row:?}");
     }
     let state: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/state.json")).unwrap()).unwrap();
     assert_eq!(state["global_step"], 256);
@@ -79,7 +88,7 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     assert!(!run.join("checkpoint.tmp").exists());
     // TensorBoard scalars
     let ev = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().contains("tfevents")).unwrap();
-    let sc = griplimit::ppo::tensorboard::read_scalars(&ev).unwrap();
+    let sc = griplimit::train::tensorboard::read_scalars(&ev).unwrap();
     let kl: Vec<u64> = sc.iter().filter(|s| s.1 == "losses/approx_kl").map(|s| s.0).collect();
     assert_eq!(kl, vec![64, 128, 192, 256]);
     // test episodes every 64 steps, recorded, and the learning plot
@@ -102,7 +111,7 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     // the same seed and config give the same training: two uninterrupted runs agree bit for bit,
     // and agree with the interrupted one up to the interruption (after it, the episodes that were in
     // flight restart as fresh episodes)
-    let same = |a: &Vec<f64>, b: &Vec<f64>| (0..a.len()).filter(|&c| !timing(c)).all(|c| a[c].to_bits() == b[c].to_bits() || (a[c].is_nan() && b[c].is_nan()));
+    let same = |a: &ProgressRow, b: &ProgressRow| untimed(a) == untimed(b);
     let mut straight = Vec::new();
     for name in ["run2", "run3"] {
         let p = dir.join(name);
@@ -113,9 +122,7 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     assert!(r[..2].iter().zip(&straight[0][..2]).all(|(a, b)| same(a, b)), "the interrupted run diverged before the interruption");
     let (r, r2) = (&straight[0], &straight[1]);
     for (a, b) in r.iter().zip(r2) {
-        for c in (0..a.len()).filter(|&c| !timing(c)) {
-            assert!(a[c].to_bits() == b[c].to_bits() || (a[c].is_nan() && b[c].is_nan()), "column {c}: {} vs {}", a[c], b[c]);
-        }
+        assert_eq!(untimed(a), untimed(b));
     }
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -145,32 +152,14 @@ fn resume_after_a_crash_logs_each_update_once() {
     std::fs::rename(&copy, run.join("checkpoint")).unwrap();
     let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let updates: Vec<u64> = rows(&run).iter().map(|r| r[0] as u64).collect();
+    let updates: Vec<u64> = rows(&run).iter().map(|r| r.update).collect();
     assert_eq!(updates, vec![1, 2, 3, 4]);
     let ev = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().contains("tfevents")).unwrap();
-    let kl: Vec<u64> = griplimit::ppo::tensorboard::read_scalars(&ev).unwrap().into_iter().filter(|s| s.1 == "losses/approx_kl").map(|s| s.0).collect();
+    let kl: Vec<u64> = griplimit::train::tensorboard::read_scalars(&ev).unwrap().into_iter().filter(|s| s.1 == "losses/approx_kl").map(|s| s.0).collect();
     assert_eq!(kl, vec![64, 128, 192, 256]);
-    // a progress.csv of another layout cannot be continued
-    let text = std::fs::read_to_string(run.join("progress.csv")).unwrap();
-    std::fs::write(run.join("progress.csv"), text.replacen("update,", "update_old,", 1)).unwrap();
-    let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
-    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("other columns"), "{}", String::from_utf8_lossy(&out.stderr));
-    // one written by an earlier version with fewer columns is extended and the run goes on
-    let old: String = text.lines().map(|l| l.split(',').take(22).collect::<Vec<_>>().join(",") + "\n").collect();
-    std::fs::write(run.join("progress.csv"), &old).unwrap();
-    let st: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/state.json")).unwrap()).unwrap();
-    let mut st = st.as_object().unwrap().clone();
-    st.remove("progress_bytes"); // and its checkpoint predates the recorded log lengths
-    std::fs::write(run.join("checkpoint/state.json"), serde_json::to_string(&st).unwrap()).unwrap();
-    let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let upgraded = rows(&run);
-    assert!(upgraded.iter().all(|r| r.len() == 29));
-    assert!(upgraded[..4].iter().all(|r| r[22].is_nan()) && upgraded[4..].iter().all(|r| !r[22].is_nan()));
-    std::fs::write(run.join("progress.csv"), text).unwrap();
     // each (re)start is logged with its backend
     let sessions = std::fs::read_to_string(run.join("sessions.csv")).unwrap();
-    assert_eq!(sessions.lines().count(), 5, "{sessions}");
+    assert_eq!(sessions.lines().count(), 4, "{sessions}");
     let backend = if cfg!(feature = "tch") { ",tch-cpu," } else { ",flex," };
     assert!(sessions.lines().skip(1).all(|l| l.contains(backend)), "{sessions}");
     // an attempt that crashed before its first checkpoint leaves logs but no run: a new `train`
@@ -178,7 +167,7 @@ fn resume_after_a_crash_logs_each_update_once() {
     std::fs::remove_dir_all(run.join("checkpoint")).unwrap();
     let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "64"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert_eq!(rows(&run).iter().map(|r| r[0] as u64).collect::<Vec<_>>(), vec![1]);
+    assert_eq!(rows(&run).iter().map(|r| r.update).collect::<Vec<_>>(), vec![1]);
     assert_eq!(std::fs::read_to_string(run.join("sessions.csv")).unwrap().lines().count(), 2);
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -196,7 +185,7 @@ fn target_kl_stops_the_update_early() {
         let run = dir.join(name);
         let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "128"]).output().unwrap();
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        steps.push(rows(&run).iter().map(|r| r[21] as u64).collect::<Vec<_>>());
+        steps.push(rows(&run).iter().map(|r| r.grad_steps).collect::<Vec<_>>());
     }
     // 64 samples a rollout in minibatches of 32, 4 epochs: 8 steps; a tight target stops after the
     // first minibatch whose policy has moved
@@ -231,12 +220,10 @@ fn a_pixel_run_trains_and_reproduces() {
     }
     assert_eq!(runs[0].len(), 2);
     // 2 updates of 2 epochs of 2 minibatches, and the policy moved
-    assert!(runs[0].iter().all(|r| r[21] == 4.0), "{:?}", runs[0]);
-    assert!(runs[0][1][12].abs() > 0.0, "approx_kl is zero: the network did not change");
+    assert!(runs[0].iter().all(|r| r.grad_steps == 4), "{:?}", runs[0]);
+    assert!(runs[0][1].approx_kl.0.abs() > 0.0, "approx_kl is zero: the network did not change");
     for (a, b) in runs[0].iter().zip(&runs[1]) {
-        for c in (0..a.len()).filter(|&c| !timing(c)) {
-            assert!(a[c].to_bits() == b[c].to_bits() || (a[c].is_nan() && b[c].is_nan()), "column {c}: {} vs {}", a[c], b[c]);
-        }
+        assert_eq!(untimed(a), untimed(b));
     }
     std::fs::remove_dir_all(&dir).ok();
 }

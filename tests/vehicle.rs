@@ -123,7 +123,7 @@ fn barrier_impact_adds_damage_by_speed_squared() {
     }
 }
 
-fn drive_baseline(track_name: &str, steps: usize) -> (Vec<griplimit::telemetry::Sample>, Vec<f64>) {
+fn drive_baseline(track_name: &str, steps: usize) -> (Vec<griplimit::sim::Sample>, Vec<f64>) {
     let t = track(track_name);
     let spec = car();
     let mut sim = Sim::new(t.clone(), &spec, SimConfig::default(), StartState::at(0.0));

@@ -50,6 +50,8 @@ pub struct EnvConfig {
     pub finish_margin_m: f64,
     /// Number of parallel instances (the paper: 24).
     pub instances: usize,
+    /// Worker threads that step the instances (0: one per core).
+    pub threads: usize,
 }
 
 /// Which per-step progress signal the reward uses.
@@ -92,7 +94,7 @@ pub struct RewardConfig {
     /// Beyond the paper (default 0: off): the episode also ends as low progress, with its reward,
     /// once the car has been slower than this for `stall_steps` consecutive steps, m/s. The paper's
     /// rule never ends an episode whose reward is exactly 0, so a car that stops is otherwise only
-    /// truncated (README "Known limitations").
+    /// truncated (docs/limitations.md).
     #[serde(default)]
     pub stall_speed_mps: f64,
     /// Consecutive steps below `stall_speed_mps` that end the episode (default 0: off).
@@ -101,6 +103,11 @@ pub struct RewardConfig {
 }
 
 impl EnvConfig {
+    /// The worker threads to use: `threads`, or one per core when it is 0.
+    pub fn worker_threads(&self) -> usize {
+        if self.threads == 0 { super::workers::available_cores() } else { self.threads }
+    }
+
     pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         let ck = Check { file };
         if self.frame_stack == 0 || self.frame_stack > 16 {
@@ -120,6 +127,9 @@ impl EnvConfig {
         ck.non_negative("env.start_s_m", self.start_s_m)?;
         ck.range("env.start_speed_mps", self.start_speed_mps, 0.0, 100.0)?;
         ck.non_negative("env.finish_margin_m", self.finish_margin_m)?;
+        if self.threads > 1024 {
+            return Err(ck.fail("env.threads", format!("expected 0 (one per core) or 1..=1024, got {}", self.threads)));
+        }
         Ok(())
     }
 }

@@ -2,11 +2,13 @@
 
 use super::config::{EnvConfig, ObservationKind, RewardConfig, RewardKind, StartKind};
 use super::observation::{BoxSpace, STATE_LEN, state_vector};
-use super::reward::{StepFacts, Termination, action_penalty, termination};
+use super::episode::EpisodeSummary;
+use super::reward::{StepFacts, StepReward, Termination, progress_term, step_reward};
 use crate::driver::{BaselineConfig, BaselineDriver};
 use crate::render::{CameraPose, RenderConfig, Renderer, camera_pose};
 use crate::sim::{Sim, SimConfig, StartState};
-use crate::telemetry::{EpisodeSummary, Recorder, Sample};
+use crate::sim::Sample;
+use crate::telemetry::Recorder;
 use crate::track::Track;
 use crate::vehicle::{CarSpec, Controls};
 use rand::{Rng, SeedableRng};
@@ -200,16 +202,12 @@ impl EnvCore {
         self.sim.step(Controls::new(raw_action[0], raw_action[1]));
         self.steps += 1;
         let progress = self.sim.distance_m - d0;
-        let signal = match cfg.kind {
-            RewardKind::Progress => progress,
-            RewardKind::TimeDifference => {
-                let start = self.sim.start_s_m();
-                let dt_ref = sh.reference_time(start + self.sim.distance_m) - sh.reference_time(start + d0);
-                cfg.reference_speed_mps * (dt_ref - sh.sim.control_dt_s())
-            }
+        let start = self.sim.start_s_m();
+        let dt_ref_s = match cfg.kind {
+            RewardKind::Progress => 0.0,
+            RewardKind::TimeDifference => sh.reference_time(start + self.sim.distance_m) - sh.reference_time(start + d0),
         };
-        let penalty = action_penalty(raw_action, cfg);
-        let mut reward = signal - penalty;
+        let signal = progress_term(cfg, progress, dt_ref_s, sh.sim.control_dt_s());
         let sample = self.sim.sample();
         self.max_abs_track_pos = self.max_abs_track_pos.max(sample.track_pos.abs());
         self.slow_steps = if sample.speed_mps < cfg.stall_speed_mps { self.slow_steps + 1 } else { 0 };
@@ -221,13 +219,10 @@ impl EnvCore {
             heading_error_rad: sample.heading_error_rad,
             damage: sample.damage,
             steps: self.steps,
-            episode_reward: self.episode_return + reward,
+            episode_reward: self.episode_return,
             slow_steps: self.slow_steps,
         };
-        let term = termination(&facts, cfg);
-        if let Some(t) = term {
-            reward += t.reward(cfg);
-        }
+        let StepReward { total: reward, action_penalty: penalty, termination: term } = step_reward(cfg, signal, raw_action, facts);
         self.episode_return += reward;
         let terminated = term.is_some();
         let truncated = !terminated && self.steps >= sh.env.max_steps;
@@ -238,7 +233,8 @@ impl EnvCore {
             steps: self.steps,
             distance_m: self.sim.distance_m,
             lap_time_s: (term == Some(Termination::Finished)).then_some(self.sim.time_s),
-            termination: term.map(|t| t.name().to_string()).unwrap_or_else(|| "truncated".into()),
+            termination: term,
+            truncated,
             episode_return: self.episode_return,
             max_abs_track_pos: self.max_abs_track_pos,
             damage: sample.damage,

@@ -1,4 +1,11 @@
-//! The paper's reward (eq. 1–3, Table 1): r_t = progress_t + r_ter − r_act.
+//! The paper's reward (eq. 1–3, Table 1), whole: r_t = progress_t + r_ter − r_act, with the
+//! progress term, the action-bound penalty r_act, and the termination rules with their rewards
+//! r_ter.
+//!
+//! The progress term is the centreline progress of the step, m (eq. 1), or optionally
+//! (`reward.kind = "time_difference"`) the change of the time difference to the baseline
+//! driver's reference lap, scaled to metres by the reference speed:
+//! v_ref·(t_ref(s_t) − t_ref(s_{t−1}) − Δt).
 //!
 //! The action-bound penalty. As printed, r_act = (|a|/p_sc − p_bnd + 1)² is 0.04 at a = 0 and
 //! smallest at |a| = p_sc·(p_bnd − 1) = 3, which cannot be meant for actions that are clipped to
@@ -11,11 +18,11 @@
 //! p_bnd = 1.2, so Gaussian samples just past ±1 are not punished), growing quadratically outside,
 //! weighted by p_sc = 15. At |a_i| = 2 it costs 9.6, several steps of progress.
 
-use super::config::RewardConfig;
-use serde::Serialize;
+use super::config::{RewardConfig, RewardKind};
+use serde::{Deserialize, Serialize};
 
-/// Why an episode terminated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// Why an episode terminated (a truncated episode has no termination).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Termination {
     Finished,
@@ -27,6 +34,17 @@ pub enum Termination {
 }
 
 impl Termination {
+    /// Every reason, in the order of the discriminants (the `ends_*` columns of `progress.csv`).
+    pub const ALL: [Termination; 6] = [
+        Termination::Finished,
+        Termination::OffTrack,
+        Termination::TurnedBack,
+        Termination::Damaged,
+        Termination::Backwards,
+        Termination::LowProgress,
+    ];
+
+    /// The reason's name, as serde writes it.
     pub fn name(self) -> &'static str {
         match self {
             Termination::Finished => "finished",
@@ -49,6 +67,40 @@ impl Termination {
             Termination::LowProgress => cfg.low_progress,
         }
     }
+}
+
+/// The progress term of a step, m: the centreline progress `progress_m`, or with
+/// `RewardKind::TimeDifference` v_ref·(`dt_ref_s` − `control_dt_s`), where `dt_ref_s` is the
+/// reference lap's time between the step's start and end positions.
+pub fn progress_term(cfg: &RewardConfig, progress_m: f64, dt_ref_s: f64, control_dt_s: f64) -> f64 {
+    match cfg.kind {
+        RewardKind::Progress => progress_m,
+        RewardKind::TimeDifference => cfg.reference_speed_mps * (dt_ref_s - control_dt_s),
+    }
+}
+
+/// A step's reward and its parts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReward {
+    /// r_t = progress term − r_act + r_ter.
+    pub total: f64,
+    /// The action-bound penalty r_act.
+    pub action_penalty: f64,
+    /// Why the episode ends with this step, if it does (r_ter is then part of `total`).
+    pub termination: Option<Termination>,
+}
+
+/// The whole reward of a step from its progress term, the raw action and the facts of the step
+/// (`facts.episode_reward` is the episode's reward before this step; the termination rules see
+/// it with this step's progress and penalty added).
+pub fn step_reward(cfg: &RewardConfig, progress_term: f64, raw_action: [f64; 2], facts: StepFacts) -> StepReward {
+    let penalty = action_penalty(raw_action, cfg);
+    let mut total = progress_term - penalty;
+    let termination = termination(&StepFacts { episode_reward: facts.episode_reward + total, ..facts }, cfg);
+    if let Some(t) = termination {
+        total += t.reward(cfg);
+    }
+    StepReward { total, action_penalty: penalty, termination }
 }
 
 /// r_act for the raw (unclipped) action.

@@ -2,7 +2,7 @@
 //! for the VecEnv's life, which wait for the next step spinning (`super::workers`). A step has two
 //! phases:
 //! 1. physics: the workers take instances one at a time from a shared counter, so an instance that
-//!    costs more (a crash, a reset) does not leave the other cores idle. Right after its physics
+//!    costs more (a crash, a reset) does not leave the other workers idle. Right after its physics
 //!    step an instance notes its camera pose; if its episode ended, it also sets its frame stack
 //!    aside, starts the next episode and notes that episode's first camera pose.
 //! 2. camera: the views (one per instance, plus the first view of each episode that restarts) are
@@ -68,7 +68,7 @@ fn owners(weights: &[u8], shares: &[f64]) -> Vec<usize> {
 /// A vector of environments with auto-reset.
 pub struct VecEnv {
     pub shared: Arc<Shared>,
-    cores: Vec<Mutex<EnvCore>>,
+    instances: Vec<Mutex<EnvCore>>,
     slots: Vec<Mutex<Slot>>,
     /// Views of each instance in this step's camera phase (1, or 2 when its episode restarts).
     weights: Vec<AtomicU8>,
@@ -85,8 +85,8 @@ impl VecEnv {
     /// `n` instances on `threads` workers (the calling thread is one of them).
     pub fn new(shared: Arc<Shared>, n: usize, threads: usize) -> Result<Self> {
         let workers = threads.clamp(1, n.max(1));
-        let cores: Vec<Mutex<EnvCore>> = (0..n).map(|i| Mutex::new(EnvCore::new(shared.clone(), i as u64))).collect();
-        let pixels = cores.first().is_some_and(|c| lock(c).needs_pixels());
+        let instances: Vec<Mutex<EnvCore>> = (0..n).map(|i| Mutex::new(EnvCore::new(shared.clone(), i as u64))).collect();
+        let pixels = instances.first().is_some_and(|c| lock(c).needs_pixels());
         // an even deal gives a worker at most ~n/W instances and their restarts, plus one instance
         // (a worker measured faster may get more: `render_all` then draws several batches)
         let max_batch = (2 * n.div_ceil(workers) + 2).min(256) as u32;
@@ -98,7 +98,7 @@ impl VecEnv {
             shared,
             slots: (0..n).map(|_| Mutex::new(Slot::default())).collect(),
             weights: (0..n).map(|_| AtomicU8::new(1)).collect(),
-            cores,
+            instances,
             view_cost_s: (0..workers).map(|_| Mutex::new(1e-3)).collect(),
             renderers,
             workers: pool,
@@ -106,11 +106,11 @@ impl VecEnv {
     }
 
     pub fn len(&self) -> usize {
-        self.cores.len()
+        self.instances.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.cores.is_empty()
+        self.instances.is_empty()
     }
 
     /// Number of workers a step runs on.
@@ -120,12 +120,12 @@ impl VecEnv {
 
     /// Resets every instance; instance i is seeded with `seed + i`.
     pub fn reset(&mut self, seed: u64) -> Result<Vec<(Observation, Info)>> {
-        let n = self.cores.len();
+        let n = self.instances.len();
         let owner = owners(&vec![1u8; n], &vec![1.0; self.workers()]);
-        let cores = &self.cores;
+        let instances = &self.instances;
         let parts = on_workers(&mut self.workers, &self.renderers, |w, renderer| -> Result<Vec<(usize, (Observation, Info))>> {
             let mine: Vec<usize> = (0..n).filter(|&k| owner[k] == w).collect();
-            let mut guards: Vec<MutexGuard<EnvCore>> = mine.iter().map(|&k| lock(&cores[k])).collect();
+            let mut guards: Vec<MutexGuard<EnvCore>> = mine.iter().map(|&k| lock(&instances[k])).collect();
             for (c, &k) in guards.iter_mut().zip(&mine) {
                 c.begin_episode(Some(seed + k as u64))?;
             }
@@ -147,12 +147,12 @@ impl VecEnv {
 
     /// Steps every instance with its action (index order).
     pub fn step(&mut self, actions: &[[f64; 2]]) -> Result<Vec<StepResult>> {
-        let n = self.cores.len();
+        let n = self.instances.len();
         anyhow::ensure!(actions.len() == n, "expected {n} actions, got {}", actions.len());
         let next = AtomicUsize::new(0);
         let barrier = SpinBarrier::new(self.workers());
         let shares: Vec<f64> = self.view_cost_s.iter().map(|c| 1.0 / *lock(c)).collect();
-        let (cores, slots, weights, view_cost_s) = (&self.cores, &self.slots, &self.weights, &self.view_cost_s);
+        let (instances, slots, weights, view_cost_s) = (&self.instances, &self.slots, &self.weights, &self.view_cost_s);
         let parts = on_workers(&mut self.workers, &self.renderers, |w, renderer| -> Result<Vec<(usize, StepResult)>> {
             // phase 1; a panic must still reach the barrier, or the other workers wait forever
             let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| loop {
@@ -160,7 +160,7 @@ impl VecEnv {
                 if k >= n {
                     break;
                 }
-                let mut core = lock(&cores[k]);
+                let mut core = lock(&instances[k]);
                 let mut slot = lock(&slots[k]);
                 physics_phase(&mut core, &mut slot, actions[k]);
                 weights[k].store(if slot.restart_pose.is_some() { 2 } else { 1 }, Ordering::Relaxed);
@@ -174,7 +174,7 @@ impl VecEnv {
             let t_camera = std::time::Instant::now();
             let owner = owners(&wts, &shares);
             let mine: Vec<usize> = (0..n).filter(|&k| owner[k] == w).collect();
-            let mut guards: Vec<MutexGuard<EnvCore>> = mine.iter().map(|&k| lock(&cores[k])).collect();
+            let mut guards: Vec<MutexGuard<EnvCore>> = mine.iter().map(|&k| lock(&instances[k])).collect();
             let mut my_slots: Vec<Slot> = mine.iter().map(|&k| std::mem::take(&mut *lock(&slots[k]))).collect();
             if let Some(r) = renderer {
                 let mut poses = Vec::with_capacity(2 * mine.len());

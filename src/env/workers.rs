@@ -1,18 +1,23 @@
 //! The VecEnv's worker threads: started once, they wait for each step by spinning for a while
 //! before they sleep, and the calling thread takes part as worker 0.
 //!
-//! Why not sleep right away (as a rayon pool or `std::thread::scope` does): on a virtual machine
-//! an idle vCPU halts, and waking a sleeping thread took 0.2–0.5 ms here (measured inside
-//! `VecEnv::step`: the second worker started each step ~0.5 ms late and the caller noticed its end
-//! ~0.3 ms late, 6–9 % of a 24-instance step). Between two steps of a rollout the caller runs the
-//! policy for a few milliseconds, so a worker that spins for [`SPIN`] catches the next step
-//! awake; in the learning phase it falls asleep after that and costs nothing.
+//! Kept by hand rather than a rayon pool or `std::thread::scope`, which put idle threads to sleep
+//! at once: on a virtual machine an idle vCPU halts, and waking it costs a fraction of a
+//! millisecond, several per cent of a 24-instance step (docs/environment.md). Between two steps
+//! of a rollout the caller runs the policy for a few milliseconds, so a worker that spins for
+//! [`SPIN`] catches the next step awake; in the learning phase it falls asleep after that and
+//! costs nothing.
 
 use std::any::Any;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
+
+/// The cores this process may use (1 if the system cannot tell).
+pub fn available_cores() -> usize {
+    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+}
 
 /// How long an idle worker spins before it sleeps.
 pub const SPIN: Duration = Duration::from_millis(5);
@@ -39,7 +44,7 @@ struct JobPtr(*const (dyn Fn(usize) + Sync));
 // SAFETY: the pointee is `Sync`, and `run` keeps it alive until every worker is done with it.
 unsafe impl Send for JobPtr {}
 
-struct Shared {
+struct Pool {
     /// Incremented for each job; a worker runs the job when it sees a new value.
     generation: AtomicU64,
     job: Mutex<Option<JobPtr>>,
@@ -53,7 +58,7 @@ struct Shared {
 
 /// `workers − 1` threads plus the calling thread.
 pub struct Workers {
-    shared: Arc<Shared>,
+    pool: Arc<Pool>,
     threads: Vec<JoinHandle<()>>,
 }
 
@@ -66,7 +71,7 @@ pub(crate) fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 impl Workers {
     /// Starts `workers − 1` threads named `{name}-1`, `{name}-2`, …
     pub fn new(workers: usize, name: &str) -> std::io::Result<Self> {
-        let shared = Arc::new(Shared {
+        let pool = Arc::new(Pool {
             generation: AtomicU64::new(0),
             job: Mutex::new(None),
             remaining: AtomicUsize::new(0),
@@ -77,10 +82,10 @@ impl Workers {
         });
         let mut threads = Vec::new();
         for w in 1..workers.max(1) {
-            let s = shared.clone();
+            let s = pool.clone();
             threads.push(std::thread::Builder::new().name(format!("{name}-{w}")).spawn(move || worker_loop(&s, w))?);
         }
-        Ok(Self { shared, threads })
+        Ok(Self { pool, threads })
     }
 
     pub fn len(&self) -> usize {
@@ -94,7 +99,7 @@ impl Workers {
     /// Runs `job(w)` on every worker (w = 0 on the calling thread) and returns when all are done.
     /// A panic in any worker is raised here, after all have finished. (`&mut`: one job at a time.)
     pub fn run(&mut self, job: &(dyn Fn(usize) + Sync)) {
-        let s = &*self.shared;
+        let s = &*self.pool;
         if !self.threads.is_empty() {
             // SAFETY: the lifetime is erased only for the workers' copy of the pointer, which they
             // use before decrementing `remaining`; this function does not return (or unwind)
@@ -122,7 +127,7 @@ impl Workers {
     }
 }
 
-fn worker_loop(s: &Shared, w: usize) {
+fn worker_loop(s: &Pool, w: usize) {
     let mut seen = 0u64;
     loop {
         // wait for a new job: spin, then sleep
@@ -161,10 +166,10 @@ fn worker_loop(s: &Shared, w: usize) {
 
 impl Drop for Workers {
     fn drop(&mut self) {
-        self.shared.shutdown.store(true, Ordering::Release);
+        self.pool.shutdown.store(true, Ordering::Release);
         {
-            let _g = lock(&self.shared.sleep);
-            self.shared.wake.notify_all();
+            let _g = lock(&self.pool.sleep);
+            self.pool.wake.notify_all();
         }
         for t in self.threads.drain(..) {
             let _ = t.join();

@@ -3,7 +3,10 @@
 //! the time difference, the signal racing drivers use.
 
 use super::{Panel, Series, save};
-use crate::telemetry::Sample;
+use crate::config::ConfigError;
+use serde::Deserialize;
+use crate::telemetry::read_rows;
+use crate::sim::Sample;
 use crate::track::Track;
 use std::path::Path;
 
@@ -72,52 +75,53 @@ pub fn compare(laps: &[(String, Vec<Sample>)], path: &Path) -> std::io::Result<(
     save(path, 1600, 1200, 2, 2, &[speed, delta, pedals, tp])
 }
 
-/// Reads a CSV of numbers with a header (`progress.csv` of a run) into named columns.
-pub fn read_columns(path: &Path) -> Result<Vec<(String, Vec<f64>)>, crate::config::ConfigError> {
-    use crate::config::ConfigError;
-    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::new(path, "", format!("cannot read file: {e}")))?;
-    let mut lines = text.lines();
-    let header: Vec<String> = lines.next().filter(|h| !h.trim().is_empty()).ok_or_else(|| ConfigError::new(path, "", "empty file: expected a header row"))?.split(',').map(|s| s.trim().to_string()).collect();
-    let mut cols: Vec<(String, Vec<f64>)> = header.into_iter().map(|h| (h, Vec::new())).collect();
-    for (r, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() != cols.len() {
-            return Err(ConfigError::new(path, format!("row {}", r + 2), format!("expected {} values, got {}", cols.len(), cells.len())));
-        }
-        for (c, cell) in cols.iter_mut().zip(cells) {
-            let v = cell.trim().parse::<f64>().map_err(|_| ConfigError::new(path, format!("row {} column {}", r + 2, c.0), format!("expected a number, got {cell:?}")))?;
-            c.1.push(v);
-        }
-    }
-    Ok(cols)
+/// Why a plot could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    #[error(transparent)]
+    Data(#[from] ConfigError),
+    #[error("cannot write the plot: {0}")]
+    Write(#[from] std::io::Error),
+}
+
+/// The columns of a run's `progress.csv` that the learning plot draws (the csv crate matches them
+/// by name; the others are skipped).
+#[derive(Debug, Clone, Copy, Deserialize)]
+struct LearningRow {
+    global_step: f64,
+    test_distance_m: f64,
+    test_lap_time_s: f64,
+    /// Wall time of the update's test episode, s: 0 when none ran.
+    test_s: f64,
+    mean_return: f64,
+    mean_distance_m: f64,
+    policy_loss: f64,
+    value_loss: f64,
+    entropy: f64,
+    approx_kl: f64,
+    clip_frac: f64,
+    explained_variance: f64,
+    steps_per_s: f64,
 }
 
 /// The learning plot of a run folder (its `progress.csv`): distance reached by the test episodes
 /// against training steps (the paper's top graph), test lap time, returns, losses, steps per second.
-pub fn learning(run_dir: &Path, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+pub fn learning(run_dir: &Path, path: &Path) -> Result<(), PlotError> {
     let file = run_dir.join("progress.csv");
-    let cols = read_columns(&file)?;
-    let get = |name: &str| -> Result<&Vec<f64>, crate::config::ConfigError> {
-        cols.iter().find(|c| c.0 == name).map(|c| &c.1).ok_or_else(|| crate::config::ConfigError::new(&file, name, "missing column"))
-    };
-    let steps = get("global_step")?;
-    if steps.is_empty() {
-        return Err(Box::new(crate::config::ConfigError::new(&file, "", "no data rows yet")));
+    let rows: Vec<LearningRow> = read_rows(&file)?;
+    if rows.is_empty() {
+        return Err(ConfigError::new(&file, "", "no data rows yet").into());
     }
-    let xy = |name: &str| -> Result<Vec<(f64, f64)>, crate::config::ConfigError> { Ok(steps.iter().zip(get(name)?).map(|(&x, &y)| (x, y)).filter(|p| p.1.is_finite()).collect()) };
+    let xy = |f: fn(&LearningRow) -> f64| -> Vec<(f64, f64)> { rows.iter().map(|r| (r.global_step, f(r))).filter(|p| p.1.is_finite()).collect() };
     // every row repeats the latest test's result: mark a lap once, on the update whose test ran
-    // (rows with test_s > 0; files from before that column mark every row)
-    let laps: Vec<(f64, f64)> = match get("test_s") {
-        Ok(t) => steps.iter().zip(get("test_lap_time_s")?).zip(t).filter(|(p, ts)| p.1.is_finite() && **ts > 1e-4).map(|(p, _)| (*p.0, *p.1)).collect(),
-        Err(_) => xy("test_lap_time_s")?,
-    };
+    let laps: Vec<(f64, f64)> = rows.iter().filter(|r| r.test_lap_time_s.is_finite() && r.test_s > 1e-4).map(|r| (r.global_step, r.test_lap_time_s)).collect();
     let panels = [
-        Panel::new("Distance reached by the test episode", "training steps", "distance (m)").with(Series::line("", 0, xy("test_distance_m")?)),
+        Panel::new("Distance reached by the test episode", "training steps", "distance (m)").with(Series::line("", 0, xy(|r| r.test_distance_m))),
         Panel::new("Lap time of the test episode", "training steps", "lap time (s)").with(Series::points("", 1, laps)),
-        Panel::new("Training episodes", "training steps", "return / distance (m)").with(Series::line("mean return", 0, xy("mean_return")?)).with(Series::line("mean distance (m)", 2, xy("mean_distance_m")?)),
-        Panel::new("Losses", "training steps", "value").with(Series::line("policy", 0, xy("policy_loss")?)).with(Series::line("value", 1, xy("value_loss")?)).with(Series::line("entropy", 2, xy("entropy")?)),
-        Panel::new("Diagnostics", "training steps", "value").with(Series::line("approx KL ×100", 3, xy("approx_kl")?.into_iter().map(|p| (p.0, 100.0 * p.1)).collect())).with(Series::line("clip fraction", 4, xy("clip_frac")?)).with(Series::line("explained variance", 5, xy("explained_variance")?)),
-        Panel::new("Speed", "training steps", "steps per second").with(Series::line("", 0, xy("steps_per_s")?)),
+        Panel::new("Training episodes", "training steps", "return / distance (m)").with(Series::line("mean return", 0, xy(|r| r.mean_return))).with(Series::line("mean distance (m)", 2, xy(|r| r.mean_distance_m))),
+        Panel::new("Losses", "training steps", "value").with(Series::line("policy", 0, xy(|r| r.policy_loss))).with(Series::line("value", 1, xy(|r| r.value_loss))).with(Series::line("entropy", 2, xy(|r| r.entropy))),
+        Panel::new("Diagnostics", "training steps", "value").with(Series::line("approx KL ×100", 3, xy(|r| 100.0 * r.approx_kl))).with(Series::line("clip fraction", 4, xy(|r| r.clip_frac))).with(Series::line("explained variance", 5, xy(|r| r.explained_variance))),
+        Panel::new("Speed", "training steps", "steps per second").with(Series::line("", 0, xy(|r| r.steps_per_s))),
     ];
     save(path, 1600, 1500, 3, 2, &panels)?;
     Ok(())

@@ -171,12 +171,12 @@ pub fn save(path: &Path, width: u32, height: u32, rows: usize, cols: usize, pane
         "svg" => {
             let mut text = String::new();
             draw_all(SVGBackend::with_string(&mut text, (width, height)).into_drawing_area(), rows, cols, panels).map_err(std::io::Error::other)?;
-            crate::telemetry::write_atomic(path, text.as_bytes())
+            crate::files::write_atomic(path, text.as_bytes())
         }
         "png" => {
             let mut buf = vec![0u8; (width * height * 3) as usize];
             draw_all(BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area(), rows, cols, panels).map_err(std::io::Error::other)?;
-            let tmp = crate::telemetry::temp_beside(path)?;
+            let tmp = crate::files::temp_beside(path)?;
             crate::render::output::write_png(&tmp, width, height, 3, &buf)?;
             std::fs::rename(&tmp, path)
         }

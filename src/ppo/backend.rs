@@ -6,7 +6,7 @@
 //!   against the libtorch of the PyPI `torch==2.9.0` wheel in a project-local virtual environment
 //!   (`scripts/setup_torch.sh`). The same wheel runs on a CUDA GPU when one is present.
 //!
-//! `auto` picks by what was measured on a 2-core CPU (README "Choosing the backend"): libtorch when
+//! `auto` picks by what was measured on a 2-core CPU (docs/training.md, "Choosing the backend"): libtorch when
 //! it is compiled in (CUDA when it sees a GPU), as it trains both networks faster than flex (the
 //! paper's CNN about 3.7x, the state-vector MLP about 2.3x); flex otherwise.
 
@@ -59,7 +59,7 @@ impl BackendKind {
             BackendKind::TchCpu | BackendKind::TchCuda => {
                 if !cfg!(feature = "tch") {
                     bail!(
-                        "backend {}: this binary was built without libtorch; run scripts/setup_torch.sh and build with `--features tch` (README \"Choosing the backend\")",
+                        "backend {}: this binary was built without libtorch; run scripts/setup_torch.sh and build with `--features tch` (docs/training.md, \"Choosing the backend\")",
                         self.name()
                     );
                 }
@@ -106,10 +106,26 @@ impl BackendKind {
 
     /// Threads per operation for the rollout's forward passes: one on libtorch's CPU backend (its
     /// OpenMP workers would otherwise spin between the passes and take the cores from the
-    /// environments' workers, or, told to sleep, be woken for every operation; measured, README
-    /// "Choosing the backend"), else [`BackendKind::threads`].
+    /// environments' workers, or, told to sleep, be woken for every operation; docs/training.md,
+    /// "Backends"), else [`BackendKind::threads`].
     pub fn rollout_threads(self) -> usize {
         if self == BackendKind::TchCpu { 1 } else { self.threads() }
+    }
+
+    /// A warning when `OMP_WAIT_POLICY` is set for libtorch's CPU backend: with `ACTIVE` idle
+    /// OpenMP threads spin without end, through the rollout too, and take the cores from the
+    /// environments' workers; with `PASSIVE` they are woken for every operation. libgomp's default
+    /// (a short spin, then sleep) is what the trainer is tuned for.
+    pub fn thread_policy_note(self) -> Option<String> {
+        let policy = std::env::var("OMP_WAIT_POLICY").unwrap_or_default().to_ascii_uppercase();
+        (self == BackendKind::TchCpu && !policy.is_empty()).then(|| {
+            let why = if policy == "ACTIVE" {
+                "libtorch's idle threads spin through the rollout and slow the environments"
+            } else {
+                "libtorch's threads sleep between operations and the gradient steps are slower"
+            };
+            format!("OMP_WAIT_POLICY={policy}: {why} (unset it for libgomp's default; docs/training.md, \"Backends\")")
+        })
     }
 }
 

@@ -54,8 +54,6 @@ pub struct PpoConfig {
     pub mlp_hidden: Vec<usize>,
     /// Seed of the network initialisation, the action sampling and the environments.
     pub seed: u64,
-    /// Worker threads for the environments (0: all cores).
-    pub env_threads: usize,
 }
 
 impl PpoConfig {

@@ -1,5 +1,5 @@
-//! The paper's networks in burn and the PPO update (CleanRL's loss), behind the trainer's
-//! [`Learner`] interface.
+//! The paper's networks in burn with their Adam optimiser, behind the trainer's [`Learner`]
+//! interface.
 //!
 //! - Pixels: the Mnih et al. (2013) CNN: conv 16 8x8 stride 4, conv 32 4x4 stride 2, linear 256,
 //!   ReLU, shared by a linear policy-mean head and a linear value head (Stable Baselines' CnnPolicy).
@@ -8,9 +8,10 @@
 //! Both output a diagonal Gaussian (state-independent learnable log-std) and a value. The backend
 //! (flex, or libtorch on the CPU or CUDA) is chosen at run time: [`super::backend::BackendKind`].
 
-use super::trainer::{ActOut, Learner, Minibatch, Phase, UpdateStats};
 use super::PpoConfig;
 use super::backend::BackendKind;
+use super::learner::{ActOut, Learner, Minibatch, Phase, UpdateStats};
+pub use super::loss::{LOG_2PI, ppo_loss};
 use anyhow::{Context, Result};
 use burn::module::{Module, ModuleVisitor, Param, ParamId};
 use burn::nn::conv::{Conv2d, Conv2dConfig};
@@ -20,8 +21,6 @@ use burn::tensor::{Device, Tensor, TensorData};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
-
-const LOG_2PI: f32 = 1.837_877_1;
 
 /// A network from flattened observations [B, obs_dim] to (mean [B, 2], value [B, 1]).
 pub trait PolicyNet: Module + Clone + std::fmt::Debug {
@@ -242,60 +241,6 @@ fn clip_grad_norm<M: Module>(m: &M, grads: &mut GradientsParams, max_norm: f64) 
         m.visit(&mut GradScale { grads, scale: (max_norm / (norm + 1e-6)) as f32 });
     }
     norm
-}
-
-/// The PPO losses on one minibatch (CleanRL `ppo_continuous_action.py`):
-/// ratio = exp(log π(a|s) − log π_old(a|s)); L_pg = mean(max(−A·ratio, −A·clip(ratio, 1±ε)));
-/// L_v = ½·mean(max((V − R)², (V_old + clip(V − V_old, ±ε_v) − R)²)) (unclipped when ε_v = 0);
-/// loss = L_pg − c_ent·H + c_v·L_v. Returns the loss tensor and the diagnostics.
-pub fn ppo_loss(mean: Tensor<2>, log_std: Tensor<1>, value: Tensor<2>, mb: &Minibatch, cfg: &PpoConfig, device: &Device) -> (Tensor<1>, UpdateStats) {
-    let b = mb.n;
-    let t1 = |v: &[f32]| Tensor::<1>::from_data(TensorData::new(v.to_vec(), [b]), device);
-    let actions: Vec<f32> = mb.actions.iter().flat_map(|a| [a[0], a[1]]).collect();
-    let actions = Tensor::<2>::from_data(TensorData::new(actions, [b, 2]), device);
-    let mut adv: Vec<f32> = mb.advantages.to_vec();
-    if cfg.normalize_advantages && b > 1 {
-        let m = adv.iter().map(|&x| x as f64).sum::<f64>() / b as f64;
-        let sd = (adv.iter().map(|&x| (x as f64 - m).powi(2)).sum::<f64>() / (b - 1) as f64).sqrt();
-        for a in &mut adv {
-            *a = ((*a as f64 - m) / (sd + 1e-8)) as f32;
-        }
-    }
-    let adv = t1(&adv);
-    let ls2: Tensor<2> = log_std.clone().unsqueeze::<2>();
-    let z = (actions - mean) / ls2.clone().exp();
-    let logp: Tensor<1> = (z.square().mul_scalar(-0.5) - ls2 - 0.5 * LOG_2PI).sum_dim(1).reshape([b]);
-    let log_ratio = logp - t1(mb.old_logp);
-    let ratio = log_ratio.clone().exp();
-    let eps = cfg.clip_range as f32;
-    let pg1 = adv.clone().neg() * ratio.clone();
-    let pg2 = adv.neg() * ratio.clone().clamp(1.0 - eps, 1.0 + eps);
-    let pg_loss = pg1.max_pair(pg2).mean();
-    let value: Tensor<1> = value.reshape([b]);
-    let ret = t1(mb.returns);
-    let v_loss = if cfg.vf_clip_range > 0.0 {
-        let old = t1(mb.old_values);
-        let c = cfg.vf_clip_range as f32;
-        let clipped = old.clone() + (value.clone() - old).clamp(-c, c);
-        (value - ret.clone()).square().max_pair((clipped - ret).square()).mean().mul_scalar(0.5)
-    } else {
-        (value - ret).square().mean().mul_scalar(0.5)
-    };
-    let entropy = log_std.add_scalar(0.5 * (1.0 + LOG_2PI)).sum();
-    let lr = log_ratio.detach();
-    let r = ratio.detach();
-    let approx_kl = (lr.clone().exp().sub_scalar(1.0) - lr).mean().into_scalar::<f32>() as f64;
-    let rv: Vec<f32> = r.into_data().try_into_vec::<f32>().unwrap_or_default();
-    let clip_frac = rv.iter().filter(|x| (*x - 1.0).abs() > eps).count() as f64 / b as f64;
-    let stats = UpdateStats {
-        policy_loss: pg_loss.clone().into_scalar::<f32>() as f64,
-        value_loss: v_loss.clone().into_scalar::<f32>() as f64,
-        entropy: entropy.clone().into_scalar::<f32>() as f64,
-        approx_kl,
-        clip_frac,
-    };
-    let loss = pg_loss - entropy.mul_scalar(cfg.ent_coef as f32) + v_loss.mul_scalar(cfg.vf_coef as f32);
-    (loss, stats)
 }
 
 /// A burn network with its Adam optimiser.

@@ -57,7 +57,7 @@ impl CameraPose {
 }
 
 /// The chassis camera for a recorded telemetry sample (position and ISO 8855 attitude).
-pub fn camera_pose_from_sample(s: &crate::telemetry::Sample, cam: &CameraSpec) -> CameraPose {
+pub fn camera_pose_from_sample(s: &crate::sim::Sample, cam: &CameraSpec) -> CameraPose {
     let (sy, cy) = s.yaw_rad.sin_cos();
     let (sp, cp) = s.pitch_rad.sin_cos();
     let (sr, cr) = s.roll_rad.sin_cos();

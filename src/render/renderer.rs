@@ -1,7 +1,6 @@
 use super::camera::CameraPose;
 use super::scene::{Scene, Vertex};
 use crate::track::Track;
-use std::fmt;
 
 /// Pixel format handed to the caller.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,6 +43,11 @@ impl RenderConfig {
         Self { width: 84, height: 84, format: ImageFormat::Gray, max_batch, view_distance_m: 150.0, near_m: 0.1, far_m: 3000.0, fog_start_m: 80.0 }
     }
 
+    /// The same camera in colour at `width` x `height`, one view per call: what people look at.
+    pub fn people(width: u32, height: u32) -> Self {
+        Self { width, height, format: ImageFormat::Rgb, ..Self::agent(1) }
+    }
+
     /// Bytes of one returned image: `height` rows of `width × channels`.
     pub fn frame_bytes(&self) -> usize {
         self.width as usize * self.height as usize * self.format.channels()
@@ -51,29 +55,17 @@ impl RenderConfig {
 }
 
 /// Why rendering could not start or failed.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum RenderError {
+    #[error("no Vulkan adapter found ({0}); on a machine without a GPU install Mesa's lavapipe: apt-get install mesa-vulkan-drivers libvulkan1")]
     NoAdapter(String),
+    #[error("cannot open the graphics device: {0}")]
     Device(String),
+    #[error("render config: {0}")]
     Config(String),
+    #[error("reading the frames back failed: {0}")]
     Readback(String),
 }
-
-impl fmt::Display for RenderError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            RenderError::NoAdapter(e) => write!(
-                f,
-                "no Vulkan adapter found ({e}); on a machine without a GPU install Mesa's lavapipe: apt-get install mesa-vulkan-drivers libvulkan1"
-            ),
-            RenderError::Device(e) => write!(f, "cannot open the graphics device: {e}"),
-            RenderError::Config(e) => write!(f, "render config: {e}"),
-            RenderError::Readback(e) => write!(f, "reading the frames back failed: {e}"),
-        }
-    }
-}
-
-impl std::error::Error for RenderError {}
 
 const SHADER: &str = include_str!("../../assets/track.wgsl");
 const UNIFORM_STRIDE: u64 = 256;

@@ -1,9 +1,9 @@
-//! A track and a car in one Rapier world, stepped at a fixed physics rate.
+//! A track and a car in one Rapier world, stepped at a fixed physics rate, and its per-step state.
 
+mod sample;
 mod sim_config;
-mod track_colliders;
 mod world;
 
+pub use sample::Sample;
 pub use sim_config::SimConfig;
-pub use track_colliders::TrackColliders;
 pub use world::{LapEvent, Sim, StartState};

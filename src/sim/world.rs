@@ -1,5 +1,8 @@
-use super::{SimConfig, TrackColliders};
-use crate::telemetry::Sample;
+//! One car on one track in its own Rapier world: placing it, stepping it at the control rate with
+//! the physics substeps, lap counting, and its state as a [`Sample`].
+
+use super::{Sample, SimConfig};
+use crate::track::TrackColliders;
 use crate::track::{Track, wrap_angle};
 use crate::vehicle::{Car, CarSpec, Controls};
 use rapier3d::prelude::*;

@@ -1,11 +1,12 @@
 //! The driven studies: skidpad, braking, acceleration, step steer, bumps, QSS and the lap.
 
 use super::qss::{self, Envelope};
-use super::{Report, fit_line};
+use super::rows::{AccelerationRow, BrakingRow, BumpsRow, QssCentrelineRow, QssRacingLineRow, SkidpadRow, StepSteerRow};
+use super::{Report, StudyKind, fit_line};
+use crate::telemetry::CsvF64 as F;
 use crate::driver::{BaselineConfig, BaselineDriver, Driver, pure_pursuit};
 use crate::plot::{Panel, Series, save};
-use crate::sim::{Sim, SimConfig, StartState};
-use crate::telemetry::Sample;
+use crate::sim::{Sample, Sim, SimConfig, StartState};
 use crate::track::Track;
 use crate::vehicle::{CarSpec, Controls};
 use anyhow::{Context, Result};
@@ -96,11 +97,11 @@ fn skidpad_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &P
     let max = pts.iter().copied().fold(pts[0], |a, p| if p.ay_mps2 > a.ay_mps2 { p } else { a });
     let low: Vec<(f64, f64)> = pts.iter().filter(|p| p.ay_mps2 < 0.5 * max.ay_mps2).map(|p| (p.ay_mps2, p.steer_rad)).collect();
     let (a, k) = if low.len() >= 2 { fit_line(&low) } else { (f64::NAN, f64::NAN) };
-    rep.csv(
-        "skidpad.csv",
-        &["speed_mps", "ay_mps2", "steer_rad", "body_slip_rad", "track_pos", "ay_theory_mps2"],
-        &pts.iter().map(|p| vec![p.speed_mps, p.ay_mps2, p.steer_rad, p.body_slip_rad, p.track_pos, p.ay_theory_mps2]).collect::<Vec<_>>(),
-    )?;
+    let rows: Vec<SkidpadRow> = pts
+        .iter()
+        .map(|p| SkidpadRow { speed_mps: F(p.speed_mps), ay_mps2: F(p.ay_mps2), steer_rad: F(p.steer_rad), body_slip_rad: F(p.body_slip_rad), track_pos: F(p.track_pos), ay_theory_mps2: F(p.ay_theory_mps2) })
+        .collect();
+    rep.csv("skidpad.csv", &rows)?;
     let panels = [
         Panel::new("Lateral acceleration", "speed (m/s)", "ay (m/s²)")
             .with(Series::line("measured", 0, pts.iter().map(|p| (p.speed_mps, p.ay_mps2)).collect()))
@@ -182,7 +183,7 @@ fn braking_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &P
     for (c, (kmh, abs)) in [(100.0, false), (100.0, true), (200.0, false), (200.0, true)].into_iter().enumerate() {
         let st = stop(track.clone(), car, sim_cfg, kmh / 3.6, abs);
         for s in &st.trace {
-            rows.push(vec![kmh, if abs { 1.0 } else { 0.0 }, s.time_s, s.distance_m, s.speed_mps, s.ax_mps2, s.wheel_radps[0], s.wheel_radps[2]]);
+            rows.push(BrakingRow { from_kmh: F(kmh), abs: abs as u8, time_s: F(s.time_s), distance_m: F(s.distance_m), speed_mps: F(s.speed_mps), ax_mps2: F(s.ax_mps2), wheel_fl_radps: F(s.wheel_radps[0]), wheel_rl_radps: F(s.wheel_radps[2]) });
         }
         panel.series.push(Series::line(format!("{kmh:.0}–0 km/h, ABS {}", if abs { "on" } else { "off" }), c, st.trace.iter().map(|s| (s.speed_mps * 3.6, -s.ax_mps2)).collect()));
         let bound = env.ax_max(kmh / 3.6, 0.0);
@@ -195,7 +196,7 @@ fn braking_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &P
             format!("{}", st.lock_events),
         ]);
     }
-    rep.csv("braking.csv", &["from_kmh", "abs", "time_s", "distance_m", "speed_mps", "ax_mps2", "wheel_fl_radps", "wheel_rl_radps"], &rows)?;
+    rep.csv("braking.csv", &rows)?;
     save(&out.join("braking.png"), 1000, 600, 1, 1, &[panel])?;
     rep.line(format!("Full pedal from the speed to rest on {}, ABS (slip target {}) off and on.", track.name, car.brakes.abs_slip));
     rep.line("");
@@ -256,7 +257,7 @@ fn acceleration_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, ou
     for (c, tc) in [false, true].into_iter().enumerate() {
         let l = launch(track.clone(), car, sim_cfg, tc, straight - 50.0);
         for s in &l.trace {
-            rows.push(vec![if tc { 1.0 } else { 0.0 }, s.time_s, s.distance_m, s.speed_mps, s.gear as f64, s.rpm, s.wheel_radps[2]]);
+            rows.push(AccelerationRow { tc: tc as u8, time_s: F(s.time_s), distance_m: F(s.distance_m), speed_mps: F(s.speed_mps), gear: s.gear, rpm: F(s.rpm), wheel_rl_radps: F(s.wheel_radps[2]) });
         }
         let name = if tc { "traction control on" } else { "traction control off" };
         speed.series.push(Series::line(name, c, l.trace.iter().map(|s| (s.time_s, s.speed_mps * 3.6)).collect()));
@@ -264,7 +265,7 @@ fn acceleration_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, ou
         let shifts: Vec<String> = l.shifts.iter().map(|(t, g, v)| format!("{g} at {t:.2} s/{:.0} km/h", v * 3.6)).collect();
         table.push(vec![name.into(), fmt(l.t_100_s), fmt(l.t_200_s), format!("{:.1} km/h", l.top_speed_mps * 3.6), shifts.join(", ")]);
     }
-    rep.csv("acceleration.csv", &["tc", "time_s", "distance_m", "speed_mps", "gear", "rpm", "wheel_rl_radps"], &rows)?;
+    rep.csv("acceleration.csv", &rows)?;
     save(&out.join("acceleration.png"), 1400, 500, 1, 2, &[speed, gears])?;
     rep.line(format!("Full throttle from rest over {:.0} m of straight on {}.", straight - 50.0, track.name));
     rep.line("");
@@ -340,7 +341,7 @@ fn step_steer_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out:
     let (v, deg) = (100.0 / 3.6, 1.0);
     let r = step_steer(track.clone(), car, sim_cfg, v, deg);
     let mut rep = Report::new(out, &format!("Step steer at 100 km/h: {}", car.name))?;
-    rep.csv("step_steer.csv", &["time_s", "yaw_rate_radps", "ay_mps2"], &r.trace.iter().map(|p| vec![p.0, p.1, p.2]).collect::<Vec<_>>())?;
+    rep.csv("step_steer.csv", &r.trace.iter().map(|p| StepSteerRow { time_s: F(p.0), yaw_rate_radps: F(p.1), ay_mps2: F(p.2) }).collect::<Vec<_>>())?;
     let panels = [
         Panel::new("Yaw rate after the step", "time after the step (s)", "yaw rate (deg/s)").with(Series::line("", 0, r.trace.iter().map(|p| (p.0, p.1.to_degrees())).collect())),
         Panel::new("Lateral acceleration after the step", "time after the step (s)", "ay (m/s²)").with(Series::line("", 1, r.trace.iter().map(|p| (p.0, p.2)).collect())),
@@ -436,13 +437,17 @@ fn bumps_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Pat
     let bumpy = section_pass(track.clone(), car, sim_cfg, s0, s1, speed);
     let flat = section_pass(smooth, car, sim_cfg, s0, s1, speed);
     let mut rep = Report::new(out, &format!("Bumps: {} through the bumpy section of {}", car.name, track.name))?;
-    let rows: Vec<Vec<f64>> = bumpy
-        .trace
-        .iter()
-        .map(|s| vec![1.0, s.s_m, s.wheel_load_n[0], s.wheel_load_n[1], s.wheel_load_n[2], s.wheel_load_n[3], s.track_pos])
-        .chain(flat.trace.iter().map(|s| vec![0.0, s.s_m, s.wheel_load_n[0], s.wheel_load_n[1], s.wheel_load_n[2], s.wheel_load_n[3], s.track_pos]))
-        .collect();
-    rep.csv("bumps.csv", &["bumpy", "s_m", "load_fl_n", "load_fr_n", "load_rl_n", "load_rr_n", "track_pos"], &rows)?;
+    let row = |bumpy: u8, s: &Sample| BumpsRow {
+        bumpy,
+        s_m: F(s.s_m),
+        load_fl_n: F(s.wheel_load_n[0]),
+        load_fr_n: F(s.wheel_load_n[1]),
+        load_rl_n: F(s.wheel_load_n[2]),
+        load_rr_n: F(s.wheel_load_n[3]),
+        track_pos: F(s.track_pos),
+    };
+    let rows: Vec<BumpsRow> = bumpy.trace.iter().map(|s| row(1, s)).chain(flat.trace.iter().map(|s| row(0, s))).collect();
+    rep.csv("bumps.csv", &rows)?;
     let panel = |w: usize, name: &str| {
         Panel::new(format!("{name} wheel load"), "lap distance (m)", "Fz (N)")
             .with(Series::line("bumpy", 1, bumpy.trace.iter().map(|s| (s.s_m, s.wheel_load_n[w])).collect()))
@@ -481,16 +486,23 @@ fn qss_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Path,
     let b = qss::solve(&rl, &env, vcap);
     let title = if baseline_lap.is_some() { "Baseline lap against the QSS limit" } else { "Quasi-steady-state lap time" };
     let mut rep = Report::new(out, &format!("{title}: {} on {}", car.name, track.name))?;
-    rep.csv(
-        "qss_centreline.csv",
-        &["s_m", "x_m", "y_m", "curvature_1pm", "v_mps", "v_corner_mps"],
-        &(0..cl.s_m.len()).map(|i| vec![cl.s_m[i], cl.xy_m[i][0], cl.xy_m[i][1], cl.curvature_1pm[i], a.v_mps[i], a.v_corner_mps[i]]).collect::<Vec<_>>(),
-    )?;
-    rep.csv(
-        "qss_racing_line.csv",
-        &["s_m", "track_s_m", "offset_m", "x_m", "y_m", "curvature_1pm", "v_mps", "v_corner_mps"],
-        &(0..rl.s_m.len()).map(|i| vec![rl.s_m[i], rl.track_s_m[i], rl.offset_m[i], rl.xy_m[i][0], rl.xy_m[i][1], rl.curvature_1pm[i], b.v_mps[i], b.v_corner_mps[i]]).collect::<Vec<_>>(),
-    )?;
+    let centreline: Vec<QssCentrelineRow> = (0..cl.s_m.len())
+        .map(|i| QssCentrelineRow { s_m: F(cl.s_m[i]), x_m: F(cl.xy_m[i][0]), y_m: F(cl.xy_m[i][1]), curvature_1pm: F(cl.curvature_1pm[i]), v_mps: F(a.v_mps[i]), v_corner_mps: F(a.v_corner_mps[i]) })
+        .collect();
+    rep.csv("qss_centreline.csv", &centreline)?;
+    let line: Vec<QssRacingLineRow> = (0..rl.s_m.len())
+        .map(|i| QssRacingLineRow {
+            s_m: F(rl.s_m[i]),
+            track_s_m: F(rl.track_s_m[i]),
+            offset_m: F(rl.offset_m[i]),
+            x_m: F(rl.xy_m[i][0]),
+            y_m: F(rl.xy_m[i][1]),
+            curvature_1pm: F(rl.curvature_1pm[i]),
+            v_mps: F(b.v_mps[i]),
+            v_corner_mps: F(b.v_corner_mps[i]),
+        })
+        .collect();
+    rep.csv("qss_racing_line.csv", &line)?;
     let mut speed = Panel::new("QSS speed profile", "lap distance (m)", "speed (km/h)")
         .with(Series::line(format!("centreline {:.2} s", a.lap_time_s), 0, (0..cl.s_m.len()).map(|i| (cl.track_s_m[i], a.v_mps[i] * 3.6)).collect()))
         .with(Series::line(format!("min-curvature line {:.2} s", b.lap_time_s), 1, (0..rl.s_m.len()).map(|i| (rl.track_s_m[i], b.v_mps[i] * 3.6)).collect()));
@@ -540,25 +552,28 @@ pub fn baseline_trace(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig) -> 
 }
 
 /// Runs the named study; returns the path of its summary.
-pub fn run(name: &str, car: &CarSpec, track: Option<Arc<Track>>, sim_cfg: &SimConfig, out: &Path) -> Result<PathBuf> {
-    let root = |p: &str| -> Result<Arc<Track>> { Ok(Arc::new(Track::load(Path::new(p))?)) };
-    let need = |t: Option<Arc<Track>>, default: &str| -> Result<Arc<Track>> { t.map(Ok).unwrap_or_else(|| root(default)) };
-    match name {
-        "tire" => {
+pub fn run(study: StudyKind, car: &CarSpec, track: Option<Arc<Track>>, sim_cfg: &SimConfig, out: &Path) -> Result<PathBuf> {
+    let need = |t: Option<Arc<Track>>, default: &str| -> Result<Arc<Track>> {
+        match t {
+            Some(t) => Ok(t),
+            None => Ok(Arc::new(Track::load(Path::new(default))?)),
+        }
+    };
+    match study {
+        StudyKind::Tire => {
             let road = track.map(|t| t.spec.surfaces.road.friction).unwrap_or(1.1);
             super::tire::run(car, road, out)
         }
-        "skidpad" => skidpad_report(need(track, "tracks/skidpad.toml")?, car, sim_cfg, out),
-        "braking" => braking_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out),
-        "acceleration" => acceleration_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out),
-        "step-steer" => step_steer_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out),
-        "bumps" => bumps_report(need(track, "tracks/brondehach.toml")?, car, sim_cfg, out),
-        "qss" => qss_report(need(track, "tracks/brondehach.toml")?, car, sim_cfg, out, None),
-        "lap" => {
+        StudyKind::Skidpad => skidpad_report(need(track, "tracks/skidpad.toml")?, car, sim_cfg, out),
+        StudyKind::Braking => braking_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out),
+        StudyKind::Acceleration => acceleration_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out),
+        StudyKind::StepSteer => step_steer_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out),
+        StudyKind::Bumps => bumps_report(need(track, "tracks/brondehach.toml")?, car, sim_cfg, out),
+        StudyKind::Qss => qss_report(need(track, "tracks/brondehach.toml")?, car, sim_cfg, out, None),
+        StudyKind::Lap => {
             let t = need(track, "tracks/brondehach.toml")?;
             let (_, lap) = baseline_trace(t.clone(), car, sim_cfg)?;
             qss_report(t, car, sim_cfg, out, Some(lap))
         }
-        other => anyhow::bail!("unknown study {other:?}; expected one of {}", super::STUDIES.join(", ")),
     }
 }

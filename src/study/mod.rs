@@ -11,10 +11,14 @@
 
 pub mod manoeuvres;
 pub mod qss;
+pub mod rows;
 pub mod tire;
 
+use crate::files::write_atomic;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+pub use manoeuvres::run;
 
 /// Where a study writes, and its Markdown summary as it grows.
 pub struct Report {
@@ -29,16 +33,14 @@ impl Report {
         Ok(Self { dir: dir.to_path_buf(), title: title.into(), md: format!("# {title}\n\n") })
     }
 
-    /// Writes a CSV with a header row.
-    pub fn csv(&self, name: &str, header: &[&str], rows: &[Vec<f64>]) -> std::io::Result<()> {
-        let mut text = header.join(",");
-        text.push('\n');
+    /// Writes `rows` as a CSV (the header is the row struct's field names), atomically.
+    pub fn csv<R: serde::Serialize>(&self, name: &str, rows: &[R]) -> std::io::Result<()> {
+        let mut w = csv::Writer::from_writer(Vec::new());
         for r in rows {
-            let line: Vec<String> = r.iter().map(|v| format!("{v}")).collect();
-            text.push_str(&line.join(","));
-            text.push('\n');
+            w.serialize(r).map_err(std::io::Error::other)?;
         }
-        crate::telemetry::write_atomic(&self.dir.join(name), text.as_bytes())
+        let bytes = w.into_inner().map_err(|e| std::io::Error::other(e.to_string()))?;
+        write_atomic(&self.dir.join(name), &bytes)
     }
 
     pub fn line(&mut self, text: impl AsRef<str>) {
@@ -58,13 +60,23 @@ impl Report {
     /// Writes `summary.md`; returns its path.
     pub fn finish(self) -> std::io::Result<PathBuf> {
         let p = self.dir.join("summary.md");
-        crate::telemetry::write_atomic(&p, self.md.as_bytes())?;
+        write_atomic(&p, self.md.as_bytes())?;
         Ok(p)
     }
 }
 
-/// The study names, for the command line.
-pub const STUDIES: [&str; 8] = ["tire", "skidpad", "braking", "acceleration", "step-steer", "bumps", "qss", "lap"];
+/// The studies (their command-line names are the kebab-case variant names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StudyKind {
+    Tire,
+    Skidpad,
+    Braking,
+    Acceleration,
+    StepSteer,
+    Bumps,
+    Qss,
+    Lap,
+}
 
 /// Least-squares line fit y = a + b·x; returns (a, b).
 pub fn fit_line(points: &[(f64, f64)]) -> (f64, f64) {

@@ -1,5 +1,7 @@
 //! The `tire` study: the Magic Formula layer on its own.
 
+use super::rows::{TireCombinedRow, TireFxRow, TireFyRow};
+use crate::telemetry::CsvF64 as F;
 use super::Report;
 use crate::plot::{Panel, Series, save};
 use crate::vehicle::CarSpec;
@@ -19,8 +21,8 @@ pub fn run(car: &CarSpec, road_friction: f64, out: &std::path::Path) -> anyhow::
         let kx: Vec<(f64, f64)> = (-100..=100).map(|i| i as f64 * 0.005).map(|k| (k, t.force(fz, k, 0.0, road_friction).fx_n)).collect();
         let ay: Vec<(f64, f64)> = (-100..=100).map(|i| i as f64 * 0.2).map(|a| (a, -t.force(fz, 0.0, a.to_radians(), road_friction).fy_n)).collect();
         for (&(k, fx), &(a, fy)) in kx.iter().zip(&ay) {
-            fx_rows.push(vec![fz, k, fx]);
-            fy_rows.push(vec![fz, a, fy]);
+            fx_rows.push(TireFxRow { fz_n: F(fz), kappa: F(k), fx_n: F(fx) });
+            fy_rows.push(TireFyRow { fz_n: F(fz), alpha_deg: F(a), fy_n: F(fy) });
         }
         let (kp, fxp) = kx.iter().copied().fold((0.0, 0.0), |m, p| if p.1 > m.1 { p } else { m });
         let (ap, fyp) = ay.iter().copied().fold((0.0, 0.0), |m, p| if p.1 > m.1 { p } else { m });
@@ -45,7 +47,7 @@ pub fn run(car: &CarSpec, road_friction: f64, out: &std::path::Path) -> anyhow::
             .map(|i| i as f64 * 0.01)
             .map(|k| {
                 let f = t.force(fz, k, a_deg.to_radians(), road_friction);
-                comb_rows.push(vec![*a_deg, k, f.fx_n, -f.fy_n]);
+                comb_rows.push(TireCombinedRow { alpha_deg: F(*a_deg), kappa: F(k), fx_n: F(f.fx_n), fy_n: F(-f.fy_n) });
                 (f.fx_n, -f.fy_n)
             })
             .collect();
@@ -53,9 +55,9 @@ pub fn run(car: &CarSpec, road_friction: f64, out: &std::path::Path) -> anyhow::
     }
     let (mx, my) = (t.peak_mu_x(fz, road_friction) * fz, t.peak_mu_y(fz, road_friction) * fz);
     ellipse.series.push(Series::line("peak ellipse", 6, (0..=100).map(|i| i as f64 / 100.0 * std::f64::consts::PI).map(|th| (mx * th.cos(), my * th.sin())).collect()));
-    rep.csv("tire_fx.csv", &["fz_n", "kappa", "fx_n"], &fx_rows)?;
-    rep.csv("tire_fy.csv", &["fz_n", "alpha_deg", "fy_n"], &fy_rows)?;
-    rep.csv("tire_combined.csv", &["alpha_deg", "kappa", "fx_n", "fy_n"], &comb_rows)?;
+    rep.csv("tire_fx.csv", &fx_rows)?;
+    rep.csv("tire_fy.csv", &fy_rows)?;
+    rep.csv("tire_combined.csv", &comb_rows)?;
     save(&out.join("tire.png"), 1500, 500, 1, 3, &[fx_panel, fy_panel, ellipse])?;
     rep.line(format!("Surface friction scale {road_friction} (road). Coefficients from `[tire.pacejka]` of the car file."));
     rep.line("");

@@ -5,19 +5,21 @@
 //! (m, in the plane), the lateral offset `d` is positive to the left of the driving direction.
 
 pub mod bumps;
-pub mod centerline;
+pub mod centreline;
+pub mod colliders;
 pub mod mesh;
 pub mod spec;
 
 use crate::config::{Check, ConfigError, load_toml, parse_toml};
+pub use colliders::{GROUP_BARRIER, GROUP_CAR, GROUP_GROUND, TrackColliders};
 pub use mesh::{Material, MeshChunk};
 pub use spec::{KerbSides, SegmentKind, SurfaceSpec, TrackSpec};
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
 
-/// A centreline sample.
+/// A sample of the centreline, every `ds_m` along it.
 #[derive(Debug, Clone, Copy)]
-pub struct Sample {
+pub struct CentrelineSample {
     pub s_m: f64,
     pub pos_m: [f64; 3],
     /// Heading of the tangent in the plane, rad, counter-clockwise from +x (unwrapped).
@@ -84,7 +86,7 @@ pub struct Track {
     /// +1 counter-clockwise, −1 clockwise.
     pub direction: f64,
     pub segments: Vec<SegmentInfo>,
-    pub samples: Vec<Sample>,
+    pub samples: Vec<CentrelineSample>,
     /// Spacing of `samples`, m.
     pub ds_m: f64,
     pub spec: TrackSpec,
@@ -120,9 +122,9 @@ impl Track {
     /// Builds the centreline, closes it and checks it for self-overlap.
     pub fn build(spec: TrackSpec, file: &Path) -> Result<Self, ConfigError> {
         let ck = Check { file };
-        let pieces = centerline::pieces(&spec, file)?;
+        let pieces = centreline::pieces(&spec, file)?;
         let psi0 = spec.start_heading_deg.to_radians();
-        let closure = centerline::closure(&pieces, psi0, &spec, file)?;
+        let closure = centreline::closure(&pieces, psi0, &spec, file)?;
         let length: f64 = pieces.iter().map(|p| p.length_m).sum();
 
         // Segment table.
@@ -174,19 +176,19 @@ impl Track {
                 let k = p.curvature_1pm + closure.curvature_offset_1pm;
                 if s <= end || piece + 1 == pieces.len() {
                     let du = s - s_piece_start - u_in_piece;
-                    (x, y, psi) = centerline::advance(x, y, psi, k, du);
+                    (x, y, psi) = centreline::advance(x, y, psi, k, du);
                     u_in_piece += du;
                     break;
                 }
                 let du = p.length_m - u_in_piece;
-                (x, y, psi) = centerline::advance(x, y, psi, k, du);
+                (x, y, psi) = centreline::advance(x, y, psi, k, du);
                 s_piece_start = end;
                 u_in_piece = 0.0;
                 piece += 1;
             }
             let p = pieces[piece];
             let f = s / length;
-            samples.push(Sample {
+            samples.push(CentrelineSample {
                 s_m: s,
                 pos_m: [x - closure.position_error_m.0 * f, y - closure.position_error_m.1 * f, 0.0],
                 heading_rad: psi,
@@ -480,6 +482,32 @@ impl Track {
         }
         out
     }
+
+    /// Summary figures of the track (for `griplimit track`).
+    pub fn facts(&self) -> TrackFacts {
+        let chunks = self.mesh_chunks();
+        let (min_z_m, max_z_m) = self.samples.iter().fold((f64::MAX, f64::MIN), |(a, b), s| (a.min(s.pos_m[2]), b.max(s.pos_m[2])));
+        let max_curvature_1pm = self.samples.iter().map(|s| s.curvature_1pm.abs()).fold(0.0, f64::max);
+        TrackFacts {
+            min_radius_m: 1.0 / max_curvature_1pm,
+            min_z_m,
+            max_z_m,
+            mesh_chunks: chunks.len(),
+            mesh_triangles: chunks.iter().map(|c| c.triangles.len()).sum(),
+        }
+    }
+}
+
+/// Summary figures of a track: [`Track::facts`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackFacts {
+    /// Tightest centreline radius, m (infinite on a track without curves).
+    pub min_radius_m: f64,
+    /// Lowest and highest centreline point, m.
+    pub min_z_m: f64,
+    pub max_z_m: f64,
+    pub mesh_chunks: usize,
+    pub mesh_triangles: usize,
 }
 
 #[inline]

@@ -1,7 +1,7 @@
 //! The track file format (`tracks/*.toml`): a closed centreline built from TORCS-style segments.
 //!
 //! Units are SI throughout (metres, degrees only where the key says `_deg`, grade in percent).
-//! Every key is documented in README.md ("Track files"); unknown keys are errors.
+//! Every key is documented in docs/tracks.md; unknown keys are errors.
 
 use serde::Deserialize;
 

@@ -14,7 +14,7 @@
 use super::powertrain::{FL, FR, Powertrain, RL, RR};
 use super::spec::CarSpec;
 use super::tire::TireForce;
-use crate::sim::TrackColliders;
+use crate::track::{GROUP_BARRIER, GROUP_CAR, GROUP_GROUND, TrackColliders};
 use crate::track::Material;
 use rapier3d::prelude::*;
 
@@ -93,10 +93,6 @@ pub struct Car {
     ray_cache: [Option<(ColliderHandle, u32)>; 4],
 }
 
-/// Collision groups: the car, the track's ground (road, kerbs, grass), the track's barriers.
-pub const GROUP_CAR: Group = Group::GROUP_1;
-pub const GROUP_GROUND: Group = Group::GROUP_2;
-pub const GROUP_BARRIER: Group = Group::GROUP_3;
 
 #[inline]
 fn v3(v: Vector) -> [f64; 3] {

@@ -1,4 +1,4 @@
-//! The car file format (`configs/cars/*.toml`). SI units; every key documented in README.md
+//! The car file format (`configs/cars/*.toml`). SI units; every key documented in docs/car.md
 //! ("Car files"); unknown keys are errors.
 
 use super::tire::PacejkaCoefficients;

@@ -5,7 +5,7 @@
 //! transposed convolution. On libtorch that generic form of the paper's first layer (4 → 16
 //! channels, 8x8 at stride 4, on 512 frames of 84x84) takes ~52 ms, while libtorch's own weight
 //! gradient takes ~11 ms when the input lies channels-last in memory (and ~70 ms when it does not):
-//! PyTorch 2.9 on this 2-core CPU (README "Choosing the backend").
+//! PyTorch 2.9 on this 2-core CPU (docs/training.md, "Choosing the backend").
 //!
 //! So on libtorch the training step runs the trunk (conv1, ReLU, conv2) with libtorch's autograd on
 //! channels-last input, hands the second convolution's output to burn as a fresh leaf, lets burn's

@@ -1,6 +1,9 @@
 //! A minimal TensorBoard event-file writer (scalars only), so `tensorboard --logdir runs/` shows a
 //! run without any Python at training time.
 //!
+//! Kept by hand: scalars need a few fields of two protocol-buffer messages, fewer lines than a
+//! protobuf crate and its generated types would add to the build.
+//!
 //! Format: TFRecord framing (u64 length, masked CRC-32C of the length, the bytes, masked CRC-32C of
 //! the bytes) around `tensorflow.Event` protocol buffers: `wall_time` (field 1, double), `step`
 //! (field 2, int64), `file_version` (field 3, string, first record) and `summary` (field 5) holding
@@ -10,25 +13,9 @@ use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
-/// CRC-32C (Castagnoli), reflected, polynomial 0x82F63B78.
+/// CRC-32C (Castagnoli) of `data`, as TFRecord frames it.
 pub fn crc32c(data: &[u8]) -> u32 {
-    static TABLE: std::sync::OnceLock<[u32; 256]> = std::sync::OnceLock::new();
-    let t = TABLE.get_or_init(|| {
-        let mut t = [0u32; 256];
-        for (i, e) in t.iter_mut().enumerate() {
-            let mut c = i as u32;
-            for _ in 0..8 {
-                c = if c & 1 != 0 { 0x82F6_3B78 ^ (c >> 1) } else { c >> 1 };
-            }
-            *e = c;
-        }
-        t
-    });
-    let mut crc = !0u32;
-    for &b in data {
-        crc = t[((crc ^ b as u32) & 0xFF) as usize] ^ (crc >> 8);
-    }
-    !crc
+    crc32c::crc32c(data)
 }
 
 fn masked(crc: u32) -> u32 {

@@ -1,5 +1,13 @@
-use crate::track::{Material, SurfaceSpec, Track};
+//! The track in a Rapier world: its mesh chunks as fixed trimesh colliders, and the collision
+//! groups of the track and the car.
+
+use super::{Material, SurfaceSpec, Track};
 use rapier3d::prelude::*;
+
+/// Collision groups: the car, the track's ground (road, kerbs, grass), the track's barriers.
+pub const GROUP_CAR: Group = Group::GROUP_1;
+pub const GROUP_GROUND: Group = Group::GROUP_2;
+pub const GROUP_BARRIER: Group = Group::GROUP_3;
 
 const BARRIER_FLAG: u128 = 1 << 64;
 
@@ -16,7 +24,6 @@ pub struct TrackColliders {
 impl TrackColliders {
     /// Builds the colliders of `track` into `world`.
     pub fn build(world: &mut PhysicsWorld, track: &Track) -> Self {
-        use crate::vehicle::car::{GROUP_BARRIER, GROUP_CAR, GROUP_GROUND};
         let mut materials = Vec::new();
         let mut user_data = Vec::new();
         for chunk in track.mesh_chunks() {

@@ -1,0 +1,82 @@
+//! `griplimit train` and `griplimit eval`.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use griplimit::ppo::BackendKind;
+use griplimit::train::{RunFile, make_learner, test_episode, train_with_budget};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+#[derive(Args)]
+pub struct TrainArgs {
+    #[arg(long, default_value = "configs/train/paper.toml")]
+    config: PathBuf,
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long)]
+    resume: bool,
+    /// Stop after this many environment steps in this invocation (the run can be resumed).
+    #[arg(long)]
+    max_steps: Option<u64>,
+    /// The learner's burn backend (docs/training.md, "Backends").
+    #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
+    backend: BackendKind,
+}
+
+#[derive(Args)]
+pub struct EvalArgs {
+    /// A run folder's checkpoint (runs/NAME/checkpoint).
+    #[arg(long)]
+    checkpoint: PathBuf,
+    #[arg(long, default_value_t = 1)]
+    episodes: usize,
+    /// The learner's burn backend.
+    #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
+    backend: BackendKind,
+}
+
+pub fn train(a: TrainArgs) -> Result<()> {
+    let (run, text) = RunFile::load_with_text(&a.config)?;
+    let mut learner = make_learner(&run, a.backend)?;
+    eprintln!("train: learner on burn backend {} ({} threads)", learner.backend().name(), learner.backend().threads());
+    if let Some(note) = learner.backend().thread_policy_note() {
+        eprintln!("note: {note}");
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    let s2 = stop.clone();
+    ctrlc::set_handler(move || s2.store(true, Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
+    let state = train_with_budget(&run, &text, learner.as_mut(), &a.out, a.resume, &stop, a.max_steps)?;
+    griplimit::plot::laps::learning(&a.out, &a.out.join("learning.png"))?;
+    println!(
+        "{} steps in {} updates, {:.0} s; best test distance {:.0} m; first full lap: {}",
+        state.global_step,
+        state.update,
+        state.wall_s,
+        state.best_test_distance_m,
+        state.first_lap_step.map(|s| format!("at {s} steps")).unwrap_or_else(|| "not yet".into())
+    );
+    println!("wrote {} (progress.csv, events, tests/, checkpoint/, learning.png)", a.out.display());
+    Ok(())
+}
+
+pub fn eval(a: EvalArgs) -> Result<()> {
+    let run_dir = a.checkpoint.parent().context("--checkpoint: expected runs/NAME/checkpoint")?;
+    let run = RunFile::load_with_text(&run_dir.join("config.toml"))?.0;
+    let mut learner = make_learner(&run, a.backend)?;
+    learner.load(&a.checkpoint)?;
+    let shared = run.shared()?;
+    let dir = run_dir.join("eval");
+    for k in 0..a.episodes {
+        let ep = test_episode(learner.as_mut(), shared.clone(), run.ppo.test_max_steps, &dir, k as u64, run.ppo.seed + k as u64)?;
+        println!(
+            "episode {k}: distance {:.1} m, {}, {} steps, termination {}",
+            ep.distance_m,
+            ep.lap_time_s.map(|t| format!("lap time {t:.2} s")).unwrap_or_else(|| "no lap".into()),
+            ep.steps,
+            ep.end_name()
+        );
+    }
+    println!("telemetry in {}", dir.display());
+    Ok(())
+}

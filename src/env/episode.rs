@@ -1,0 +1,31 @@
+//! What an episode did: the summary in the last step's `info` and in the JSON beside a recorded
+//! episode's telemetry.
+
+use super::reward::Termination;
+use serde::{Deserialize, Serialize};
+
+/// How far an episode got and how it ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeSummary {
+    /// Control steps.
+    pub steps: u64,
+    /// Distance along the centreline from the start, m.
+    pub distance_m: f64,
+    /// Lap time when the lap was finished, s.
+    pub lap_time_s: Option<f64>,
+    /// Why it terminated; `None` when it was truncated (`env.max_steps`).
+    pub termination: Option<Termination>,
+    /// Ended by `env.max_steps` (Gymnasium's truncation), not by a termination rule.
+    pub truncated: bool,
+    /// Sum of the rewards.
+    pub episode_return: f64,
+    pub max_abs_track_pos: f64,
+    pub damage: f64,
+}
+
+impl EpisodeSummary {
+    /// The termination's name, or `truncated`.
+    pub fn end_name(&self) -> &'static str {
+        self.termination.map(Termination::name).unwrap_or("truncated")
+    }
+}

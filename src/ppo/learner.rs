@@ -1,0 +1,64 @@
+//! What the training loop needs of a network and its optimiser: the [`Learner`] trait and the data
+//! it takes and gives.
+
+use super::backend::BackendKind;
+use anyhow::Result;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// What the policy returns for a batch of observations.
+pub struct ActOut {
+    /// Raw (unclipped) actions, sampled or the mean.
+    pub actions: Vec<[f32; 2]>,
+    pub logp: Vec<f32>,
+    pub values: Vec<f32>,
+}
+
+/// One minibatch for an update.
+pub struct Minibatch<'a> {
+    pub obs: &'a [f32],
+    pub n: usize,
+    pub actions: &'a [[f32; 2]],
+    pub old_logp: &'a [f32],
+    pub advantages: &'a [f32],
+    pub returns: &'a [f32],
+    pub old_values: &'a [f32],
+}
+
+/// Diagnostics of one gradient step.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+pub struct UpdateStats {
+    pub policy_loss: f64,
+    pub value_loss: f64,
+    pub entropy: f64,
+    pub approx_kl: f64,
+    pub clip_frac: f64,
+}
+
+/// What the trainer is doing, for learners whose backend tunes itself to it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Stepping the environments: one small forward pass per step, between the environments' work.
+    Rollout,
+    /// Gradient steps on the rollout, with the environments idle.
+    Learn,
+}
+
+/// The network and its optimiser, as the trainer needs them.
+pub trait Learner {
+    /// Actions for `n` observations (flattened, f32); sampled with `rng` unless `deterministic`.
+    fn act(&mut self, obs: &[f32], n: usize, rng: &mut ChaCha8Rng, deterministic: bool) -> ActOut;
+    /// One gradient step on the PPO loss.
+    fn update(&mut self, mb: &Minibatch, lr: f64) -> UpdateStats;
+    /// Writes model and optimiser state into `dir`.
+    fn save(&self, dir: &Path) -> Result<()>;
+    /// Reads what `save` wrote.
+    fn load(&mut self, dir: &Path) -> Result<()>;
+    /// The burn backend the network runs on.
+    fn backend(&self) -> BackendKind;
+    /// Tells the learner what comes next (nothing to do unless its backend tunes itself to it).
+    fn set_phase(&mut self, phase: Phase) {
+        let _ = phase;
+    }
+}

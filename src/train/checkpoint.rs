@@ -1,0 +1,111 @@
+//! A run's checkpoint folder (`checkpoint/`: the learner's files and `state.json`), written
+//! atomically, and what `--resume` does with the logs written after it.
+
+use crate::files::write_atomic;
+use crate::ppo::Learner;
+use anyhow::{Context, Result};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Counters and random states saved with a checkpoint.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainState {
+    pub global_step: u64,
+    pub update: u64,
+    pub next_test_step: u64,
+    /// ChaCha8 state of the action sampler and the minibatch shuffler: seed and word position.
+    pub rng_seed: [u8; 32],
+    pub rng_word_pos: u128,
+    pub env_seed: u64,
+    pub episodes: u64,
+    pub best_test_distance_m: f64,
+    pub first_lap_step: Option<u64>,
+    pub first_lap_wall_s: Option<f64>,
+    pub wall_s: f64,
+    /// Lengths of `progress.csv` and of the TensorBoard event file when the checkpoint was taken,
+    /// bytes: `--resume` cuts the logs back to them, so updates redone after a crash are not
+    /// logged twice.
+    pub progress_bytes: u64,
+    pub events_bytes: u64,
+}
+
+impl TrainState {
+    /// The state of a new run of `seed`.
+    pub fn fresh(seed: u64, test_every_steps: u64) -> Self {
+        let (rng_seed, rng_word_pos) = rng_state(&ChaCha8Rng::seed_from_u64(seed));
+        TrainState {
+            global_step: 0,
+            update: 0,
+            next_test_step: test_every_steps,
+            rng_seed,
+            rng_word_pos,
+            env_seed: seed.wrapping_mul(1000),
+            episodes: 0,
+            best_test_distance_m: 0.0,
+            first_lap_step: None,
+            first_lap_wall_s: None,
+            wall_s: 0.0,
+            progress_bytes: 0,
+            events_bytes: 0,
+        }
+    }
+
+    /// Reads `dir/state.json`.
+    pub fn load(dir: &Path) -> Result<Self> {
+        let p = dir.join("state.json");
+        let text = std::fs::read_to_string(&p).with_context(|| format!("--resume: no checkpoint in {}", dir.display()))?;
+        serde_json::from_str(&text).with_context(|| format!("{}: malformed checkpoint state", p.display()))
+    }
+
+    /// The action sampler's and shuffler's generator.
+    pub fn rng(&self) -> ChaCha8Rng {
+        let mut r = ChaCha8Rng::from_seed(self.rng_seed);
+        r.set_word_pos(self.rng_word_pos);
+        r
+    }
+}
+
+fn rng_state(r: &ChaCha8Rng) -> ([u8; 32], u128) {
+    (r.get_seed(), r.get_word_pos())
+}
+
+/// Writes the checkpoint folder atomically: into `checkpoint.tmp`, then renamed over `checkpoint`.
+pub fn checkpoint(learner: &dyn Learner, state: &TrainState, rng: &ChaCha8Rng, dir: &Path) -> Result<()> {
+    let mut s = state.clone();
+    (s.rng_seed, s.rng_word_pos) = rng_state(rng);
+    let tmp: PathBuf = dir.with_extension("tmp");
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp)?;
+    }
+    std::fs::create_dir_all(&tmp)?;
+    learner.save(&tmp)?;
+    write_atomic(&tmp.join("state.json"), serde_json::to_string_pretty(&s)?.as_bytes())?;
+    let old = dir.with_extension("old");
+    if dir.exists() {
+        if old.exists() {
+            std::fs::remove_dir_all(&old)?;
+        }
+        std::fs::rename(dir, &old)?;
+    }
+    std::fs::rename(&tmp, dir)?;
+    if old.exists() {
+        std::fs::remove_dir_all(&old)?;
+    }
+    Ok(())
+}
+
+/// Cuts a log written after the last checkpoint back to its length at that checkpoint. A log that
+/// is shorter (rows lost in a system crash) is kept as it is, with a warning.
+pub fn cut_log(p: &Path, len: u64) -> Result<()> {
+    let f = std::fs::OpenOptions::new().write(true).open(p).with_context(|| format!("--resume: cannot open {}", p.display()))?;
+    let now = f.metadata()?.len();
+    if now < len {
+        eprintln!("warning: --resume: {} is shorter ({now} bytes) than at the checkpoint ({len} bytes); some logged updates are missing", p.display());
+        return Ok(());
+    }
+    f.set_len(len)?;
+    Ok(())
+}

@@ -1,0 +1,171 @@
+//! A run folder's logs: `progress.csv` (one [`ProgressRow`] per update), the same scalars as
+//! TensorBoard events, and `sessions.csv` (one [`SessionRow`] per start or resume).
+
+use super::tensorboard::EventWriter;
+use crate::config::ConfigError;
+use crate::env::{EpisodeSummary, Termination};
+use crate::telemetry::{CsvF64, read_rows};
+use serde::{Deserialize, Serialize};
+use std::fs::{File, OpenOptions};
+use std::path::{Path, PathBuf};
+
+/// How the training episodes of an update ended: one count per [`Termination`] and the truncated.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EpisodeEnds {
+    pub terminated: [u64; Termination::ALL.len()],
+    pub truncated: u64,
+}
+
+impl EpisodeEnds {
+    pub fn count(&mut self, ep: &EpisodeSummary) {
+        match ep.termination {
+            Some(t) => self.terminated[t as usize] += 1,
+            None => self.truncated += 1,
+        }
+    }
+}
+
+/// One row of `progress.csv`: an update's counters, means of its episodes and gradient steps, the
+/// latest test episode, and where its wall time went. `env_s`, `policy_s`, `learn_s` and `test_s`
+/// split the update's wall time: stepping the environments (physics and camera), the rollout's
+/// forward passes, the gradient steps, the test episode; `grad_steps` is the number of minibatch
+/// steps taken (fewer than epochs × minibatches when `target_kl` stopped the update early);
+/// `ends_*` count the training episodes that ended this update by each reason. NaN where there is
+/// nothing to average.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ProgressRow {
+    pub update: u64,
+    pub global_step: u64,
+    pub wall_s: CsvF64,
+    pub steps_per_s: CsvF64,
+    pub learning_rate: CsvF64,
+    pub episodes: u64,
+    pub mean_return: CsvF64,
+    pub mean_length: CsvF64,
+    pub mean_distance_m: CsvF64,
+    pub policy_loss: CsvF64,
+    pub value_loss: CsvF64,
+    pub entropy: CsvF64,
+    pub approx_kl: CsvF64,
+    pub clip_frac: CsvF64,
+    pub explained_variance: CsvF64,
+    pub test_distance_m: CsvF64,
+    pub test_lap_time_s: CsvF64,
+    pub env_s: CsvF64,
+    pub policy_s: CsvF64,
+    pub learn_s: CsvF64,
+    pub test_s: CsvF64,
+    pub grad_steps: u64,
+    pub ends_finished: u64,
+    pub ends_off_track: u64,
+    pub ends_turned_back: u64,
+    pub ends_damaged: u64,
+    pub ends_backwards: u64,
+    pub ends_low_progress: u64,
+    pub ends_truncated: u64,
+}
+
+impl ProgressRow {
+    /// Sets the `ends_*` columns.
+    pub fn with_ends(mut self, e: &EpisodeEnds) -> Self {
+        let t = |k: Termination| e.terminated[k as usize];
+        self.ends_finished = t(Termination::Finished);
+        self.ends_off_track = t(Termination::OffTrack);
+        self.ends_turned_back = t(Termination::TurnedBack);
+        self.ends_damaged = t(Termination::Damaged);
+        self.ends_backwards = t(Termination::Backwards);
+        self.ends_low_progress = t(Termination::LowProgress);
+        self.ends_truncated = e.truncated;
+        self
+    }
+
+    /// The row's TensorBoard scalars (CleanRL's tags where it has them).
+    pub fn scalars(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("charts/learning_rate", self.learning_rate.0),
+            ("charts/steps_per_s", self.steps_per_s.0),
+            ("charts/episodic_return", self.mean_return.0),
+            ("charts/episodic_length", self.mean_length.0),
+            ("charts/episode_distance_m", self.mean_distance_m.0),
+            ("losses/policy_loss", self.policy_loss.0),
+            ("losses/value_loss", self.value_loss.0),
+            ("losses/entropy", self.entropy.0),
+            ("losses/approx_kl", self.approx_kl.0),
+            ("losses/clip_frac", self.clip_frac.0),
+            ("losses/explained_variance", self.explained_variance.0),
+            ("test/distance_m", self.test_distance_m.0),
+            ("test/lap_time_s", self.test_lap_time_s.0),
+            ("episodes/ends_finished", self.ends_finished as f64),
+            ("episodes/ends_off_track", self.ends_off_track as f64),
+            ("episodes/ends_turned_back", self.ends_turned_back as f64),
+            ("episodes/ends_damaged", self.ends_damaged as f64),
+            ("episodes/ends_backwards", self.ends_backwards as f64),
+            ("episodes/ends_low_progress", self.ends_low_progress as f64),
+            ("episodes/ends_truncated", self.ends_truncated as f64),
+        ]
+    }
+}
+
+/// Reads a run's `progress.csv`.
+pub fn read_progress(path: &Path) -> Result<Vec<ProgressRow>, ConfigError> {
+    read_rows(path)
+}
+
+/// The logs a training run appends to.
+pub struct RunLogs {
+    pub progress_path: PathBuf,
+    pub events: EventWriter,
+}
+
+impl RunLogs {
+    /// Opens `progress.csv` (created empty if missing: its header comes with the first row) and
+    /// the TensorBoard event file of `dir`.
+    pub fn open(dir: &Path) -> std::io::Result<Self> {
+        let progress_path = dir.join("progress.csv");
+        OpenOptions::new().create(true).append(true).open(&progress_path)?;
+        Ok(Self { progress_path, events: EventWriter::open(dir)? })
+    }
+
+    /// Appends `row` to `progress.csv` and its scalars to the event file at `step`.
+    pub fn append(&mut self, row: &ProgressRow, step: u64) -> std::io::Result<()> {
+        append_row(&self.progress_path, row)?;
+        self.events.scalars(step, &row.scalars())?;
+        self.events.flush()
+    }
+
+    /// Lengths of `progress.csv` and of the event file once everything written is on disk, bytes.
+    pub fn synced_lens(&mut self) -> std::io::Result<(u64, u64)> {
+        let f = File::open(&self.progress_path)?;
+        f.sync_data()?;
+        Ok((f.metadata()?.len(), self.events.synced_len()?))
+    }
+}
+
+/// Appends one serialised row to a CSV file, with the header first if the file is empty.
+fn append_row(path: &Path, row: &impl Serialize) -> std::io::Result<()> {
+    let f = OpenOptions::new().create(true).append(true).open(path)?;
+    let empty = f.metadata()?.len() == 0;
+    let mut w = csv::WriterBuilder::new().has_headers(empty).from_writer(f);
+    w.serialize(row).map_err(std::io::Error::other)?;
+    w.flush()
+}
+
+/// One row of `sessions.csv`: when a start or resume happened, from which step, on which backend
+/// and how many cores, so a run's record says where each part of it was computed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionRow {
+    pub unix_time_s: u64,
+    pub global_step: u64,
+    /// Training wall time so far, s (to 0.1 s).
+    pub wall_s: CsvF64,
+    pub backend: String,
+    pub backend_threads: usize,
+    pub cores: usize,
+    /// Worker threads of the environments.
+    pub env_threads: usize,
+}
+
+/// Appends `row` to `dir/sessions.csv`.
+pub fn log_session(dir: &Path, row: &SessionRow) -> std::io::Result<()> {
+    append_row(&dir.join("sessions.csv"), row)
+}

@@ -1,0 +1,48 @@
+//! Training runs: the run file, the training loop (rollout → GAE → PPO update → logs → test
+//! episode → checkpoint), and what a run folder holds: `config.toml`, `progress.csv`,
+//! `sessions.csv`, TensorBoard events, `tests/` and `checkpoint/`.
+
+pub mod checkpoint;
+pub mod logs;
+pub mod run_file;
+pub mod tensorboard;
+pub mod trainer;
+
+pub use run_file::RunFile;
+pub use checkpoint::TrainState;
+pub use trainer::{test_episode, train, train_with_budget};
+
+use crate::env::{ObservationKind, Observation, STATE_LEN};
+use crate::ppo::buffer::pixel_to_f32;
+use crate::ppo::model::{BurnLearner, CnnPolicy, MlpPolicy};
+use crate::ppo::{BackendKind, Learner};
+
+/// The learner for a run file: the CNN for pixels, the MLP for state vectors, on `backend`
+/// (`auto` settled for the network; an error if the backend is not in this build or machine).
+pub fn make_learner(run: &RunFile, backend: BackendKind) -> anyhow::Result<Box<dyn Learner>> {
+    let p = &run.ppo;
+    let backend = backend.resolve()?;
+    Ok(match run.env.observation {
+        ObservationKind::Pixels => {
+            let (f, h, w) = (run.env.frame_stack, run.env.height as usize, run.env.width as usize);
+            Box::new(BurnLearner::new(p, backend, f * h * w, |d| CnnPolicy::new(f, h, w, p.init_log_std, backend.prefers_space_to_depth(), d))?)
+        }
+        ObservationKind::State => Box::new(BurnLearner::new(p, backend, STATE_LEN, |d| MlpPolicy::new(STATE_LEN, &p.mlp_hidden, p.init_log_std, d))?),
+    })
+}
+
+/// Values per observation of a run file's environment.
+pub fn obs_dim(run: &RunFile) -> usize {
+    match run.env.observation {
+        ObservationKind::Pixels => run.env.frame_stack * (run.env.width * run.env.height) as usize,
+        ObservationKind::State => STATE_LEN,
+    }
+}
+
+/// An observation as network input: pixels scaled to [0, 1], appended to `out`.
+pub fn obs_to_f32(o: &Observation, out: &mut Vec<f32>) {
+    match o {
+        Observation::Pixels(p) => out.extend(p.iter().map(|&v| pixel_to_f32(v))),
+        Observation::State(s) => out.extend_from_slice(s),
+    }
+}

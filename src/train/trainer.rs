@@ -1,0 +1,289 @@
+//! The PPO training loop, top to bottom as in CleanRL's `ppo_continuous_action.py`:
+//! rollout → GAE → epochs of shuffled minibatches → log → test episode → checkpoint.
+
+use super::checkpoint::{TrainState, checkpoint, cut_log};
+use super::logs::{EpisodeEnds, ProgressRow, RunLogs, SessionRow, log_session};
+use super::{RunFile, obs_to_f32};
+use crate::env::workers::available_cores;
+use crate::env::{Env, EpisodeSummary, Observation, Shared, VecEnv};
+use crate::files::write_atomic;
+use crate::ppo::buffer::RolloutBuffer;
+use crate::ppo::gae::gae;
+use crate::ppo::update::{explained_variance, optimise};
+use crate::ppo::{Learner, Phase, PpoConfig, UpdateStats};
+use crate::progress::Progress;
+use crate::telemetry::CsvF64;
+use anyhow::{Context, Result};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Runs a test episode with the mean action; records it to `dir/test_<step>.{csv,json}`.
+pub fn test_episode(learner: &mut dyn Learner, shared: Arc<Shared>, max_steps: u64, dir: &Path, step: u64, seed: u64) -> Result<EpisodeSummary> {
+    let mut env = Env::new(shared, seed)?;
+    env.core.record_to(Some(dir.to_path_buf()));
+    let (mut obs, _) = env.reset(Some(seed))?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut buf = Vec::new();
+    for _ in 0..max_steps {
+        buf.clear();
+        obs_to_f32(&obs, &mut buf);
+        let a = learner.act(&buf, 1, &mut rng, true).actions[0];
+        let r = env.step([a[0] as f64, a[1] as f64])?;
+        if let Some(ep) = r.info.episode {
+            let from = dir.join("episode_00000");
+            for ext in ["csv", "json"] {
+                std::fs::rename(from.with_extension(ext), dir.join(format!("test_{step:010}.{ext}")))?;
+            }
+            return Ok(ep);
+        }
+        obs = r.observation;
+    }
+    anyhow::bail!("test episode did not end in {max_steps} steps (max_steps of the env is larger than test_max_steps)")
+}
+
+/// Trains as the run file says, into `out`; with `resume` continues from `out/checkpoint`.
+pub fn train(run: &RunFile, run_text: &str, learner: &mut dyn Learner, out: &Path, resume: bool, stop: &AtomicBool) -> Result<TrainState> {
+    train_with_budget(run, run_text, learner, out, resume, stop, None)
+}
+
+/// Opens the run folder: a new run writes its run file; `--resume` checks it, loads the learner
+/// and cuts the logs back to the checkpoint.
+fn open_run(out: &Path, run_text: &str, cfg: &PpoConfig, learner: &mut dyn Learner, resume: bool) -> Result<TrainState> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let ck_dir = out.join("checkpoint");
+    if resume {
+        let s = TrainState::load(&ck_dir)?;
+        let saved = std::fs::read_to_string(out.join("config.toml")).unwrap_or_default();
+        anyhow::ensure!(saved == run_text, "--resume: the run file differs from the one this run started with ({})", out.join("config.toml").display());
+        learner.load(&ck_dir)?;
+        let progress = out.join("progress.csv");
+        anyhow::ensure!(progress.exists(), "--resume: {} is missing", progress.display());
+        cut_log(&progress, s.progress_bytes)?;
+        if let Some(ev) = super::tensorboard::event_file(out) {
+            cut_log(&ev, s.events_bytes)?;
+        }
+        return Ok(s);
+    }
+    anyhow::ensure!(!ck_dir.exists(), "{} already holds a run; use --resume to continue it or another --out", out.display());
+    // logs of an attempt that crashed before its first checkpoint belong to no run: start them anew
+    for stale in [out.join("progress.csv"), out.join("sessions.csv")].into_iter().chain(super::tensorboard::event_file(out)) {
+        if stale.exists() {
+            std::fs::remove_file(&stale).with_context(|| format!("cannot remove the stale log {}", stale.display()))?;
+        }
+    }
+    write_atomic(&out.join("config.toml"), run_text.as_bytes())?;
+    Ok(TrainState::fresh(cfg.seed, cfg.test_every_steps))
+}
+
+/// What one rollout's training episodes did, and where its time went.
+#[derive(Default)]
+struct RolloutStats {
+    episodes: u64,
+    return_sum: f64,
+    length_sum: f64,
+    distance_sum: f64,
+    ends: EpisodeEnds,
+    env_s: f64,
+    policy_s: f64,
+}
+
+impl RolloutStats {
+    /// Mean of a per-episode sum (NaN without episodes).
+    fn mean(&self, sum: f64) -> f64 {
+        if self.episodes > 0 { sum / self.episodes as f64 } else { f64::NAN }
+    }
+}
+
+/// Steps the environments `n_steps` times with sampled actions into `buf`; `obs` holds the
+/// environments' current observations before and after. Truncated episodes bootstrap: their
+/// reward gets γ·V(final observation).
+fn collect_rollout(learner: &mut dyn Learner, venv: &mut VecEnv, obs: &mut Vec<Observation>, buf: &mut RolloutBuffer, rng: &mut ChaCha8Rng, cfg: &PpoConfig) -> Result<RolloutStats> {
+    let n_envs = obs.len();
+    let mut st = RolloutStats::default();
+    let mut flat = Vec::with_capacity(n_envs * buf.obs_dim);
+    for t in 0..cfg.n_steps {
+        flat.clear();
+        for (e, o) in obs.iter().enumerate() {
+            obs_to_f32(o, &mut flat);
+            match o {
+                Observation::Pixels(p) => buf.store_pixels(t * n_envs + e, p),
+                Observation::State(v) => buf.store_state(t * n_envs + e, v),
+            }
+        }
+        let t0 = Instant::now();
+        let a = learner.act(&flat, n_envs, rng, false);
+        let actions: Vec<[f64; 2]> = a.actions.iter().map(|x| [x[0] as f64, x[1] as f64]).collect();
+        let t1 = Instant::now();
+        let results = venv.step(&actions)?;
+        st.policy_s += (t1 - t0).as_secs_f64();
+        st.env_s += t1.elapsed().as_secs_f64();
+        let mut truncated = Vec::new();
+        for (e, r) in results.iter().enumerate() {
+            let i = t * n_envs + e;
+            buf.actions[i] = a.actions[e];
+            buf.logp[i] = a.logp[e];
+            buf.values[i] = a.values[e];
+            buf.rewards[i] = r.reward as f32;
+            buf.dones[i] = if r.terminated || r.truncated { 1.0 } else { 0.0 };
+            if r.truncated {
+                truncated.push(e);
+            }
+            if let Some(ep) = &r.info.episode {
+                st.return_sum += ep.episode_return;
+                st.length_sum += ep.steps as f64;
+                st.distance_sum += ep.distance_m;
+                st.episodes += 1;
+                st.ends.count(ep);
+            }
+        }
+        if !truncated.is_empty() {
+            let mut fin = Vec::new();
+            for &e in &truncated {
+                obs_to_f32(results[e].info.final_observation.as_ref().expect("auto-reset keeps the final observation"), &mut fin);
+            }
+            let v = learner.act(&fin, truncated.len(), &mut rng.clone(), true).values;
+            for (k, &e) in truncated.iter().enumerate() {
+                buf.rewards[t * n_envs + e] += cfg.gamma as f32 * v[k];
+            }
+        }
+        *obs = results.into_iter().map(|r| r.observation).collect();
+    }
+    Ok(st)
+}
+
+/// [`train`] that also stops (with a checkpoint) once this invocation has taken `budget` steps.
+pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learner, out: &Path, resume: bool, stop: &AtomicBool, budget: Option<u64>) -> Result<TrainState> {
+    let cfg: &PpoConfig = &run.ppo;
+    let mut state = open_run(out, run_text, cfg, learner, resume)?;
+    let ck_dir = out.join("checkpoint");
+    let shared = run.shared()?;
+    let n_envs = run.env.instances;
+    let threads = run.env.worker_threads();
+    let backend = learner.backend();
+    log_session(out, &SessionRow {
+        unix_time_s: std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0),
+        global_step: state.global_step,
+        wall_s: CsvF64((state.wall_s * 10.0).round() / 10.0),
+        backend: backend.name().into(),
+        backend_threads: backend.threads(),
+        cores: available_cores(),
+        env_threads: threads,
+    })?;
+    let mut venv = VecEnv::new(shared.clone(), n_envs, threads)?;
+    // each (re)start begins fresh episodes from its own seed: no step is lost or repeated
+    let mut obs: Vec<Observation> = venv.reset(state.env_seed + state.update * n_envs as u64)?.into_iter().map(|o| o.0).collect();
+    let mut rng = state.rng();
+    let obs_dim = super::obs_dim(run);
+    let batch = cfg.n_steps * n_envs;
+    let num_updates = cfg.total_steps.div_ceil(batch as u64);
+    let mut logs = RunLogs::open(out)?;
+    let tests_dir = out.join("tests");
+    std::fs::create_dir_all(&tests_dir)?;
+    let mut progress = Progress::new("train", num_updates * batch as u64, "steps");
+    progress.set_position(state.global_step);
+    let t_start = Instant::now();
+    let wall0 = state.wall_s;
+    let mut buf = RolloutBuffer::new(matches!(obs[0], Observation::Pixels(_)), batch, obs_dim);
+    let mut last_test: Option<EpisodeSummary> = None;
+
+    let start_step = state.global_step;
+    while state.update < num_updates && !stop.load(Ordering::SeqCst) && budget.is_none_or(|b| state.global_step - start_step < b) {
+        let t_update = Instant::now();
+        let lr = cfg.learning_rate(state.global_step);
+
+        // rollout, then the advantages
+        learner.set_phase(Phase::Rollout);
+        let roll = collect_rollout(learner, &mut venv, &mut obs, &mut buf, &mut rng, cfg)?;
+        state.global_step += batch as u64;
+        state.episodes += roll.episodes;
+        let mut flat = Vec::with_capacity(n_envs * obs_dim);
+        for o in &obs {
+            obs_to_f32(o, &mut flat);
+        }
+        let last_values = learner.act(&flat, n_envs, &mut rng.clone(), true).values;
+        let (adv, ret) = gae(&buf.rewards, &buf.values, &buf.dones, &last_values, n_envs, cfg.gamma as f32, cfg.gae_lambda as f32);
+
+        // optimise: epochs of shuffled minibatches
+        learner.set_phase(Phase::Learn);
+        let t_learn = Instant::now();
+        let stats = optimise(learner, &buf, &adv, &ret, cfg, lr, &mut rng);
+        let learn_s = t_learn.elapsed().as_secs_f64();
+        state.update += 1;
+
+        // the paper's test episode with the mean action, every `test_every_steps`
+        let t_test = Instant::now();
+        if state.global_step >= state.next_test_step {
+            learner.set_phase(Phase::Rollout);
+            let ep = test_episode(learner, shared.clone(), cfg.test_max_steps, &tests_dir, state.global_step, cfg.seed)?;
+            state.best_test_distance_m = state.best_test_distance_m.max(ep.distance_m);
+            if ep.lap_time_s.is_some() && state.first_lap_step.is_none() {
+                state.first_lap_step = Some(state.global_step);
+                state.first_lap_wall_s = Some(wall0 + t_start.elapsed().as_secs_f64());
+            }
+            // the plot of the latest test lap, in the paper's layout
+            if let Ok(samples) = crate::telemetry::read_csv(&tests_dir.join(format!("test_{:010}.csv", state.global_step))) {
+                crate::plot::laps::episode(&samples, &shared.track, shared.car.tire.radius_m, &out.join("test_lap.png"))?;
+            }
+            last_test = Some(ep);
+            while state.next_test_step <= state.global_step {
+                state.next_test_step += cfg.test_every_steps;
+            }
+        }
+        let test_s = t_test.elapsed().as_secs_f64();
+
+        // log
+        state.wall_s = wall0 + t_start.elapsed().as_secs_f64();
+        let sps = batch as f64 / t_update.elapsed().as_secs_f64();
+        let m = |f: fn(&UpdateStats) -> f64| CsvF64(stats.iter().map(f).sum::<f64>() / stats.len().max(1) as f64);
+        let row = ProgressRow {
+            update: state.update,
+            global_step: state.global_step,
+            wall_s: CsvF64(state.wall_s),
+            steps_per_s: CsvF64(sps),
+            learning_rate: CsvF64(lr),
+            episodes: roll.episodes,
+            mean_return: CsvF64(roll.mean(roll.return_sum)),
+            mean_length: CsvF64(roll.mean(roll.length_sum)),
+            mean_distance_m: CsvF64(roll.mean(roll.distance_sum)),
+            policy_loss: m(|s| s.policy_loss),
+            value_loss: m(|s| s.value_loss),
+            entropy: m(|s| s.entropy),
+            approx_kl: m(|s| s.approx_kl),
+            clip_frac: m(|s| s.clip_frac),
+            explained_variance: CsvF64(explained_variance(&ret, &buf.values)),
+            test_distance_m: CsvF64(last_test.as_ref().map(|t| t.distance_m).unwrap_or(f64::NAN)),
+            test_lap_time_s: CsvF64(last_test.as_ref().and_then(|t| t.lap_time_s).unwrap_or(f64::NAN)),
+            env_s: CsvF64(roll.env_s),
+            policy_s: CsvF64(roll.policy_s),
+            learn_s: CsvF64(learn_s),
+            test_s: CsvF64(test_s),
+            grad_steps: stats.len() as u64,
+            ends_finished: 0,
+            ends_off_track: 0,
+            ends_turned_back: 0,
+            ends_damaged: 0,
+            ends_backwards: 0,
+            ends_low_progress: 0,
+            ends_truncated: 0,
+        }
+        .with_ends(&roll.ends);
+        logs.append(&row, state.global_step)?;
+        progress.set_message(format!("{:.0} steps/s  test {:.0} m", sps, row.test_distance_m.0));
+        progress.set_position(state.global_step);
+
+        // checkpoint
+        if state.update % cfg.checkpoint_every_updates == 0 {
+            (state.progress_bytes, state.events_bytes) = logs.synced_lens()?;
+            checkpoint(learner, &state, &rng, &ck_dir)?;
+            crate::plot::laps::learning(out, &out.join("learning.png")).context("learning plot")?;
+        }
+    }
+    (state.progress_bytes, state.events_bytes) = logs.synced_lens()?;
+    checkpoint(learner, &state, &rng, &ck_dir)?;
+    progress.finish();
+    Ok(state)
+}
