@@ -31,7 +31,14 @@ impl PhysicsBenchRow {
 
 /// Drives `cars` cars for `steps` control steps each on `threads` threads (the cars are dealt out
 /// round-robin). Cars that leave the track are put back at the start.
-pub fn physics(track: Arc<Track>, car: &CarSpec, sim: &SimConfig, cars: usize, threads: usize, steps: u64) -> PhysicsBenchRow {
+pub fn physics(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim: &SimConfig,
+    cars: usize,
+    threads: usize,
+    steps: u64,
+) -> PhysicsBenchRow {
     let threads = threads.clamp(1, cars.max(1));
     // build outside the timed part
     let mut groups: Vec<Vec<(Sim, BaselineDriver)>> = (0..threads).map(|_| Vec::new()).collect();
@@ -58,7 +65,12 @@ pub fn physics(track: Arc<Track>, car: &CarSpec, sim: &SimConfig, cars: usize, t
             });
         }
     });
-    PhysicsBenchRow { cars, threads, control_steps: steps * cars as u64, wall_s: t0.elapsed().as_secs_f64() }
+    PhysicsBenchRow {
+        cars,
+        threads,
+        control_steps: steps * cars as u64,
+        wall_s: t0.elapsed().as_secs_f64(),
+    }
 }
 
 /// CPU time of this process (all threads, the software rasteriser's included, finished ones
@@ -86,7 +98,11 @@ pub struct ViewCost {
 }
 
 /// Draws and triangles per view after culling, over `views` cameras along the centreline.
-pub fn view_cost(track: &Track, cam: &crate::vehicle::spec::CameraSpec, views: usize) -> Result<ViewCost, crate::render::RenderError> {
+pub fn view_cost(
+    track: &Track,
+    cam: &crate::vehicle::spec::CameraSpec,
+    views: usize,
+) -> Result<ViewCost, crate::render::RenderError> {
     let r = crate::render::Renderer::new(track, crate::render::RenderConfig::agent(1))?;
     let poses = centreline_cameras(track, cam, views, 3.7);
     let (mut draws, mut tris) = (0usize, 0usize);
@@ -96,7 +112,12 @@ pub fn view_cost(track: &Track, cam: &crate::vehicle::spec::CameraSpec, views: u
         tris += v.iter().map(|d| d.1 as usize / 3).sum::<usize>();
     }
     let n = poses.len().max(1) as f64;
-    Ok(ViewCost { adapter: r.adapter(), views: poses.len(), mean_draws: draws as f64 / n, mean_triangles: tris as f64 / n })
+    Ok(ViewCost {
+        adapter: r.adapter(),
+        views: poses.len(),
+        mean_draws: draws as f64 / n,
+        mean_triangles: tris as f64 / n,
+    })
 }
 
 /// One row of `bench render`.
@@ -110,18 +131,35 @@ pub struct RenderBenchRow {
 }
 
 /// Camera poses along the centreline of `track` at the driver's eye height, every `step_m`.
-pub fn centreline_cameras(track: &Track, cam: &crate::vehicle::spec::CameraSpec, count: usize, step_m: f64) -> Vec<crate::render::CameraPose> {
+pub fn centreline_cameras(
+    track: &Track,
+    cam: &crate::vehicle::spec::CameraSpec,
+    count: usize,
+    step_m: f64,
+) -> Vec<crate::render::CameraPose> {
     (0..count)
         .map(|i| {
             let s = (i as f64 * step_m) % track.length_m;
             let f = track.frame(s);
             let h = 0.8;
             let pitch = cam.pitch_deg.to_radians();
-            let fwd = [f.tangent[0] * pitch.cos() - f.up[0] * pitch.sin(), f.tangent[1] * pitch.cos() - f.up[1] * pitch.sin(), f.tangent[2] * pitch.cos() - f.up[2] * pitch.sin()];
-            let up = [f.up[0] * pitch.cos() + f.tangent[0] * pitch.sin(), f.up[1] * pitch.cos() + f.tangent[1] * pitch.sin(), f.up[2] * pitch.cos() + f.tangent[2] * pitch.sin()];
+            let fwd = [
+                f.tangent[0] * pitch.cos() - f.up[0] * pitch.sin(),
+                f.tangent[1] * pitch.cos() - f.up[1] * pitch.sin(),
+                f.tangent[2] * pitch.cos() - f.up[2] * pitch.sin(),
+            ];
+            let up = [
+                f.up[0] * pitch.cos() + f.tangent[0] * pitch.sin(),
+                f.up[1] * pitch.cos() + f.tangent[1] * pitch.sin(),
+                f.up[2] * pitch.cos() + f.tangent[2] * pitch.sin(),
+            ];
             let c = |a: [f64; 3]| [a[0] as f32, a[1] as f32, a[2] as f32];
             crate::render::CameraPose {
-                eye_m: c([f.pos_m[0] + h * f.up[0], f.pos_m[1] + h * f.up[1], f.pos_m[2] + h * f.up[2]]),
+                eye_m: c([
+                    f.pos_m[0] + h * f.up[0],
+                    f.pos_m[1] + h * f.up[1],
+                    f.pos_m[2] + h * f.up[2],
+                ]),
                 forward: c(fwd),
                 left: c(f.left),
                 up: c(up),
@@ -132,9 +170,17 @@ pub fn centreline_cameras(track: &Track, cam: &crate::vehicle::spec::CameraSpec,
 }
 
 /// Renders `views` views with `renderers` renderers on as many threads, `batch` views per call.
-pub fn render(track: &Track, cam: &crate::vehicle::spec::CameraSpec, renderers: usize, batch: usize, views: usize) -> Result<RenderBenchRow, crate::render::RenderError> {
+pub fn render(
+    track: &Track,
+    cam: &crate::vehicle::spec::CameraSpec,
+    renderers: usize,
+    batch: usize,
+    views: usize,
+) -> Result<RenderBenchRow, crate::render::RenderError> {
     use crate::render::{RenderConfig, Renderer};
-    let mut rs: Vec<Renderer> = (0..renderers).map(|_| Renderer::new(track, RenderConfig::agent(batch as u32))).collect::<Result<_, _>>()?;
+    let mut rs: Vec<Renderer> = (0..renderers)
+        .map(|_| Renderer::new(track, RenderConfig::agent(batch as u32)))
+        .collect::<Result<_, _>>()?;
     let poses = centreline_cameras(track, cam, views.max(batch), 3.7);
     // warm up (shader compilation, first upload)
     for r in rs.iter_mut() {
@@ -174,7 +220,13 @@ pub fn render(track: &Track, cam: &crate::vehicle::spec::CameraSpec, renderers: 
         (Some(a), Some(b)) => Some(b - a),
         _ => None,
     };
-    Ok(RenderBenchRow { renderers, batch, views: (per * renderers) as u64, wall_s: wall, cpu_s: cpu })
+    Ok(RenderBenchRow {
+        renderers,
+        batch,
+        views: (per * renderers) as u64,
+        wall_s: wall,
+        cpu_s: cpu,
+    })
 }
 
 /// One row of `bench env`.
@@ -189,13 +241,19 @@ pub struct EnvBenchRow {
 
 /// Steps a VecEnv of `instances` for `steps` vector steps with a fixed scripted policy (throttle
 /// with a slow steering sweep; episodes end and auto-reset as they would in training).
-pub fn env(shared: std::sync::Arc<crate::env::Shared>, instances: usize, threads: usize, steps: u64) -> anyhow::Result<EnvBenchRow> {
+pub fn env(
+    shared: std::sync::Arc<crate::env::Shared>,
+    instances: usize,
+    threads: usize,
+    steps: u64,
+) -> anyhow::Result<EnvBenchRow> {
     let mut v = crate::env::VecEnv::new(shared, instances, threads)?;
     v.reset(0)?;
     let cpu0 = process_cpu_time_s();
     let t0 = Instant::now();
     for k in 0..steps {
-        let acts: Vec<[f64; 2]> = (0..instances).map(|i| [0.6, 0.15 * ((k as f64) * 0.05 + i as f64).sin()]).collect();
+        let acts: Vec<[f64; 2]> =
+            (0..instances).map(|i| [0.6, 0.15 * ((k as f64) * 0.05 + i as f64).sin()]).collect();
         v.step(&acts)?;
     }
     let wall_s = t0.elapsed().as_secs_f64();
@@ -203,21 +261,42 @@ pub fn env(shared: std::sync::Arc<crate::env::Shared>, instances: usize, threads
         (Some(a), Some(b)) => Some(b - a),
         _ => None,
     };
-    Ok(EnvBenchRow { instances, threads: threads.min(instances), steps: steps * instances as u64, wall_s, cpu_s })
+    Ok(EnvBenchRow {
+        instances,
+        threads: threads.min(instances),
+        steps: steps * instances as u64,
+        wall_s,
+        cpu_s,
+    })
 }
 
 /// Gradient steps per second of the learner on `backend` on random minibatches: returns samples
 /// per second.
-pub fn ppo_update(run: &RunFile, backend: crate::ppo::BackendKind, minibatch: usize, steps: usize) -> anyhow::Result<f64> {
+pub fn ppo_update(
+    run: &RunFile,
+    backend: crate::ppo::BackendKind,
+    minibatch: usize,
+    steps: usize,
+) -> anyhow::Result<f64> {
     use rand::{Rng, SeedableRng};
     let mut learner = crate::train::make_learner(run, backend)?;
     let obs_dim = crate::train::obs_dim(run);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     let obs: Vec<f32> = (0..minibatch * obs_dim).map(|_| rng.random::<f32>()).collect();
-    let acts: Vec<[f32; 2]> = (0..minibatch).map(|_| [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)]).collect();
+    let acts: Vec<[f32; 2]> = (0..minibatch)
+        .map(|_| [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)])
+        .collect();
     let v: Vec<f32> = (0..minibatch).map(|_| rng.random::<f32>()).collect();
     let logp = vec![-2.0f32; minibatch];
-    let mb = crate::ppo::Minibatch { obs: &obs, n: minibatch, actions: &acts, old_logp: &logp, advantages: &v, returns: &v, old_values: &v };
+    let mb = crate::ppo::Minibatch {
+        obs: &obs,
+        n: minibatch,
+        actions: &acts,
+        old_logp: &logp,
+        advantages: &v,
+        returns: &v,
+        old_values: &v,
+    };
     learner.set_phase(crate::ppo::Phase::Learn);
     learner.update(&mb, 1e-4); // warm-up
     let t0 = Instant::now();
@@ -239,7 +318,12 @@ pub struct EndToEnd {
 }
 
 /// Trains `updates` updates of `run` (no test episodes) into a temporary folder and times them.
-pub fn ppo_end_to_end(run: &RunFile, run_text: &str, backend: crate::ppo::BackendKind, updates: u64) -> anyhow::Result<EndToEnd> {
+pub fn ppo_end_to_end(
+    run: &RunFile,
+    run_text: &str,
+    backend: crate::ppo::BackendKind,
+    updates: u64,
+) -> anyhow::Result<EndToEnd> {
     let dir = std::env::temp_dir().join(format!("griplimit-bench-ppo-{}", std::process::id()));
     std::fs::remove_dir_all(&dir).ok();
     let batch = run.ppo.n_steps * run.env.instances;
@@ -249,12 +333,21 @@ pub fn ppo_end_to_end(run: &RunFile, run_text: &str, backend: crate::ppo::Backen
     let mut learner = crate::train::make_learner(&r, backend)?;
     let stop = std::sync::atomic::AtomicBool::new(false);
     let t0 = Instant::now();
-    let st = crate::train::train(&r, &format!("{run_text}\n# bench"), learner.as_mut(), &dir, false, &stop)?;
+    let st = crate::train::train(
+        &r,
+        &format!("{run_text}\n# bench"),
+        learner.as_mut(),
+        &dir,
+        false,
+        &stop,
+    )?;
     let overall_steps_per_s = st.global_step as f64 / t0.elapsed().as_secs_f64();
     let rows = crate::train::logs::read_progress(&dir.join("progress.csv"))?;
     std::fs::remove_dir_all(&dir).ok();
     let steady_steps_per_s = match (rows.first(), rows.last()) {
-        (Some(a), Some(b)) if rows.len() >= 2 => Some((b.global_step - a.global_step) as f64 / (b.wall_s.0 - a.wall_s.0)),
+        (Some(a), Some(b)) if rows.len() >= 2 => {
+            Some((b.global_step - a.global_step) as f64 / (b.wall_s.0 - a.wall_s.0))
+        }
         _ => None,
     };
     Ok(EndToEnd { overall_steps_per_s, steady_steps_per_s })
@@ -262,7 +355,12 @@ pub fn ppo_end_to_end(run: &RunFile, run_text: &str, backend: crate::ppo::Backen
 
 /// Policy evaluations per second (the rollout's forward pass, no gradients, with the backend set up
 /// as in a rollout) on batches of `batch` stacked frames: returns frames per second.
-pub fn ppo_inference(run: &RunFile, backend: crate::ppo::BackendKind, batch: usize, calls: usize) -> anyhow::Result<f64> {
+pub fn ppo_inference(
+    run: &RunFile,
+    backend: crate::ppo::BackendKind,
+    batch: usize,
+    calls: usize,
+) -> anyhow::Result<f64> {
     use rand::{Rng, SeedableRng};
     let mut r = run.clone();
     r.env.observation = crate::env::ObservationKind::Pixels;

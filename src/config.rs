@@ -18,7 +18,11 @@ pub struct ConfigError {
 }
 
 impl ConfigError {
-    pub fn new(file: impl Into<PathBuf>, field: impl Into<String>, message: impl Into<String>) -> Self {
+    pub fn new(
+        file: impl Into<PathBuf>,
+        field: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
         Self { file: file.into(), field: field.into(), message: message.into() }
     }
 }
@@ -79,7 +83,11 @@ impl Check<'_> {
         if value.is_finite() && value > 0.0 {
             Ok(())
         } else {
-            Err(ConfigError::new(self.file, field, format!("expected a finite value > 0, got {value}")))
+            Err(ConfigError::new(
+                self.file,
+                field,
+                format!("expected a finite value > 0, got {value}"),
+            ))
         }
     }
     /// `value` must be finite and ≥ 0.
@@ -87,7 +95,11 @@ impl Check<'_> {
         if value.is_finite() && value >= 0.0 {
             Ok(())
         } else {
-            Err(ConfigError::new(self.file, field, format!("expected a finite value >= 0, got {value}")))
+            Err(ConfigError::new(
+                self.file,
+                field,
+                format!("expected a finite value >= 0, got {value}"),
+            ))
         }
     }
     /// `value` must lie in `[lo, hi]`.
@@ -95,7 +107,11 @@ impl Check<'_> {
         if value.is_finite() && value >= lo && value <= hi {
             Ok(())
         } else {
-            Err(ConfigError::new(self.file, field, format!("expected a value in [{lo}, {hi}], got {value}")))
+            Err(ConfigError::new(
+                self.file,
+                field,
+                format!("expected a value in [{lo}, {hi}], got {value}"),
+            ))
         }
     }
     pub fn fail(&self, field: &str, message: impl Into<String>) -> ConfigError {

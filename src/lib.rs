@@ -16,18 +16,18 @@
 //! - [`train`]: run files, the training loop, test episodes, checkpoints and logs.
 //! - [`plot`], [`study`], [`bench`]: lap and learning plots, physics-fidelity studies, benchmarks.
 
-pub mod config;
-pub mod files;
-pub mod progress;
-pub mod track;
-pub mod vehicle;
-pub mod sim;
-pub mod telemetry;
-pub mod driver;
-pub mod render;
-pub mod env;
-pub mod ppo;
-pub mod plot;
-pub mod train;
-pub mod study;
 pub mod bench;
+pub mod config;
+pub mod driver;
+pub mod env;
+pub mod files;
+pub mod plot;
+pub mod ppo;
+pub mod progress;
+pub mod render;
+pub mod sim;
+pub mod study;
+pub mod telemetry;
+pub mod track;
+pub mod train;
+pub mod vehicle;

@@ -6,7 +6,11 @@ mod cli;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "griplimit", version, about = "A racing sandbox: Rapier multibody car, Pacejka tires, TORCS-style tracks")]
+#[command(
+    name = "griplimit",
+    version,
+    about = "A racing sandbox: Rapier multibody car, Pacejka tires, TORCS-style tracks"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -34,10 +34,21 @@ impl Progress {
         let bar = terminal.then(|| {
             let b = ProgressBar::new(total);
             let template = format!("{{bar:40}} {{pos}}/{{len}} {unit}  {{msg}}");
-            b.set_style(ProgressStyle::with_template(&template).unwrap_or_else(|_| ProgressStyle::default_bar()));
+            b.set_style(
+                ProgressStyle::with_template(&template)
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
             b
         });
-        Self { label: label.into(), unit: unit.into(), total, pos: 0, msg: String::new(), bar, last_line: None }
+        Self {
+            label: label.into(),
+            unit: unit.into(),
+            total,
+            pos: 0,
+            msg: String::new(),
+            bar,
+            last_line: None,
+        }
     }
 
     /// Moves to `pos` units done.

@@ -13,7 +13,18 @@ fn drive_oval_prints_the_lap_and_writes_telemetry() {
     let dir = std::env::temp_dir().join(format!("griplimit-cli-{}", std::process::id()));
     let csv = dir.join("oval.csv");
     let out = bin()
-        .args(["drive", "--track", "tracks/oval.toml", "--car", "configs/cars/155-dtm.toml", "--driver", "baseline", "--laps", "1", "--telemetry"])
+        .args([
+            "drive",
+            "--track",
+            "tracks/oval.toml",
+            "--car",
+            "configs/cars/155-dtm.toml",
+            "--driver",
+            "baseline",
+            "--laps",
+            "1",
+            "--telemetry",
+        ])
         .arg(&csv)
         .output()
         .unwrap();
@@ -23,24 +34,50 @@ fn drive_oval_prints_the_lap_and_writes_telemetry() {
     // stderr is not a terminal here: progress comes as plain lines, the first at the start and the
     // last at the end
     let stderr = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = stderr.lines().filter(|l| l.starts_with("drive: ") && l.contains(" m (")).collect();
-    assert!(lines.len() >= 2 && lines[0].contains("(0 %)") && lines.last().unwrap().ends_with(" done"), "{stderr}");
+    let lines: Vec<&str> =
+        stderr.lines().filter(|l| l.starts_with("drive: ") && l.contains(" m (")).collect();
+    assert!(
+        lines.len() >= 2 && lines[0].contains("(0 %)") && lines.last().unwrap().ends_with(" done"),
+        "{stderr}"
+    );
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     // the telemetry file format (docs/environment.md, "Telemetry")
     let want = "time_s,lap,s_m,distance_m,track_pos,lateral_m,heading_error_rad,speed_mps,vx_mps,vy_mps,wheel_fl_radps,wheel_fr_radps,wheel_rl_radps,wheel_rr_radps,ax_mps2,ay_mps2,steer,steer_rad,throttle,brake,gear,rpm,damage,x_m,y_m,z_m,yaw_rad,load_fl_n,load_fr_n,load_rl_n,load_rr_n,throttle_brake,pitch_rad,roll_rad,action_0,action_1,reward";
     assert_eq!(header, want.split(',').collect::<Vec<_>>());
-    for col in ["time_s", "s_m", "distance_m", "track_pos", "heading_error_rad", "speed_mps", "wheel_fl_radps", "wheel_rr_radps", "ax_mps2", "ay_mps2", "steer", "throttle", "brake", "gear", "rpm", "damage", "x_m", "y_m", "z_m"] {
+    for col in [
+        "time_s",
+        "s_m",
+        "distance_m",
+        "track_pos",
+        "heading_error_rad",
+        "speed_mps",
+        "wheel_fl_radps",
+        "wheel_rr_radps",
+        "ax_mps2",
+        "ay_mps2",
+        "steer",
+        "throttle",
+        "brake",
+        "gear",
+        "rpm",
+        "damage",
+        "x_m",
+        "y_m",
+        "z_m",
+    ] {
         assert!(header.contains(&col), "missing {col}");
     }
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> =
+        lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
     assert!(rows.len() > 300, "{} rows", rows.len());
     assert!(rows.iter().all(|r| r.len() == header.len()));
     // time advances by the control period
     assert!((rows[1][0] - rows[0][0] - 0.05).abs() < 1e-9);
     assert!(!dir.join("oval.csv.tmp").exists(), "the temporary file is renamed away");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("oval.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("oval.json")).unwrap()).unwrap();
     assert_eq!(summary["end"], "laps_done");
     assert!(summary["lap_times_s"][0].as_f64().unwrap() > 15.0);
     std::fs::remove_dir_all(&dir).ok();
@@ -51,13 +88,21 @@ fn drive_with_a_bad_track_file_fails_with_its_name() {
     let dir = std::env::temp_dir().join(format!("griplimit-bad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.toml");
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tracks/oval.toml")).unwrap().replace("radius_start_m = 60.0", "radius_start_m = -60.0");
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tracks/oval.toml"))
+        .unwrap()
+        .replace("radius_start_m = 60.0", "radius_start_m = -60.0");
     std::fs::write(&bad, text).unwrap();
     let out = bin().args(["drive", "--track"]).arg(&bad).output().unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("bad.toml") && err.contains("turn1") && err.contains("radius_start_m"), "{err}");
-    let out = bin().args(["drive", "--track", "tracks/oval.toml", "--car", "configs/cars/missing.toml"]).output().unwrap();
+    assert!(
+        err.contains("bad.toml") && err.contains("turn1") && err.contains("radius_start_m"),
+        "{err}"
+    );
+    let out = bin()
+        .args(["drive", "--track", "tracks/oval.toml", "--car", "configs/cars/missing.toml"])
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.toml"));
     std::fs::remove_dir_all(&dir).ok();
@@ -68,12 +113,18 @@ fn track_info_reports_length_and_corners() {
     let out = bin().args(["track", "--track", "tracks/brondehach.toml"]).output().unwrap();
     let s = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success());
-    assert!(s.contains("3919.3") && s.contains("clockwise") && s.contains("RRRRLLLLRRRRRRLRLR"), "{s}");
+    assert!(
+        s.contains("3919.3") && s.contains("clockwise") && s.contains("RRRRLLLLRRRRRRLRLR"),
+        "{s}"
+    );
 }
 
 #[test]
 fn drive_exits_non_zero_when_the_lap_is_not_completed() {
-    let out = bin().args(["drive", "--track", "tracks/oval.toml", "--max-lap-time-s", "5"]).output().unwrap();
+    let out = bin()
+        .args(["drive", "--track", "tracks/oval.toml", "--max-lap-time-s", "5"])
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("lap 1 not finished within 5 s"), "{err}");
@@ -82,7 +133,11 @@ fn drive_exits_non_zero_when_the_lap_is_not_completed() {
 #[test]
 fn render_writes_the_agent_and_people_views_and_an_episode_gif() {
     let dir = std::env::temp_dir().join(format!("griplimit-render-{}", std::process::id()));
-    let out = bin().args(["render", "--track", "tracks/oval.toml", "--at", "30", "--out"]).arg(&dir).output().unwrap();
+    let out = bin()
+        .args(["render", "--track", "tracks/oval.toml", "--at", "30", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     for f in ["s00030_agent.png", "s00030_agent_x4.png", "s00030_view.png"] {
         let bytes = std::fs::read(dir.join(f)).unwrap();
@@ -90,17 +145,36 @@ fn render_writes_the_agent_and_people_views_and_an_episode_gif() {
     }
     // a recorded drive, rendered every 40th step
     let csv = dir.join("drive.csv");
-    let out = bin().args(["drive", "--track", "tracks/oval.toml", "--telemetry"]).arg(&csv).output().unwrap();
+    let out = bin()
+        .args(["drive", "--track", "tracks/oval.toml", "--telemetry"])
+        .arg(&csv)
+        .output()
+        .unwrap();
     assert!(out.status.success());
-    let out = bin().args(["render", "--track", "tracks/oval.toml", "--every", "40", "--episode"]).arg(&csv).arg("--out").arg(&dir).output().unwrap();
+    let out = bin()
+        .args(["render", "--track", "tracks/oval.toml", "--every", "40", "--episode"])
+        .arg(&csv)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let gif = std::fs::read(dir.join("episode.gif")).unwrap();
     assert_eq!(&gif[..6], b"GIF89a");
-    assert!(dir.join("episode/agent_00000.png").exists() && dir.join("episode/agent_00005.png").exists());
+    assert!(
+        dir.join("episode/agent_00000.png").exists()
+            && dir.join("episode/agent_00005.png").exists()
+    );
     // a telemetry file without the pose columns is refused with the column's name
     let bad = dir.join("bad.csv");
     std::fs::write(&bad, "time_s,s_m\n0.0,1.0\n").unwrap();
-    let out = bin().args(["render", "--track", "tracks/oval.toml", "--episode"]).arg(&bad).arg("--out").arg(&dir).output().unwrap();
+    let out = bin()
+        .args(["render", "--track", "tracks/oval.toml", "--episode"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bad.csv") && err.contains("missing column"), "{err}");
@@ -112,15 +186,29 @@ fn plot_episode_and_compare_from_recorded_drives() {
     let dir = std::env::temp_dir().join(format!("griplimit-plot-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let a = dir.join("a.csv");
-    let out = bin().args(["drive", "--track", "tracks/oval.toml", "--telemetry"]).arg(&a).output().unwrap();
+    let out = bin()
+        .args(["drive", "--track", "tracks/oval.toml", "--telemetry"])
+        .arg(&a)
+        .output()
+        .unwrap();
     assert!(out.status.success());
     // a second record to compare with: a two-lap drive
     let b = dir.join("b.csv");
-    let out = bin().args(["drive", "--track", "tracks/oval.toml", "--laps", "2", "--telemetry"]).arg(&b).output().unwrap();
+    let out = bin()
+        .args(["drive", "--track", "tracks/oval.toml", "--laps", "2", "--telemetry"])
+        .arg(&b)
+        .output()
+        .unwrap();
     assert!(out.status.success());
     for ext in ["png", "svg"] {
         let p = dir.join(format!("lap.{ext}"));
-        let out = bin().args(["plot", "episode", "--track", "tracks/oval.toml", "--telemetry"]).arg(&a).arg("--out").arg(&p).output().unwrap();
+        let out = bin()
+            .args(["plot", "episode", "--track", "tracks/oval.toml", "--telemetry"])
+            .arg(&a)
+            .arg("--out")
+            .arg(&p)
+            .output()
+            .unwrap();
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         let bytes = std::fs::read(&p).unwrap();
         if ext == "png" {
@@ -128,25 +216,58 @@ fn plot_episode_and_compare_from_recorded_drives() {
             assert!(bytes.len() > 20_000, "a real plot, not an empty image");
         } else {
             let text = String::from_utf8(bytes).unwrap();
-            assert!(text.contains("<svg") && text.contains("Track position") && text.contains("g-g diagram"));
+            assert!(
+                text.contains("<svg")
+                    && text.contains("Track position")
+                    && text.contains("g-g diagram")
+            );
         }
     }
     let cmp = dir.join("cmp.svg");
-    let out = bin().args(["plot", "compare", "--telemetry"]).arg(&a).arg("--telemetry").arg(&b).args(["--name", "one lap", "--name", "two laps", "--out"]).arg(&cmp).output().unwrap();
+    let out = bin()
+        .args(["plot", "compare", "--telemetry"])
+        .arg(&a)
+        .arg("--telemetry")
+        .arg(&b)
+        .args(["--name", "one lap", "--name", "two laps", "--out"])
+        .arg(&cmp)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&cmp).unwrap();
     assert!(text.contains("Time difference to one lap") && text.contains("two laps − one lap"));
     // bad input: missing columns and an empty file name the problem
     let bad = dir.join("bad.csv");
     std::fs::write(&bad, "time_s,speed_mps\n0,1\n").unwrap();
-    let out = bin().args(["plot", "episode", "--track", "tracks/oval.toml", "--telemetry"]).arg(&bad).arg("--out").arg(dir.join("x.png")).output().unwrap();
+    let out = bin()
+        .args(["plot", "episode", "--track", "tracks/oval.toml", "--telemetry"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(dir.join("x.png"))
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("bad.csv") && err.contains("missing column") && err.contains("lap"), "{err}");
+    assert!(
+        err.contains("bad.csv") && err.contains("missing column") && err.contains("lap"),
+        "{err}"
+    );
     std::fs::write(&bad, "").unwrap();
-    let out = bin().args(["plot", "episode", "--track", "tracks/oval.toml", "--telemetry"]).arg(&bad).arg("--out").arg(dir.join("x.png")).output().unwrap();
+    let out = bin()
+        .args(["plot", "episode", "--track", "tracks/oval.toml", "--telemetry"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(dir.join("x.png"))
+        .output()
+        .unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("empty file"));
-    let out = bin().args(["plot", "compare", "--telemetry"]).arg(&a).arg("--out").arg(dir.join("x.png")).output().unwrap();
+    let out = bin()
+        .args(["plot", "compare", "--telemetry"])
+        .arg(&a)
+        .arg("--out")
+        .arg(dir.join("x.png"))
+        .output()
+        .unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("at least two"));
     std::fs::remove_dir_all(&dir).ok();
 }

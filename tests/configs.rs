@@ -2,15 +2,19 @@
 //! breaks one (a typo'd key, a bad value) fails here and not in the middle of a run.
 
 use griplimit::config::Validate;
-use griplimit::train::RunFile;
 use griplimit::sim::SimConfig;
 use griplimit::track::Track;
+use griplimit::train::RunFile;
 use griplimit::vehicle::CarSpec;
 use std::path::{Path, PathBuf};
 
 fn files(dir: &str) -> Vec<PathBuf> {
     let d = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
-    let mut v: Vec<PathBuf> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
     v.sort();
     assert!(!v.is_empty(), "no files in {}", d.display());
     v

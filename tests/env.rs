@@ -1,14 +1,15 @@
 //! The racing environment: reward, every termination reason, seeds, auto-reset, VecEnv = N envs.
 
-use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
 use griplimit::config::Validate;
+use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
 use griplimit::env::{Env, Observation, Shared, Termination, VecEnv};
 use griplimit::train::RunFile;
 use std::path::Path;
 use std::sync::Arc;
 
 fn paper() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml")).unwrap()
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
+        .unwrap()
 }
 
 /// The paper's run file with edits, on the oval unless `brondehach`.
@@ -22,7 +23,11 @@ fn state(t: String) -> String {
 }
 
 /// Runs `actions(step)` until the episode ends; returns (rewards, final info).
-fn run(env: &mut Env, max: usize, act: impl Fn(usize, &Env) -> [f64; 2]) -> (Vec<f64>, griplimit::env::Info, bool) {
+fn run(
+    env: &mut Env,
+    max: usize,
+    act: impl Fn(usize, &Env) -> [f64; 2],
+) -> (Vec<f64>, griplimit::env::Info, bool) {
     let mut rewards = Vec::new();
     for k in 0..max {
         let a = act(k, env);
@@ -46,7 +51,12 @@ fn reward_is_centreline_progress_on_a_scripted_drive() {
         let c = driver.act(&env.core.sim);
         let r = env.step([c.throttle_brake, c.steer]).unwrap();
         assert!(!r.terminated && !r.truncated);
-        assert!((r.reward - r.info.progress_m).abs() < 1e-12, "reward {} vs progress {}", r.reward, r.info.progress_m);
+        assert!(
+            (r.reward - r.info.progress_m).abs() < 1e-12,
+            "reward {} vs progress {}",
+            r.reward,
+            r.info.progress_m
+        );
         total += r.reward;
     }
     assert!((total - env.core.sim.distance_m).abs() < 1e-9);
@@ -71,7 +81,12 @@ fn finishing_the_lap_gives_the_finish_reward() {
     let sh = shared(state);
     let mut env = Env::new(sh.clone(), 1).unwrap();
     env.reset(Some(1)).unwrap();
-    let driver = std::cell::RefCell::new(BaselineDriver::new(&sh.track, &sh.car, BaselineConfig::default(), 9.81));
+    let driver = std::cell::RefCell::new(BaselineDriver::new(
+        &sh.track,
+        &sh.car,
+        BaselineConfig::default(),
+        9.81,
+    ));
     let (rewards, info, terminated) = run(&mut env, 2000, |_, e| {
         let c = driver.borrow_mut().act(&e.core.sim);
         [c.throttle_brake, c.steer]
@@ -100,7 +115,10 @@ fn leaving_the_track_turning_back_damage_backwards_and_low_progress() {
     let sh = shared(|t| state(t).replace("start_s_m = 0.0", "start_s_m = 50.0"));
     let mut core = griplimit::env::EnvCore::new(sh.clone(), 1);
     core.begin_episode(Some(1)).unwrap();
-    core.sim.reset(griplimit::sim::StartState { heading_offset_rad: 100f64.to_radians(), ..griplimit::sim::StartState::at(50.0) });
+    core.sim.reset(griplimit::sim::StartState {
+        heading_offset_rad: 100f64.to_radians(),
+        ..griplimit::sim::StartState::at(50.0)
+    });
     let (_, _, _, info) = core.physics_step([0.0, 0.0]).unwrap();
     assert_eq!(info.termination, Some(Termination::TurnedBack));
 
@@ -108,7 +126,11 @@ fn leaving_the_track_turning_back_damage_backwards_and_low_progress() {
     let sh = shared(|t| state(t).replace("off_track_limit = 1.2", "off_track_limit = 5.0"));
     let mut core = griplimit::env::EnvCore::new(sh.clone(), 1);
     core.begin_episode(Some(1)).unwrap();
-    core.sim.reset(griplimit::sim::StartState { heading_offset_rad: std::f64::consts::FRAC_PI_2 * 0.9, speed_mps: 10.0, ..griplimit::sim::StartState::at(50.0) });
+    core.sim.reset(griplimit::sim::StartState {
+        heading_offset_rad: std::f64::consts::FRAC_PI_2 * 0.9,
+        speed_mps: 10.0,
+        ..griplimit::sim::StartState::at(50.0)
+    });
     let mut term = None;
     for _ in 0..100 {
         let (_, done, _, info) = core.physics_step([0.0, 0.0]).unwrap();
@@ -122,7 +144,10 @@ fn leaving_the_track_turning_back_damage_backwards_and_low_progress() {
     // backwards: rolling backwards along the track
     let mut core = griplimit::env::EnvCore::new(shared(state), 1);
     core.begin_episode(Some(1)).unwrap();
-    core.sim.reset(griplimit::sim::StartState { speed_mps: -3.0, ..griplimit::sim::StartState::at(50.0) });
+    core.sim.reset(griplimit::sim::StartState {
+        speed_mps: -3.0,
+        ..griplimit::sim::StartState::at(50.0)
+    });
     let (r, done, _, info) = core.physics_step([0.0, 0.0]).unwrap();
     assert!(done);
     assert_eq!(info.termination, Some(Termination::Backwards));
@@ -138,7 +163,8 @@ fn leaving_the_track_turning_back_damage_backwards_and_low_progress() {
 
 #[test]
 fn truncation_after_max_steps() {
-    let mut env = Env::new(shared(|t| state(t).replace("max_steps = 6000", "max_steps = 30")), 1).unwrap();
+    let mut env =
+        Env::new(shared(|t| state(t).replace("max_steps = 6000", "max_steps = 30")), 1).unwrap();
     env.reset(Some(1)).unwrap();
     let (rw, info, terminated) = run(&mut env, 100, |_, _| [0.3, 0.0]);
     assert!(!terminated);
@@ -148,7 +174,8 @@ fn truncation_after_max_steps() {
 }
 
 fn random_start(t: String) -> String {
-    t.replace("start = \"line\"", "start = \"random\"").replace("start_speed_mps = 0.0", "start_speed_mps = 20.0")
+    t.replace("start = \"line\"", "start = \"random\"")
+        .replace("start_speed_mps = 0.0", "start_speed_mps = 20.0")
 }
 
 #[test]
@@ -230,11 +257,17 @@ fn vec_env_of_n_equals_n_single_envs() {
     for threads in [2, 3] {
         let mut v = VecEnv::new(sh.clone(), n, threads).unwrap();
         let first = v.reset(100).unwrap();
-        let mut vec_trace: Vec<Trace> = (0..n).map(|i| vec![(first[i].0.clone(), 0.0, false, None)]).collect();
+        let mut vec_trace: Vec<Trace> =
+            (0..n).map(|i| vec![(first[i].0.clone(), 0.0, false, None)]).collect();
         for k in 0..40 {
             let a: Vec<[f64; 2]> = (0..n).map(|i| acts(k, i)).collect();
             for (i, r) in v.step(&a).unwrap().into_iter().enumerate() {
-                vec_trace[i].push((r.observation, r.reward, r.truncated || r.terminated, r.info.final_observation));
+                vec_trace[i].push((
+                    r.observation,
+                    r.reward,
+                    r.truncated || r.terminated,
+                    r.info.final_observation,
+                ));
             }
         }
         traces.push(vec_trace);
@@ -248,7 +281,11 @@ fn vec_env_of_n_equals_n_single_envs() {
             let r = env.step(acts(k, i)).unwrap();
             let done = r.truncated || r.terminated;
             ends += done as usize;
-            let (obs, fin) = if done { (env.reset(None).unwrap().0, Some(r.observation)) } else { (r.observation, None) };
+            let (obs, fin) = if done {
+                (env.reset(None).unwrap().0, Some(r.observation))
+            } else {
+                (r.observation, None)
+            };
             trace.push((obs, r.reward, done, fin));
         }
         for t in &traces {
@@ -273,11 +310,26 @@ fn time_difference_reward_against_the_reference_lap() {
 
 #[test]
 fn run_file_errors_name_the_field() {
-    let e = RunFile::from_toml_str(&paper().replace("frame_stack = 4", "frame_stack = 0"), Path::new("configs/train/bad.toml")).unwrap_err().to_string();
+    let e = RunFile::from_toml_str(
+        &paper().replace("frame_stack = 4", "frame_stack = 0"),
+        Path::new("configs/train/bad.toml"),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("bad.toml") && e.contains("env.frame_stack"), "{e}");
-    let e = RunFile::from_toml_str(&paper().replace("[reward]", "[reward]\nbonus = 3"), Path::new("x.toml")).unwrap_err().to_string();
+    let e = RunFile::from_toml_str(
+        &paper().replace("[reward]", "[reward]\nbonus = 3"),
+        Path::new("x.toml"),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("unknown field") && e.contains("bonus"), "{e}");
-    let e = RunFile::from_toml_str(&paper().replace("observation = \"pixels\"", "observation = \"lidar\""), Path::new("x.toml")).unwrap_err().to_string();
+    let e = RunFile::from_toml_str(
+        &paper().replace("observation = \"pixels\"", "observation = \"lidar\""),
+        Path::new("x.toml"),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("lidar"), "{e}");
 }
 
@@ -293,7 +345,9 @@ fn episodes_are_recorded_as_csv_and_json() {
     let header = csv.lines().next().unwrap();
     assert!(header.ends_with("action_0,action_1,reward"), "{header}");
     assert_eq!(csv.lines().count(), 21);
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("episode_00000.json")).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("episode_00000.json")).unwrap())
+            .unwrap();
     assert_eq!(json["truncated"], true);
     assert!(json["termination"].is_null());
     assert_eq!(json["steps"], 20);
@@ -311,18 +365,47 @@ fn a_car_that_stops_is_only_truncated_unless_the_stall_rule_is_on() {
     let mut paper_env = Env::new(shared(standing), 1).unwrap();
     paper_env.reset(Some(3)).unwrap();
     let (rewards, info, terminated) = run(&mut paper_env, 800, drive_then_stop);
-    assert!(!terminated && rewards.len() == 700, "the paper's rules, past their 500 steps: {:?}", info.termination);
-    assert!(info.sample.speed_mps < 0.5 && info.episode.as_ref().unwrap().episode_return > 0.0, "{:?}", info.episode);
+    assert!(
+        !terminated && rewards.len() == 700,
+        "the paper's rules, past their 500 steps: {:?}",
+        info.termination
+    );
+    assert!(
+        info.sample.speed_mps < 0.5 && info.episode.as_ref().unwrap().episode_return > 0.0,
+        "{:?}",
+        info.episode
+    );
     // with the stall rule: 40 steps (2 s) below 1 m/s end it as low progress, with its reward
-    let stall = |t: String| standing(t).replace("low_progress_steps = 500", "low_progress_steps = 500\nstall_speed_mps = 1.0\nstall_steps = 40");
+    let stall = |t: String| {
+        standing(t).replace(
+            "low_progress_steps = 500",
+            "low_progress_steps = 500\nstall_speed_mps = 1.0\nstall_steps = 40",
+        )
+    };
     let sh = shared(stall);
     let mut env = Env::new(sh.clone(), 1).unwrap();
     env.reset(Some(3)).unwrap();
     let (rewards, info, terminated) = run(&mut env, 800, drive_then_stop);
-    assert!(terminated && info.termination == Some(Termination::LowProgress), "{:?}", info.termination);
+    assert!(
+        terminated && info.termination == Some(Termination::LowProgress),
+        "{:?}",
+        info.termination
+    );
     assert!(rewards.len() > 140 && rewards.len() < 400, "ended after {} steps", rewards.len());
-    assert!((rewards.last().unwrap() - sh.reward.low_progress).abs() < 1.0, "last reward {}", rewards.last().unwrap());
+    assert!(
+        (rewards.last().unwrap() - sh.reward.low_progress).abs() < 1.0,
+        "last reward {}",
+        rewards.last().unwrap()
+    );
     // set half of it: an error naming both keys
-    let e = RunFile::from_toml_str(&paper().replace("low_progress_steps = 500", "low_progress_steps = 500\nstall_steps = 40"), Path::new("configs/train/bad.toml")).unwrap_err().to_string();
-    assert!(e.contains("bad.toml") && e.contains("reward.stall_speed_mps") && e.contains("stall_steps"), "{e}");
+    let e = RunFile::from_toml_str(
+        &paper().replace("low_progress_steps = 500", "low_progress_steps = 500\nstall_steps = 40"),
+        Path::new("configs/train/bad.toml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("bad.toml") && e.contains("reward.stall_speed_mps") && e.contains("stall_steps"),
+        "{e}"
+    );
 }

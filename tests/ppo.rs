@@ -1,19 +1,21 @@
 //! The burn learner: the clipped losses against hand-computed values, a checkpoint round trip, and
 //! PPO solving a small continuous-control task within a test's time.
 
-use griplimit::config::Validate;
 use burn::tensor::{Tensor, TensorData};
-use griplimit::train::RunFile;
+use griplimit::config::Validate;
 use griplimit::ppo::gae::gae;
 use griplimit::ppo::model::{BurnLearner, MlpPolicy, gaussian_logp, ppo_loss};
-use griplimit::ppo::{Learner, Minibatch};
 use griplimit::ppo::{BackendKind, PpoConfig};
+use griplimit::ppo::{Learner, Minibatch};
+use griplimit::train::RunFile;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 
 fn cfg() -> PpoConfig {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml")).unwrap();
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
+            .unwrap();
     RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap().ppo
 }
 
@@ -33,7 +35,15 @@ fn clipped_losses_match_hand_computed_values(bk: BackendKind) {
     let adv = [1.0f32, -2.0];
     let ret = [0.0f32, 1.0];
     let old_v = [0.5f32, 0.5];
-    let mb = Minibatch { obs: &[], n: 2, actions: &actions, old_logp: &old, advantages: &adv, returns: &ret, old_values: &old_v };
+    let mb = Minibatch {
+        obs: &[],
+        n: 2,
+        actions: &actions,
+        old_logp: &old,
+        advantages: &adv,
+        returns: &ret,
+        old_values: &old_v,
+    };
     let (loss, st) = ppo_loss(mean, log_std, value, &mb, &c, &dev);
     // policy: sample 0 ratio 1.6487 clipped to 1.2 (A > 0): max(−1.6487, −1.2) = −1.2
     //         sample 1 ratio 0.9048 (inside): max(1.8097, 1.8097) = 1.8097 → mean 0.30484
@@ -62,16 +72,28 @@ fn checkpoint_round_trip_gives_the_same_actions(bk: BackendKind) {
     let obs: Vec<f32> = (0..15).map(|i| (i as f32 * 0.37).sin()).collect();
     // train a little so the state is not the initial one
     let acts = vec![[0.3f32, -0.2]; 3];
-    let mb = Minibatch { obs: &obs, n: 3, actions: &acts, old_logp: &[-2.0; 3], advantages: &[1.0, -1.0, 0.5], returns: &[1.0, 0.0, 0.5], old_values: &[0.0; 3] };
+    let mb = Minibatch {
+        obs: &obs,
+        n: 3,
+        actions: &acts,
+        old_logp: &[-2.0; 3],
+        advantages: &[1.0, -1.0, 0.5],
+        returns: &[1.0, 0.0, 0.5],
+        old_values: &[0.0; 3],
+    };
     a.update(&mb, 1e-3);
-    let dir = std::env::temp_dir().join(format!("griplimit-ck-{}-{}", bk.name(), std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("griplimit-ck-{}-{}", bk.name(), std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     a.save(&dir).unwrap();
     let mut c2 = c.clone();
     c2.seed = 99; // a differently initialised network
     let mut b = BurnLearner::new(&c2, bk, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d)).unwrap();
     let mut r = ChaCha8Rng::seed_from_u64(1);
-    assert_ne!(a.act(&obs, 3, &mut r.clone(), true).actions, b.act(&obs, 3, &mut r.clone(), true).actions);
+    assert_ne!(
+        a.act(&obs, 3, &mut r.clone(), true).actions,
+        b.act(&obs, 3, &mut r.clone(), true).actions
+    );
     b.load(&dir).unwrap();
     let (x, y) = (a.act(&obs, 3, &mut r.clone(), false), b.act(&obs, 3, &mut r, false));
     assert_eq!(x.actions, y.actions);
@@ -101,11 +123,17 @@ fn ppo_solves_a_small_continuous_control_task(bk: BackendKind) {
     c.minibatch_size = 256;
     let n_envs = 16;
     let n_steps = 64;
-    let mut learner = BurnLearner::new(&c, bk, 2, |d| MlpPolicy::new(2, &[32, 32], -0.5, d)).unwrap();
+    let mut learner =
+        BurnLearner::new(&c, bk, 2, |d| MlpPolicy::new(2, &[32, 32], -0.5, d)).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     use rand::Rng;
-    let mut env = PointMass { x: (0..n_envs).map(|_| rng.random_range(-1.0..1.0)).collect(), t: vec![0; n_envs] };
-    let obs_of = |e: &PointMass| -> Vec<f32> { e.x.iter().zip(&e.t).flat_map(|(&x, &t)| [x, t as f32 / 40.0]).collect() };
+    let mut env = PointMass {
+        x: (0..n_envs).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        t: vec![0; n_envs],
+    };
+    let obs_of = |e: &PointMass| -> Vec<f32> {
+        e.x.iter().zip(&e.t).flat_map(|(&x, &t)| [x, t as f32 / 40.0]).collect()
+    };
     let eval = |l: &mut BurnLearner<MlpPolicy>| {
         // mean |x| over the second half of deterministic episodes from ±1
         let mut total = 0.0;
@@ -124,7 +152,8 @@ fn ppo_solves_a_small_continuous_control_task(bk: BackendKind) {
     };
     let before = eval(&mut learner);
     for _update in 0..40 {
-        let (mut b_obs, mut b_act, mut b_logp, mut b_val, mut b_rew, mut b_done) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut b_obs, mut b_act, mut b_logp, mut b_val, mut b_rew, mut b_done) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for _ in 0..n_steps {
             let o = obs_of(&env);
             let a = learner.act(&o, n_envs, &mut rng, false);
@@ -152,22 +181,37 @@ fn ppo_solves_a_small_continuous_control_task(bk: BackendKind) {
             use rand::seq::SliceRandom;
             idx.shuffle(&mut rng);
             for chunk in idx.chunks(c.minibatch_size) {
-                let obs: Vec<f32> = chunk.iter().flat_map(|&i| [b_obs[2 * i], b_obs[2 * i + 1]]).collect();
+                let obs: Vec<f32> =
+                    chunk.iter().flat_map(|&i| [b_obs[2 * i], b_obs[2 * i + 1]]).collect();
                 let pick = |v: &[f32]| chunk.iter().map(|&i| v[i]).collect::<Vec<f32>>();
                 let acts: Vec<[f32; 2]> = chunk.iter().map(|&i| b_act[i]).collect();
-                let mb = Minibatch { obs: &obs, n: chunk.len(), actions: &acts, old_logp: &pick(&b_logp), advantages: &pick(&adv), returns: &pick(&ret), old_values: &pick(&b_val) };
+                let mb = Minibatch {
+                    obs: &obs,
+                    n: chunk.len(),
+                    actions: &acts,
+                    old_logp: &pick(&b_logp),
+                    advantages: &pick(&adv),
+                    returns: &pick(&ret),
+                    old_values: &pick(&b_val),
+                };
                 learner.update(&mb, c.lr_start);
             }
         }
     }
     let after = eval(&mut learner);
-    assert!(after < 0.1 && after < 0.3 * before, "mean |x| in the second half: before {before}, after {after}");
+    assert!(
+        after < 0.1 && after < 0.3 * before,
+        "mean |x| in the second half: before {before}, after {after}"
+    );
 }
 
 fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value(bk: BackendKind) {
     use griplimit::ppo::model::{CnnPolicy, PolicyNet};
     let c = cfg();
-    let mut l = BurnLearner::new(&c, bk, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, bk.prefers_space_to_depth(), d)).unwrap();
+    let mut l = BurnLearner::new(&c, bk, 4 * 84 * 84, |d| {
+        CnnPolicy::new(4, 84, 84, 0.0, bk.prefers_space_to_depth(), d)
+    })
+    .unwrap();
     let obs: Vec<f32> = (0..2 * 4 * 84 * 84).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
     let mut r = ChaCha8Rng::seed_from_u64(0);
     let a = l.act(&obs, 2, &mut r, true);
@@ -179,7 +223,15 @@ fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value(bk: BackendKind) {
     assert_ne!(a.values[0], a.values[1]);
     // one update runs and changes the policy
     let acts = vec![[0.5f32, -0.5]; 2];
-    let mb = Minibatch { obs: &obs, n: 2, actions: &acts, old_logp: &[-2.0, -2.0], advantages: &[1.0, -1.0], returns: &[1.0, 0.0], old_values: &[0.0, 0.0] };
+    let mb = Minibatch {
+        obs: &obs,
+        n: 2,
+        actions: &acts,
+        old_logp: &[-2.0, -2.0],
+        advantages: &[1.0, -1.0],
+        returns: &[1.0, 0.0],
+        old_values: &[0.0, 0.0],
+    };
     l.update(&mb, 1e-3);
     assert_ne!(l.act(&obs, 2, &mut r, true).actions, a.actions);
     let _ = l.model.log_std();
@@ -221,21 +273,41 @@ on_backend!(tch_cpu, BackendKind::TchCpu);
 fn a_libtorch_checkpoint_loads_on_flex() {
     use griplimit::ppo::model::CnnPolicy;
     let c = cfg();
-    let mut a = BurnLearner::new(&c, BackendKind::TchCpu, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, false, d)).unwrap();
+    let mut a = BurnLearner::new(&c, BackendKind::TchCpu, 4 * 84 * 84, |d| {
+        CnnPolicy::new(4, 84, 84, 0.0, false, d)
+    })
+    .unwrap();
     let obs: Vec<f32> = (0..2 * 4 * 84 * 84).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
     let acts = vec![[0.5f32, -0.5]; 2];
-    let mb = Minibatch { obs: &obs, n: 2, actions: &acts, old_logp: &[-2.0, -2.0], advantages: &[1.0, -1.0], returns: &[1.0, 0.0], old_values: &[0.0, 0.0] };
+    let mb = Minibatch {
+        obs: &obs,
+        n: 2,
+        actions: &acts,
+        old_logp: &[-2.0, -2.0],
+        advantages: &[1.0, -1.0],
+        returns: &[1.0, 0.0],
+        old_values: &[0.0, 0.0],
+    };
     a.update(&mb, 1e-3);
     let dir = std::env::temp_dir().join(format!("griplimit-ck-cross-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     a.save(&dir).unwrap();
     let mut c2 = c.clone();
     c2.seed = 7;
-    let mut f = BurnLearner::new(&c2, BackendKind::Flex, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, true, d)).unwrap();
+    let mut f = BurnLearner::new(&c2, BackendKind::Flex, 4 * 84 * 84, |d| {
+        CnnPolicy::new(4, 84, 84, 0.0, true, d)
+    })
+    .unwrap();
     f.load(&dir).unwrap();
     let mut r = ChaCha8Rng::seed_from_u64(0);
     let (x, y) = (a.act(&obs, 2, &mut r.clone(), true), f.act(&obs, 2, &mut r, true));
-    for (p, q) in x.actions.iter().flatten().zip(y.actions.iter().flatten()).chain(x.values.iter().zip(&y.values)) {
+    for (p, q) in x
+        .actions
+        .iter()
+        .flatten()
+        .zip(y.actions.iter().flatten())
+        .chain(x.values.iter().zip(&y.values))
+    {
         assert!((p - q).abs() < 1e-4, "libtorch {p} vs flex {q}");
     }
     std::fs::remove_dir_all(&dir).ok();
@@ -255,7 +327,10 @@ fn libtorch_trunk_gradients_equal_burn_autodiff() {
     struct Collect<'a>(&'a GradientsParams, Vec<Vec<f32>>);
     impl ModuleVisitor for Collect<'_> {
         fn visit_float<const D: usize>(&mut self, p: &Param<Tensor<D>>) {
-            let g = self.0.get::<D>(p.id).unwrap_or_else(|| panic!("no gradient for the parameter {:?}", p.id));
+            let g = self
+                .0
+                .get::<D>(p.id)
+                .unwrap_or_else(|| panic!("no gradient for the parameter {:?}", p.id));
             self.1.push(g.into_data().try_into_vec::<f32>().unwrap());
         }
     }
@@ -263,11 +338,32 @@ fn libtorch_trunk_gradients_equal_burn_autodiff() {
     let n = 37;
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let obs: Vec<f32> = (0..n * 4 * 84 * 84).map(|_| rng.random::<u8>() as f32 / 255.0).collect();
-    let acts: Vec<[f32; 2]> = (0..n).map(|_| [rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5)]).collect();
-    let col = |rng: &mut ChaCha8Rng, lo: f32, hi: f32| (0..n).map(|_| rng.random_range(lo..hi)).collect::<Vec<f32>>();
-    let (logp, adv, ret, val) = (col(&mut rng, -3.0, -1.0), col(&mut rng, -2.0, 2.0), col(&mut rng, -1.0, 1.0), col(&mut rng, -1.0, 1.0));
-    let mb = Minibatch { obs: &obs, n, actions: &acts, old_logp: &logp, advantages: &adv, returns: &ret, old_values: &val };
-    let make = |native: bool| BurnLearner::new(&c, BackendKind::TchCpu, 4 * 84 * 84, |d| CnnPolicy::new(4, 84, 84, 0.0, false, d).with_native_trunk(native)).unwrap();
+    let acts: Vec<[f32; 2]> =
+        (0..n).map(|_| [rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5)]).collect();
+    let col = |rng: &mut ChaCha8Rng, lo: f32, hi: f32| {
+        (0..n).map(|_| rng.random_range(lo..hi)).collect::<Vec<f32>>()
+    };
+    let (logp, adv, ret, val) = (
+        col(&mut rng, -3.0, -1.0),
+        col(&mut rng, -2.0, 2.0),
+        col(&mut rng, -1.0, 1.0),
+        col(&mut rng, -1.0, 1.0),
+    );
+    let mb = Minibatch {
+        obs: &obs,
+        n,
+        actions: &acts,
+        old_logp: &logp,
+        advantages: &adv,
+        returns: &ret,
+        old_values: &val,
+    };
+    let make = |native: bool| {
+        BurnLearner::new(&c, BackendKind::TchCpu, 4 * 84 * 84, |d| {
+            CnnPolicy::new(4, 84, 84, 0.0, false, d).with_native_trunk(native)
+        })
+        .unwrap()
+    };
     // the device's random stream is shared by the tests that run at the same time, so the second
     // and third network take the first one's parameters from a checkpoint instead of from the seed
     let dir = std::env::temp_dir().join(format!("griplimit-trunk-{}", std::process::id()));
@@ -292,16 +388,32 @@ fn libtorch_trunk_gradients_equal_burn_autodiff() {
             let scale = y.iter().fold(0f32, |m, v| m.max(v.abs()));
             assert!(scale > 0.0, "parameter {k}: an all-zero gradient proves nothing");
             let err = x.iter().zip(y).fold(0f32, |m, (p, q)| m.max((p - q).abs())) / scale;
-            assert!(err < 1e-4, "parameter {k}: largest difference {err} of its largest gradient {scale}");
+            assert!(
+                err < 1e-4,
+                "parameter {k}: largest difference {err} of its largest gradient {scale}"
+            );
         }
-        for (x, y) in [(sa.policy_loss, sb.policy_loss), (sa.value_loss, sb.value_loss), (sa.entropy, sb.entropy), (sa.approx_kl, sb.approx_kl)] {
+        for (x, y) in [
+            (sa.policy_loss, sb.policy_loss),
+            (sa.value_loss, sb.value_loss),
+            (sa.entropy, sb.entropy),
+            (sa.approx_kl, sb.approx_kl),
+        ] {
             assert!((x - y).abs() <= 1e-5 * (1.0 + y.abs()), "{x} vs {y}");
         }
     };
     compare(&mb);
     // a smaller minibatch after a larger one (the input buffer is reused in part)
     let k = 20;
-    compare(&Minibatch { obs: &obs[..k * 4 * 84 * 84], n: k, actions: &acts[..k], old_logp: &logp[..k], advantages: &adv[..k], returns: &ret[..k], old_values: &val[..k] });
+    compare(&Minibatch {
+        obs: &obs[..k * 4 * 84 * 84],
+        n: k,
+        actions: &acts[..k],
+        old_logp: &logp[..k],
+        advantages: &adv[..k],
+        returns: &ret[..k],
+        old_values: &val[..k],
+    });
     // and training through it is reproducible bit for bit: two equal learners, two steps each
     let mut a = a;
     for l in [&mut a, &mut c] {
@@ -329,7 +441,10 @@ fn space_to_depth_computes_the_same_first_layer() {
         let (m2, v2) = net.clone().with_space_to_depth(false).forward(x());
         let flat = |t: Tensor<2>| t.into_data().try_into_vec::<f32>().unwrap();
         let (a, b) = ([flat(m1), flat(v1)].concat(), [flat(m2), flat(v2)].concat());
-        assert!(a.iter().zip(&b).all(|(p, q)| (p - q).abs() <= 1e-5 * (1.0 + q.abs())), "{a:?} vs {b:?}");
+        assert!(
+            a.iter().zip(&b).all(|(p, q)| (p - q).abs() <= 1e-5 * (1.0 + q.abs())),
+            "{a:?} vs {b:?}"
+        );
         assert!(a.iter().any(|v| v.abs() > 1e-4), "outputs are not all zero");
     }
 }

@@ -23,7 +23,15 @@ fn gae_matches_a_hand_computed_example() {
 #[test]
 fn gae_keeps_environments_apart() {
     // two envs interleaved step-major: each equals its own single-env result
-    let (adv, _) = gae(&[1.0, 5.0, 0.0, 6.0, 2.0, 7.0], &[0.5, 1.0, 0.4, 2.0, 0.3, 3.0], &[0.0, 0.0, 1.0, 0.0, 0.0, 1.0], &[0.7, 9.0], 2, 0.9, 0.8);
+    let (adv, _) = gae(
+        &[1.0, 5.0, 0.0, 6.0, 2.0, 7.0],
+        &[0.5, 1.0, 0.4, 2.0, 0.3, 3.0],
+        &[0.0, 0.0, 1.0, 0.0, 0.0, 1.0],
+        &[0.7, 9.0],
+        2,
+        0.9,
+        0.8,
+    );
     let (a0, _) = gae(&[1.0, 0.0, 2.0], &[0.5, 0.4, 0.3], &[0.0, 1.0, 0.0], &[0.7], 1, 0.9, 0.8);
     let (a1, _) = gae(&[5.0, 6.0, 7.0], &[1.0, 2.0, 3.0], &[0.0, 0.0, 1.0], &[9.0], 1, 0.9, 0.8);
     for t in 0..3 {
@@ -56,7 +64,8 @@ fn tensorboard_events_round_trip() {
     let files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
     assert_eq!(files.len(), 1);
     let ev = read_scalars(&files[0]).unwrap();
-    let ret: Vec<(u64, f32)> = ev.iter().filter(|e| e.1 == "charts/episodic_return").map(|e| (e.0, e.2)).collect();
+    let ret: Vec<(u64, f32)> =
+        ev.iter().filter(|e| e.1 == "charts/episodic_return").map(|e| (e.0, e.2)).collect();
     assert_eq!(ret, vec![(10, 1.5), (20, 2.5), (30, 3.5)]);
     // a flipped byte is detected
     let mut bytes = std::fs::read(&files[0]).unwrap();

@@ -40,7 +40,8 @@ fn road_centroid(img: &[u8]) -> (f64, f64) {
 fn agent_frames_are_84x84_gray_and_batched() {
     let (t, c) = setup();
     let mut r = Renderer::new(&t, RenderConfig::agent(4)).unwrap();
-    let poses: Vec<_> = [40.0, 500.0, 1200.0].iter().map(|&s| pose(&t, &c, StartState::at(s))).collect();
+    let poses: Vec<_> =
+        [40.0, 500.0, 1200.0].iter().map(|&s| pose(&t, &c, StartState::at(s))).collect();
     let one = r.render(&poses[..1]).unwrap();
     assert_eq!(one.len(), 84 * 84);
     let three = r.render(&poses).unwrap();
@@ -78,13 +79,17 @@ fn road_is_in_the_lower_middle_and_shifts_with_offset_and_yaw() {
     // the sky is at the top
     assert!(centre[..84 * 10].iter().all(|&v| v > 150), "top rows are not sky");
     // car 3 m to the left: the road moves right in the image
-    let left = r.render(&[pose(&t, &c, StartState { lateral_m: 3.0, ..StartState::at(20.0) })]).unwrap();
+    let left =
+        r.render(&[pose(&t, &c, StartState { lateral_m: 3.0, ..StartState::at(20.0) })]).unwrap();
     let (xl, _) = road_centroid(&left);
     assert!(xl > x0 + 2.0, "offset left: centroid {xl} vs {x0}");
-    let right = r.render(&[pose(&t, &c, StartState { lateral_m: -3.0, ..StartState::at(20.0) })]).unwrap();
+    let right =
+        r.render(&[pose(&t, &c, StartState { lateral_m: -3.0, ..StartState::at(20.0) })]).unwrap();
     assert!(road_centroid(&right).0 < x0 - 2.0);
     // car yawed left: the road moves right
-    let yawed = r.render(&[pose(&t, &c, StartState { heading_offset_rad: 0.15, ..StartState::at(20.0) })]).unwrap();
+    let yawed = r
+        .render(&[pose(&t, &c, StartState { heading_offset_rad: 0.15, ..StartState::at(20.0) })])
+        .unwrap();
     let (xy, _) = road_centroid(&yawed);
     assert!(xy > x0 + 2.0, "yawed left: centroid {xy} vs {x0}");
 }
@@ -92,20 +97,27 @@ fn road_is_in_the_lower_middle_and_shifts_with_offset_and_yaw() {
 #[test]
 fn rgb_frames_have_three_channels() {
     let (t, c) = setup();
-    let cfg = RenderConfig { width: 64, height: 48, format: ImageFormat::Rgb, ..RenderConfig::agent(1) };
+    let cfg =
+        RenderConfig { width: 64, height: 48, format: ImageFormat::Rgb, ..RenderConfig::agent(1) };
     let mut r = Renderer::new(&t, cfg).unwrap();
     let img = r.render(&[pose(&t, &c, StartState::at(20.0))]).unwrap();
     assert_eq!(img.len(), 64 * 48 * 3);
     // sky is blue-ish: blue channel above red at the top-left pixel
     assert!(img[2] > img[0]);
     // grass somewhere: green dominant pixels exist
-    assert!(img.chunks_exact(3).any(|p| p[1] as i32 > p[0] as i32 + 40 && p[1] as i32 > p[2] as i32 + 40));
+    assert!(
+        img.chunks_exact(3)
+            .any(|p| p[1] as i32 > p[0] as i32 + 40 && p[1] as i32 > p[2] as i32 + 40)
+    );
 }
 
 #[test]
 fn bad_render_configs_are_errors() {
     let (t, _) = setup();
-    let e = Renderer::new(&t, RenderConfig { width: 0, ..RenderConfig::agent(1) }).err().unwrap().to_string();
+    let e = Renderer::new(&t, RenderConfig { width: 0, ..RenderConfig::agent(1) })
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("width"), "{e}");
     let e = Renderer::new(&t, RenderConfig::agent(0)).err().unwrap().to_string();
     assert!(e.contains("max_batch"), "{e}");
@@ -116,9 +128,12 @@ fn the_agents_gray_view_is_the_luma_of_the_colour_view() {
     // the gray pipeline shades in luma with its own (fewer) varyings; it must show the same scene
     let (t, c) = setup();
     let mut gray = Renderer::new(&t, RenderConfig::agent(3)).unwrap();
-    let mut rgb = Renderer::new(&t, RenderConfig { format: ImageFormat::Rgb, ..RenderConfig::agent(3) }).unwrap();
+    let mut rgb =
+        Renderer::new(&t, RenderConfig { format: ImageFormat::Rgb, ..RenderConfig::agent(3) })
+            .unwrap();
     // a straight, a bend with kerbs, a spot with roadside boards and trees
-    let poses: Vec<_> = [20.0, 640.0, 2410.0].iter().map(|&s| pose(&t, &c, StartState::at(s))).collect();
+    let poses: Vec<_> =
+        [20.0, 640.0, 2410.0].iter().map(|&s| pose(&t, &c, StartState::at(s))).collect();
     let g = gray.render(&poses).unwrap();
     let col = rgb.render(&poses).unwrap();
     let mut worst = 0i32;

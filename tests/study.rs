@@ -20,7 +20,12 @@ fn skidpad_maximum_agrees_with_the_tire_layer() {
     // outer tires, whose friction coefficient falls with load (pDy2 = −0.1), and a steady state must
     // stay short of the peak. With this car's roll stiffness distribution the loss is 10–20 %.
     let ratio = max.ay_mps2 / max.ay_theory_mps2;
-    assert!(ratio > 0.78 && ratio <= 1.0, "ay {} vs bound {} ({ratio})", max.ay_mps2, max.ay_theory_mps2);
+    assert!(
+        ratio > 0.78 && ratio <= 1.0,
+        "ay {} vs bound {} ({ratio})",
+        max.ay_mps2,
+        max.ay_theory_mps2
+    );
     // at low lateral acceleration the steer angle is the Ackermann angle L/R
     let low = pts[0];
     let ack = 2.55 / 100.0;
@@ -43,7 +48,11 @@ fn braking_deceleration_agrees_with_the_tire_layer() {
         // ABS holds the tires near their peak: the peak deceleration reaches 85–105 % of the bound
         // μx(F̄z)·(mg + downforce)/m at the start speed (drag adds a little, weight transfer takes a little)
         let bound = env.ax_max(v0, 0.0);
-        assert!(abs.peak_decel_mps2 > 0.85 * bound && abs.peak_decel_mps2 < 1.05 * bound, "{kmh}: {} vs {bound}", abs.peak_decel_mps2);
+        assert!(
+            abs.peak_decel_mps2 > 0.85 * bound && abs.peak_decel_mps2 < 1.05 * bound,
+            "{kmh}: {} vs {bound}",
+            abs.peak_decel_mps2
+        );
         assert_eq!(abs.lock_events, 0);
         assert!(locked.lock_events > 0 && locked.distance_m > abs.distance_m);
         // the stop is no shorter than the QSS-ideal braking distance with the same envelope
@@ -60,7 +69,11 @@ fn qss_cornering_speed_is_the_analytic_one() {
     let res = qss::solve(&path, &env, 100.0);
     // on a constant radius of 100 m the QSS speed is where v²/R = μy(Fz(v))·(g + c·v²/m)
     let m = c.total_mass_kg();
-    let f = |v: f64| v * v / 100.0 - c.tire.pacejka.peak_mu_y((m * 9.81 + env.c_down() * v * v) / 4.0, 1.1) * (9.81 + env.c_down() * v * v / m);
+    let f = |v: f64| {
+        v * v / 100.0
+            - c.tire.pacejka.peak_mu_y((m * 9.81 + env.c_down() * v * v) / 4.0, 1.1)
+                * (9.81 + env.c_down() * v * v / m)
+    };
     let (mut lo, mut hi) = (1.0, 100.0);
     for _ in 0..100 {
         let mid = 0.5 * (lo + hi);
@@ -81,7 +94,12 @@ fn racing_line_is_faster_and_stays_on_the_road() {
     let cl = qss::solve(&qss::centreline(&t, 2.5), &env, vcap);
     let line = qss::min_curvature_line(&t, 5.0, 1.25, 20_000);
     let rl = qss::solve(&line, &env, vcap);
-    assert!(rl.lap_time_s < 0.95 * cl.lap_time_s, "line {} vs centreline {}", rl.lap_time_s, cl.lap_time_s);
+    assert!(
+        rl.lap_time_s < 0.95 * cl.lap_time_s,
+        "line {} vs centreline {}",
+        rl.lap_time_s,
+        cl.lap_time_s
+    );
     for (i, d) in line.offset_m.iter().enumerate() {
         let hw = t.frame(line.track_s_m[i]).half_width_m;
         assert!(d.abs() <= hw - 1.25 + 1e-9);
@@ -94,7 +112,12 @@ fn racing_line_is_faster_and_stays_on_the_road() {
 fn without_tire_forces_and_drag_the_car_coasts_at_constant_speed() {
     let mut c = car();
     c.aero.drag_area_m2 = 0.0;
-    let mut sim = Sim::new(track("dragstrip"), &c, SimConfig::default(), StartState { speed_mps: 30.0, ..StartState::at(100.0) });
+    let mut sim = Sim::new(
+        track("dragstrip"),
+        &c,
+        SimConfig::default(),
+        StartState { speed_mps: 30.0, ..StartState::at(100.0) },
+    );
     sim.car.planar_tire_forces = false;
     for _ in 0..10 {
         sim.step(Controls::default());
@@ -113,11 +136,15 @@ fn coasting_down_a_grade_gains_the_energy_of_the_drop() {
     let text = std::fs::read_to_string(root("tracks/oval.toml"))
         .unwrap()
         .replacen("length_m = 150.0\n", "length_m = 150.0\ngrade_pct = -6.0\n", 1)
-        .replace("name = \"back_straight\"\ntype = \"straight\"\nlength_m = 150.0\n", "name = \"back_straight\"\ntype = \"straight\"\nlength_m = 150.0\ngrade_pct = 6.0\n");
+        .replace(
+            "name = \"back_straight\"\ntype = \"straight\"\nlength_m = 150.0\n",
+            "name = \"back_straight\"\ntype = \"straight\"\nlength_m = 150.0\ngrade_pct = 6.0\n",
+        );
     let t = Arc::new(Track::from_toml_str(&text, Path::new("grade.toml")).unwrap());
     let mut c = car();
     c.aero.drag_area_m2 = 0.0;
-    let mut sim = Sim::new(t, &c, SimConfig::default(), StartState { speed_mps: 8.0, ..StartState::at(5.0) });
+    let mut sim =
+        Sim::new(t, &c, SimConfig::default(), StartState { speed_mps: 8.0, ..StartState::at(5.0) });
     sim.car.planar_tire_forces = false;
     for _ in 0..5 {
         sim.step(Controls::default());
@@ -156,16 +183,28 @@ fn figures_are_plausible_for_a_336_kw_touring_car_on_slicks() {
 fn step_steer_response_is_stable_and_mildly_understeering() {
     let r = step_steer(track("dragstrip"), &car(), &SimConfig::default(), 100.0 / 3.6, 1.0);
     let neutral = (100.0 / 3.6) / (2.55 / 1f64.to_radians());
-    assert!(r.yaw_rate_ss > 0.8 * neutral && r.yaw_rate_ss <= 1.02 * neutral, "yaw {} vs neutral {neutral}", r.yaw_rate_ss);
+    assert!(
+        r.yaw_rate_ss > 0.8 * neutral && r.yaw_rate_ss <= 1.02 * neutral,
+        "yaw {} vs neutral {neutral}",
+        r.yaw_rate_ss
+    );
     assert!(r.rise_time_s > 0.02 && r.rise_time_s < 0.5, "rise {}", r.rise_time_s);
     assert!(r.overshoot < 0.3);
-    assert!((r.ay_ss - r.yaw_rate_ss * 100.0 / 3.6).abs() < 0.15 * r.ay_ss.abs(), "ay {} vs v·r {}", r.ay_ss, r.yaw_rate_ss * 100.0 / 3.6);
+    assert!(
+        (r.ay_ss - r.yaw_rate_ss * 100.0 / 3.6).abs() < 0.15 * r.ay_ss.abs(),
+        "ay {} vs v·r {}",
+        r.ay_ss,
+        r.yaw_rate_ss * 100.0 / 3.6
+    );
 }
 
 #[test]
 fn study_command_writes_csv_png_and_summary() {
     let dir = std::env::temp_dir().join(format!("griplimit-study-{}", std::process::id()));
-    for (name, files) in [("tire", vec!["tire_fx.csv", "tire_fy.csv", "tire_combined.csv", "tire.png"]), ("step-steer", vec!["step_steer.csv", "step_steer.png"])] {
+    for (name, files) in [
+        ("tire", vec!["tire_fx.csv", "tire_fy.csv", "tire_combined.csv", "tire.png"]),
+        ("step-steer", vec!["step_steer.csv", "step_steer.png"]),
+    ] {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_griplimit"))
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .args(["study", name, "--out"])
@@ -177,8 +216,17 @@ fn study_command_writes_csv_png_and_summary() {
             assert!(dir.join(name).join(f).exists(), "{name}: {f} missing");
         }
     }
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_griplimit")).args(["study", "wind-tunnel", "--out"]).arg(&dir).output().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_griplimit"))
+        .args(["study", "wind-tunnel", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown study"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("invalid value 'wind-tunnel'")
+            && err.contains("possible values: tire, skidpad"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -43,7 +43,10 @@ fn every_track_closes_exactly() {
         let t = load(name);
         let a = t.frame(t.length_m - 1e-6);
         let b = t.frame(0.0);
-        let gap = ((a.pos_m[0] - b.pos_m[0]).powi(2) + (a.pos_m[1] - b.pos_m[1]).powi(2) + (a.pos_m[2] - b.pos_m[2]).powi(2)).sqrt();
+        let gap = ((a.pos_m[0] - b.pos_m[0]).powi(2)
+            + (a.pos_m[1] - b.pos_m[1]).powi(2)
+            + (a.pos_m[2] - b.pos_m[2]).powi(2))
+        .sqrt();
         assert!(gap < 1e-3, "{name}: gap {gap} m");
         let dpsi = griplimit::track::wrap_angle(a.heading_rad - b.heading_rad);
         assert!(dpsi.abs() < 1e-3, "{name}: heading jump {dpsi}");
@@ -71,7 +74,11 @@ fn projection_round_trips_on_every_track() {
                     let c = t.project(p, hint);
                     let ds = t.delta_s(s, c.s_m);
                     assert!(ds.abs() < 0.02, "{name}: s {s} d {d} hint {hint:?}: got s {}", c.s_m);
-                    assert!((c.lateral_m - d).abs() < 0.02, "{name}: s {s} d {d}: got d {}", c.lateral_m);
+                    assert!(
+                        (c.lateral_m - d).abs() < 0.02,
+                        "{name}: s {s} d {d}: got d {}",
+                        c.lateral_m
+                    );
                     assert!((c.track_pos - frac).abs() < 0.01);
                 }
             }
@@ -94,13 +101,21 @@ fn mesh_has_every_material_and_follows_the_bumps() {
     let smooth = t.segments.iter().find(|s| s.name == "straight48").unwrap();
     let rms = |seg: &griplimit::track::SegmentInfo| {
         let n = 200;
-        let sum: f64 = (0..n).map(|k| t.bump_height(seg.s_start_m + seg.length_m * (k as f64 + 0.5) / n as f64, 1.0).powi(2)).sum();
+        let sum: f64 = (0..n)
+            .map(|k| {
+                t.bump_height(seg.s_start_m + seg.length_m * (k as f64 + 0.5) / n as f64, 1.0)
+                    .powi(2)
+            })
+            .sum();
         (sum / n as f64).sqrt()
     };
     assert!(rms(bumpy) > 0.003, "bumpy rms {}", rms(bumpy));
     assert_eq!(rms(smooth), 0.0);
     // ground vertices carry the bump heights
-    let c = chunks.iter().find(|c| c.s_start_m <= bumpy.s_start_m + 20.0 && c.s_end_m > bumpy.s_start_m + 20.0).unwrap();
+    let c = chunks
+        .iter()
+        .find(|c| c.s_start_m <= bumpy.s_start_m + 20.0 && c.s_end_m > bumpy.s_start_m + 20.0)
+        .unwrap();
     for (v, tc) in c.vertices.iter().zip(&c.track_coords).take(17 * 3) {
         let (s, d) = (tc[0] as f64, tc[1] as f64);
         let hw = t.frame(s).half_width_m;
@@ -155,14 +170,23 @@ fn err(text: &str) -> String {
 
 #[test]
 fn a_valid_inline_track_builds() {
-    let t = Track::from_toml_str(&oval("arc_deg = 180.0\nradius_start_m = 60.0", ""), Path::new("x.toml")).unwrap();
+    let t = Track::from_toml_str(
+        &oval("arc_deg = 180.0\nradius_start_m = 60.0", ""),
+        Path::new("x.toml"),
+    )
+    .unwrap();
     assert!(t.direction > 0.0);
 }
 
 #[test]
 fn negative_radius_names_the_segment() {
     let e = err(&oval("arc_deg = 180.0\nradius_start_m = -60.0", ""));
-    assert!(e.contains("tracks/test.toml") && e.contains("segment[1] \"turn1\".radius_start_m") && e.contains("> 0"), "{e}");
+    assert!(
+        e.contains("tracks/test.toml")
+            && e.contains("segment[1] \"turn1\".radius_start_m")
+            && e.contains("> 0"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -190,14 +214,19 @@ fn a_track_that_cannot_close_is_an_error() {
     let e = err(&oval("arc_deg = 180.0\nradius_start_m = 75.0", ""));
     assert!(e.contains("cannot close") && e.contains("from the start"), "{e}");
     // turning only 180° in all is not a loop
-    let text = format!("{HEADER}\n[[segment]]\nname = \"a\"\ntype = \"straight\"\nlength_m = 10.0\n[[segment]]\nname = \"b\"\ntype = \"left\"\narc_deg = 180.0\nradius_start_m = 60.0\n");
+    let text = format!(
+        "{HEADER}\n[[segment]]\nname = \"a\"\ntype = \"straight\"\nlength_m = 10.0\n[[segment]]\nname = \"b\"\ntype = \"left\"\narc_deg = 180.0\nradius_start_m = 60.0\n"
+    );
     assert!(err(&text).contains("±360°"));
 }
 
 #[test]
 fn small_closure_errors_are_distributed() {
     // 181° + 179°: the loop closes only after distributing a small error
-    let text = oval("arc_deg = 180.5\nradius_start_m = 60.0", "").replace("arc_deg = 180.0\nradius_start_m = 60.0\n", "arc_deg = 179.5\nradius_start_m = 60.0\n");
+    let text = oval("arc_deg = 180.5\nradius_start_m = 60.0", "").replace(
+        "arc_deg = 180.0\nradius_start_m = 60.0\n",
+        "arc_deg = 179.5\nradius_start_m = 60.0\n",
+    );
     let t = Track::from_toml_str(&text, Path::new("x.toml")).unwrap();
     assert!(t.closure_position_error_m > 0.1);
     let (a, b) = (t.frame(t.length_m - 1e-6), t.frame(0.0));
@@ -214,6 +243,9 @@ fn self_overlap_is_an_error() {
     let e = err(&text);
     assert!(e.contains("overlaps itself"), "{e}");
     // a radius inside the half width folds the inner edge
-    let e = err(&oval("arc_deg = 180.0\nradius_start_m = 60.0", "").replace("arc_deg = 180.0\nradius_start_m = 60.0\n", "arc_deg = 180.0\nradius_start_m = 5.0\n"));
+    let e = err(&oval("arc_deg = 180.0\nradius_start_m = 60.0", "").replace(
+        "arc_deg = 180.0\nradius_start_m = 60.0\n",
+        "arc_deg = 180.0\nradius_start_m = 5.0\n",
+    ));
     assert!(e.contains("smaller than the half width"), "{e}");
 }

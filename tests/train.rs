@@ -13,7 +13,11 @@ fn bin() -> Command {
 }
 
 fn tiny_config(dir: &Path, seed: u64) -> PathBuf {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/oval_state.toml")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/configs/train/oval_state.toml"
+    ))
+    .unwrap();
     let text = text
         .replace("instances = 8", "instances = 2")
         .replace("max_steps = 1000", "max_steps = 60")
@@ -38,7 +42,18 @@ fn rows(run: &Path) -> Vec<ProgressRow> {
 /// two rows that print the same hold the same bits (NaN included).
 fn untimed(r: &ProgressRow) -> String {
     let z = CsvF64(0.0);
-    format!("{:?}", ProgressRow { wall_s: z, steps_per_s: z, env_s: z, policy_s: z, learn_s: z, test_s: z, ..*r })
+    format!(
+        "{:?}",
+        ProgressRow {
+            wall_s: z,
+            steps_per_s: z,
+            env_s: z,
+            policy_s: z,
+            learn_s: z,
+            test_s: z,
+            ..*r
+        }
+    )
 }
 
 #[test]
@@ -48,22 +63,46 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     let cfg = tiny_config(&dir, 5);
     let run = dir.join("run");
     // first half: stop after 128 steps (2 updates of 2 × 32)
-    let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "128"]).output().unwrap();
+    let out = bin()
+        .args(["train", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .args(["--max-steps", "128"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(rows(&run).len(), 2);
     // a log (stderr not a terminal) shows the run moving in plain lines
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.lines().any(|l| l.starts_with("train: 0/256 steps (0 %)")), "{stderr}");
-    assert!(stderr.lines().any(|l| l.starts_with("train: 128/256 steps (50 %)") && l.ends_with(" done")), "{stderr}");
+    assert!(
+        stderr
+            .lines()
+            .any(|l| l.starts_with("train: 128/256 steps (50 %)") && l.ends_with(" done")),
+        "{stderr}"
+    );
     // a second `train` into the same folder without --resume is refused
     let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--resume"));
     // a changed run file cannot resume this run
     let other = tiny_config(&dir, 6);
-    let out = bin().args(["train", "--resume", "--config"]).arg(&other).arg("--out").arg(&run).output().unwrap();
+    let out = bin()
+        .args(["train", "--resume", "--config"])
+        .arg(&other)
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("differs"));
     // resume to the end
-    let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
+    let out = bin()
+        .args(["train", "--resume", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r = rows(&run);
     assert_eq!(r.len(), 4);
@@ -73,21 +112,51 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
         assert_eq!(row.global_step, 64 * (k as u64 + 1));
     }
     // every diagnostic column is logged
-    let header = std::fs::read_to_string(run.join("progress.csv")).unwrap().lines().next().unwrap().to_string();
-    for c in ["mean_return", "policy_loss", "value_loss", "entropy", "approx_kl", "clip_frac", "explained_variance", "steps_per_s", "learning_rate", "test_distance_m", "grad_steps", "ends_off_track"] {
+    let header = std::fs::read_to_string(run.join("progress.csv"))
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .to_string();
+    for c in [
+        "mean_return",
+        "policy_loss",
+        "value_loss",
+        "entropy",
+        "approx_kl",
+        "clip_frac",
+        "explained_variance",
+        "steps_per_s",
+        "learning_rate",
+        "test_distance_m",
+        "grad_steps",
+        "ends_off_track",
+    ] {
         assert!(header.contains(c), "{c}");
     }
     // every training episode that ended is counted under one reason
     for row in &r {
-        let ends = row.ends_finished + row.ends_off_track + row.ends_turned_back + row.ends_damaged + row.ends_backwards + row.ends_low_progress + row.ends_truncated;
+        let ends = row.ends_finished
+            + row.ends_off_track
+            + row.ends_turned_back
+            + row.ends_damaged
+            + row.ends_backwards
+            + row.ends_low_progress
+            + row.ends_truncated;
         assert_eq!(ends, row.episodes, "episodes vs their ends: {row:?}");
     }
-    let state: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/state.json")).unwrap()).unwrap();
+    let state: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/state.json")).unwrap())
+            .unwrap();
     assert_eq!(state["global_step"], 256);
     assert!(run.join("checkpoint/model.bpk").exists() && run.join("checkpoint/optim.bpk").exists());
     assert!(!run.join("checkpoint.tmp").exists());
     // TensorBoard scalars
-    let ev = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().contains("tfevents")).unwrap();
+    let ev = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.to_string_lossy().contains("tfevents"))
+        .unwrap();
     let sc = griplimit::train::tensorboard::read_scalars(&ev).unwrap();
     let kl: Vec<u64> = sc.iter().filter(|s| s.1 == "losses/approx_kl").map(|s| s.0).collect();
     assert_eq!(kl, vec![64, 128, 192, 256]);
@@ -97,14 +166,33 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     assert!(run.join("learning.png").exists() && run.join("test_lap.png").exists());
     // the learning plot from the recorded run, as SVG; and a run folder without progress is refused
     let svg = dir.join("learning.svg");
-    let out = bin().args(["plot", "learning", "--run"]).arg(&run).arg("--out").arg(&svg).output().unwrap();
+    let out = bin()
+        .args(["plot", "learning", "--run"])
+        .arg(&run)
+        .arg("--out")
+        .arg(&svg)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&svg).unwrap();
-    assert!(text.contains("Distance reached by the test episode") && text.contains("training steps"));
-    let out = bin().args(["plot", "learning", "--run"]).arg(&dir).arg("--out").arg(&svg).output().unwrap();
+    assert!(
+        text.contains("Distance reached by the test episode") && text.contains("training steps")
+    );
+    let out = bin()
+        .args(["plot", "learning", "--run"])
+        .arg(&dir)
+        .arg("--out")
+        .arg(&svg)
+        .output()
+        .unwrap();
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("progress.csv"));
     // eval of the checkpoint
-    let out = bin().args(["eval", "--checkpoint"]).arg(run.join("checkpoint")).args(["--episodes", "1"]).output().unwrap();
+    let out = bin()
+        .args(["eval", "--checkpoint"])
+        .arg(run.join("checkpoint"))
+        .args(["--episodes", "1"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stdout).contains("episode 0: distance"));
 
@@ -115,11 +203,15 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     let mut straight = Vec::new();
     for name in ["run2", "run3"] {
         let p = dir.join(name);
-        let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&p).output().unwrap();
+        let out =
+            bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&p).output().unwrap();
         assert!(out.status.success());
         straight.push(rows(&p));
     }
-    assert!(r[..2].iter().zip(&straight[0][..2]).all(|(a, b)| same(a, b)), "the interrupted run diverged before the interruption");
+    assert!(
+        r[..2].iter().zip(&straight[0][..2]).all(|(a, b)| same(a, b)),
+        "the interrupted run diverged before the interruption"
+    );
     let (r, r2) = (&straight[0], &straight[1]);
     for (a, b) in r.iter().zip(r2) {
         assert_eq!(untimed(a), untimed(b));
@@ -135,7 +227,14 @@ fn resume_after_a_crash_logs_each_update_once() {
     std::fs::create_dir_all(&dir).unwrap();
     let cfg = tiny_config(&dir, 8);
     let run = dir.join("run");
-    let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "128"]).output().unwrap();
+    let out = bin()
+        .args(["train", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .args(["--max-steps", "128"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     // keep the checkpoint of update 2, train update 3, then put the old checkpoint back: the state
     // a crash between two checkpoints leaves
@@ -145,17 +244,39 @@ fn resume_after_a_crash_logs_each_update_once() {
         let f = f.unwrap().path();
         std::fs::copy(&f, copy.join(f.file_name().unwrap())).unwrap();
     }
-    let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "64"]).output().unwrap();
+    let out = bin()
+        .args(["train", "--resume", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .args(["--max-steps", "64"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(rows(&run).len(), 3);
     std::fs::remove_dir_all(run.join("checkpoint")).unwrap();
     std::fs::rename(&copy, run.join("checkpoint")).unwrap();
-    let out = bin().args(["train", "--resume", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
+    let out = bin()
+        .args(["train", "--resume", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let updates: Vec<u64> = rows(&run).iter().map(|r| r.update).collect();
     assert_eq!(updates, vec![1, 2, 3, 4]);
-    let ev = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().contains("tfevents")).unwrap();
-    let kl: Vec<u64> = griplimit::train::tensorboard::read_scalars(&ev).unwrap().into_iter().filter(|s| s.1 == "losses/approx_kl").map(|s| s.0).collect();
+    let ev = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.to_string_lossy().contains("tfevents"))
+        .unwrap();
+    let kl: Vec<u64> = griplimit::train::tensorboard::read_scalars(&ev)
+        .unwrap()
+        .into_iter()
+        .filter(|s| s.1 == "losses/approx_kl")
+        .map(|s| s.0)
+        .collect();
     assert_eq!(kl, vec![64, 128, 192, 256]);
     // each (re)start is logged with its backend
     let sessions = std::fs::read_to_string(run.join("sessions.csv")).unwrap();
@@ -165,7 +286,14 @@ fn resume_after_a_crash_logs_each_update_once() {
     // an attempt that crashed before its first checkpoint leaves logs but no run: a new `train`
     // starts them anew
     std::fs::remove_dir_all(run.join("checkpoint")).unwrap();
-    let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "64"]).output().unwrap();
+    let out = bin()
+        .args(["train", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .args(["--max-steps", "64"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(rows(&run).iter().map(|r| r.update).collect::<Vec<_>>(), vec![1]);
     assert_eq!(std::fs::read_to_string(run.join("sessions.csv")).unwrap().lines().count(), 2);
@@ -177,13 +305,22 @@ fn resume_after_a_crash_logs_each_update_once() {
 fn target_kl_stops_the_update_early() {
     let dir = std::env::temp_dir().join(format!("griplimit-kl-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let base = std::fs::read_to_string(tiny_config(&dir, 9)).unwrap().replace("epochs = 1", "epochs = 4");
+    let base =
+        std::fs::read_to_string(tiny_config(&dir, 9)).unwrap().replace("epochs = 1", "epochs = 4");
     let mut steps = Vec::new();
     for (name, kl) in [("off", "0.0"), ("tight", "1e-9")] {
         let cfg = dir.join(format!("{name}.toml"));
-        std::fs::write(&cfg, base.replace("target_kl = 0.0", &format!("target_kl = {kl}"))).unwrap();
+        std::fs::write(&cfg, base.replace("target_kl = 0.0", &format!("target_kl = {kl}")))
+            .unwrap();
         let run = dir.join(name);
-        let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).args(["--max-steps", "128"]).output().unwrap();
+        let out = bin()
+            .args(["train", "--config"])
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&run)
+            .args(["--max-steps", "128"])
+            .output()
+            .unwrap();
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         steps.push(rows(&run).iter().map(|r| r.grad_steps).collect::<Vec<_>>());
     }
@@ -200,7 +337,11 @@ fn target_kl_stops_the_update_early() {
 fn a_pixel_run_trains_and_reproduces() {
     let dir = std::env::temp_dir().join(format!("griplimit-train-px-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/oval_pixels.toml")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/configs/train/oval_pixels.toml"
+    ))
+    .unwrap();
     let text = text
         .replace("instances = 16", "instances = 2")
         .replace("total_steps = 2_000_000", "total_steps = 32")
@@ -208,13 +349,18 @@ fn a_pixel_run_trains_and_reproduces() {
         .replace("minibatch_size = 512", "minibatch_size = 8")
         .replace("epochs = 4", "epochs = 2")
         .replace("test_every_steps = 10_000", "test_every_steps = 1_000_000");
-    assert!(text.contains("instances = 2") && text.contains("n_steps = 8") && text.contains("minibatch_size = 8"));
+    assert!(
+        text.contains("instances = 2")
+            && text.contains("n_steps = 8")
+            && text.contains("minibatch_size = 8")
+    );
     let cfg = dir.join("tiny_pixels.toml");
     std::fs::write(&cfg, text).unwrap();
     let mut runs = Vec::new();
     for name in ["a", "b"] {
         let p = dir.join(name);
-        let out = bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&p).output().unwrap();
+        let out =
+            bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&p).output().unwrap();
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         runs.push(rows(&p));
     }

@@ -46,7 +46,12 @@ fn car_at_rest_stays_at_rest() {
 #[test]
 fn a_rolling_car_coasts_to_rest_and_stays() {
     let spec = car();
-    let mut sim = Sim::new(track("oval"), &spec, SimConfig::default(), StartState { speed_mps: 8.0, ..StartState::at(5.0) });
+    let mut sim = Sim::new(
+        track("oval"),
+        &spec,
+        SimConfig::default(),
+        StartState { speed_mps: 8.0, ..StartState::at(5.0) },
+    );
     for _ in 0..100 {
         sim.step(Controls::new(-0.3, 0.0));
     }
@@ -58,7 +63,12 @@ fn a_rolling_car_coasts_to_rest_and_stays() {
 
 /// Brakes from `v0` on the oval's straight; returns (any wheel locked while moving fast, distance).
 fn brake_test(spec: &CarSpec, v0: f64) -> (bool, f64) {
-    let mut sim = Sim::new(track("oval"), spec, SimConfig::default(), StartState { speed_mps: v0, ..StartState::at(0.0) });
+    let mut sim = Sim::new(
+        track("oval"),
+        spec,
+        SimConfig::default(),
+        StartState { speed_mps: v0, ..StartState::at(0.0) },
+    );
     sim.step(Controls::default());
     let d0 = sim.distance_m;
     let mut locked = false;
@@ -107,7 +117,12 @@ fn barrier_impact_adds_damage_by_speed_squared() {
     let spec = car();
     for v in [6.0, 10.0] {
         // pointed straight at the inside barrier of the oval's main straight, 13 m to the left
-        let start = StartState { s_m: 40.0, lateral_m: 0.0, heading_offset_rad: std::f64::consts::FRAC_PI_2, speed_mps: v };
+        let start = StartState {
+            s_m: 40.0,
+            lateral_m: 0.0,
+            heading_offset_rad: std::f64::consts::FRAC_PI_2,
+            speed_mps: v,
+        };
         let mut sim = Sim::new(track("oval"), &spec, SimConfig::default(), start);
         let mut vn = 0.0;
         for _ in 0..40 {
@@ -119,7 +134,11 @@ fn barrier_impact_adds_damage_by_speed_squared() {
         assert!(sim.car.impacts >= 1, "no impact at {v} m/s");
         // TORCS-like: damage = 0.75 · vn²
         let want = spec.damage.barrier_per_mps2 * vn * vn;
-        assert!((sim.car.damage - want).abs() / want < 0.15, "v {v}: damage {} vs {want}", sim.car.damage);
+        assert!(
+            (sim.car.damage - want).abs() / want < 0.15,
+            "v {v}: damage {} vs {want}",
+            sim.car.damage
+        );
     }
 }
 
@@ -146,10 +165,8 @@ fn same_inputs_give_bit_identical_telemetry() {
     let (b, _) = drive_baseline("brondehach", 300);
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
-        let (vx, vy) = (x.values(), y.values());
-        for (p, q) in vx.iter().zip(&vy) {
-            assert_eq!(p.to_bits(), q.to_bits());
-        }
+        // Debug prints each f64 as its shortest round-trip decimal: equal text, equal bits
+        assert_eq!(format!("{x:?}"), format!("{y:?}"));
     }
 }
 
@@ -181,7 +198,12 @@ fn car_err(edit: impl Fn(String) -> String) -> String {
 #[test]
 fn malformed_car_files_name_the_field() {
     let e = car_err(|t| t.replace("spring_n_per_m = 150000.0", "spring_n_per_m = -5.0"));
-    assert!(e.contains("configs/cars/bad.toml") && e.contains("suspension.front.spring_n_per_m") && e.contains("> 0"), "{e}");
+    assert!(
+        e.contains("configs/cars/bad.toml")
+            && e.contains("suspension.front.spring_n_per_m")
+            && e.contains("> 0"),
+        "{e}"
+    );
     let e = car_err(|t| t.replace("lock_deg = 45.0", "lock_deg = 45.0\nlock_rate = 3.0"));
     assert!(e.contains("unknown field") && e.contains("lock_rate"), "{e}");
     let e = car_err(|t| t.replace("final_drive = 6.0\n", ""));
@@ -196,11 +218,19 @@ fn malformed_car_files_name_the_field() {
 
 #[test]
 fn malformed_sim_config_names_the_field() {
-    let e = SimConfig::from_toml_str("physics_dt_s = 0.5\nsubsteps = 25\nsolver_iterations = 1\ngravity_mps2 = 9.81", Path::new("configs/sim.toml"))
-        .unwrap_err()
-        .to_string();
+    let e = SimConfig::from_toml_str(
+        "physics_dt_s = 0.5\nsubsteps = 25\nsolver_iterations = 1\ngravity_mps2 = 9.81",
+        Path::new("configs/sim.toml"),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("physics_dt_s"), "{e}");
-    let e = SimConfig::from_toml_str("physics_dt_s = 0.002\nsubsteps = 25\nsolver_iterations = 1", Path::new("configs/sim.toml")).unwrap_err().to_string();
+    let e = SimConfig::from_toml_str(
+        "physics_dt_s = 0.002\nsubsteps = 25\nsolver_iterations = 1",
+        Path::new("configs/sim.toml"),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("missing field") && e.contains("gravity_mps2"), "{e}");
 }
 
@@ -274,15 +304,48 @@ fn cached_wheel_ray_matches_the_full_query() {
         let mut s = 100.0;
         while s < 300.0 {
             let p = t.surface_point(s, d, true);
-            let ray = Ray::new(Vector::new(p[0] as f32, p[1] as f32, p[2] as f32 + 0.2), Vector::new(0.0, 0.0, -1.0));
+            let ray = Ray::new(
+                Vector::new(p[0] as f32, p[1] as f32, p[2] as f32 + 0.2),
+                Vector::new(0.0, 0.0, -1.0),
+            );
             let had = cache;
-            let a = griplimit::vehicle::cast_wheel_ray(&mut cache, &sim.world, &sim.colliders, &ray, 0.33);
-            let b = griplimit::vehicle::cast_wheel_ray(&mut None, &sim.world, &sim.colliders, &ray, 0.33);
+            let a = griplimit::vehicle::cast_wheel_ray(
+                &mut cache,
+                &sim.world,
+                &sim.colliders,
+                &ray,
+                0.33,
+            );
+            let b = griplimit::vehicle::cast_wheel_ray(
+                &mut None,
+                &sim.world,
+                &sim.colliders,
+                &ray,
+                0.33,
+            );
             let (a, b) = (a.expect("ground under the wheel"), b.expect("ground under the wheel"));
-            if had == Some((a.0, a.1)) { cached += 1 } else { fresh += 1 }
-            assert!((a.2.time_of_impact - b.2.time_of_impact).abs() < 1e-5, "s {s} d {d}: {} vs {}", a.2.time_of_impact, b.2.time_of_impact);
-            assert!(a.2.normal.dot(b.2.normal) > 0.9999, "s {s} d {d}: normals {:?} {:?}", a.2.normal, b.2.normal);
-            assert_eq!(sim.colliders.material(a.0, a.1), sim.colliders.material(b.0, b.1), "s {s} d {d}");
+            if had == Some((a.0, a.1)) {
+                cached += 1
+            } else {
+                fresh += 1
+            }
+            assert!(
+                (a.2.time_of_impact - b.2.time_of_impact).abs() < 1e-5,
+                "s {s} d {d}: {} vs {}",
+                a.2.time_of_impact,
+                b.2.time_of_impact
+            );
+            assert!(
+                a.2.normal.dot(b.2.normal) > 0.9999,
+                "s {s} d {d}: normals {:?} {:?}",
+                a.2.normal,
+                b.2.normal
+            );
+            assert_eq!(
+                sim.colliders.material(a.0, a.1),
+                sim.colliders.material(b.0, b.1),
+                "s {s} d {d}"
+            );
             s += 0.02;
         }
     }
@@ -298,11 +361,20 @@ fn the_multibody_mass_matrix_equals_the_dense_sum_over_links() {
     use rapier3d::na::{DMatrix, Matrix6};
     use rapier3d::prelude::Vector;
     let spec = car();
-    let mut sim = Sim::new(track("brondehach"), &spec, SimConfig::default(), StartState { speed_mps: 25.0, ..StartState::at(600.0) });
+    let mut sim = Sim::new(
+        track("brondehach"),
+        &spec,
+        SimConfig::default(),
+        StartState { speed_mps: 25.0, ..StartState::at(600.0) },
+    );
     for k in 0..60 {
         sim.step(Controls::new(0.5, if k < 30 { 0.6 } else { -0.4 }));
     }
-    let link = *sim.world.multibody_joints.rigid_body_link(sim.car.chassis).expect("the chassis is a multibody root");
+    let link = *sim
+        .world
+        .multibody_joints
+        .rigid_body_link(sim.car.chassis)
+        .expect("the chassis is a multibody root");
     let world = &mut sim.world;
     let mb = world.multibody_joints.get_multibody_mut(link.multibody).unwrap();
     // re-assembles M (patched code) at the current pose and returns diag(M⁻¹)
@@ -335,5 +407,8 @@ fn the_multibody_mass_matrix_equals_the_dense_sum_over_links() {
         assert!((a - b).abs() <= 1e-3 * b.abs(), "diag(M⁻¹)[{k}]: rapier {a} vs dense {b}");
     }
     // the coupling between the chassis and each hub is there (non-zero off-diagonal blocks)
-    assert!((6..10).all(|h| (0..6).any(|r| m[(r, h)].abs() > 1e-3)), "chassis-hub coupling missing");
+    assert!(
+        (6..10).all(|h| (0..6).any(|r| m[(r, h)].abs() > 1e-3)),
+        "chassis-hub coupling missing"
+    );
 }

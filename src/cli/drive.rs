@@ -37,11 +37,16 @@ pub fn run(a: DriveArgs) -> Result<()> {
         bail!("--laps: expected at least 1");
     }
     let mut driver = match a.driver {
-        DriverKind::Baseline => BaselineDriver::new(&track, &car, BaselineConfig::default(), sim_cfg.gravity_mps2),
+        DriverKind::Baseline => {
+            BaselineDriver::new(&track, &car, BaselineConfig::default(), sim_cfg.gravity_mps2)
+        }
     };
     let mut sim = Sim::new(track.clone(), &car, sim_cfg, StartState::at(0.0));
     let mut recorder = match &a.telemetry {
-        Some(p) => Some(Recorder::create(&p.with_extension("")).with_context(|| format!("cannot write telemetry to {}", p.display()))?),
+        Some(p) => Some(
+            Recorder::create(&p.with_extension(""))
+                .with_context(|| format!("cannot write telemetry to {}", p.display()))?,
+        ),
         None => None,
     };
     let limits = DriveLimits { laps: a.laps, max_lap_time_s: a.max_lap_time_s };

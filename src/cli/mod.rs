@@ -45,6 +45,10 @@ pub struct Files {
 
 impl Files {
     pub fn load(&self) -> Result<(Arc<Track>, CarSpec, SimConfig)> {
-        Ok((Arc::new(Track::load(&self.track)?), CarSpec::load(&self.car)?, SimConfig::load(&self.sim)?))
+        Ok((
+            Arc::new(Track::load(&self.track)?),
+            CarSpec::load(&self.car)?,
+            SimConfig::load(&self.sim)?,
+        ))
     }
 }

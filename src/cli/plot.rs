@@ -50,7 +50,8 @@ pub fn run(what: PlotKind) -> Result<()> {
             let samples = read_csv(&telemetry)?;
             let track = Track::load(&track)?;
             let car = CarSpec::load(&car)?;
-            laps::episode(&samples, &track, car.tire.radius_m, &out).with_context(|| format!("cannot write {}", out.display()))?;
+            laps::episode(&samples, &track, car.tire.radius_m, &out)
+                .with_context(|| format!("cannot write {}", out.display()))?;
             out
         }
         PlotKind::Learning { run, out } => {
@@ -59,17 +60,27 @@ pub fn run(what: PlotKind) -> Result<()> {
         }
         PlotKind::Compare { telemetry, name, out } => {
             if telemetry.len() < 2 {
-                bail!("--telemetry: expected at least two files to compare, got {}", telemetry.len());
+                bail!(
+                    "--telemetry: expected at least two files to compare, got {}",
+                    telemetry.len()
+                );
             }
             if !name.is_empty() && name.len() != telemetry.len() {
-                bail!("--name: expected one name per --telemetry file ({}), got {}", telemetry.len(), name.len());
+                bail!(
+                    "--name: expected one name per --telemetry file ({}), got {}",
+                    telemetry.len(),
+                    name.len()
+                );
             }
             let mut runs = Vec::new();
             for (i, t) in telemetry.iter().enumerate() {
-                let n = name.get(i).cloned().unwrap_or_else(|| t.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
+                let n = name.get(i).cloned().unwrap_or_else(|| {
+                    t.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+                });
                 runs.push((n, read_csv(t)?));
             }
-            laps::compare(&runs, &out).with_context(|| format!("cannot write {}", out.display()))?;
+            laps::compare(&runs, &out)
+                .with_context(|| format!("cannot write {}", out.display()))?;
             out
         }
     };

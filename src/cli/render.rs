@@ -29,7 +29,13 @@ pub struct RenderArgs {
 /// The agent's 84x84 gray view, the same upscaled 4x, and the people's 336x336 RGB view.
 fn write_views(out: &Path, name: &str, agent_img: &[u8], rgb: &[u8]) -> Result<()> {
     output::write_png(&out.join(format!("{name}_agent.png")), 84, 84, 1, agent_img)?;
-    output::write_png(&out.join(format!("{name}_agent_x4.png")), 336, 336, 1, &output::upscale(84, 84, 1, agent_img, 4))?;
+    output::write_png(
+        &out.join(format!("{name}_agent_x4.png")),
+        336,
+        336,
+        1,
+        &output::upscale(84, 84, 1, agent_img, 4),
+    )?;
     output::write_png(&out.join(format!("{name}_view.png")), 336, 336, 3, rgb)?;
     Ok(())
 }
@@ -57,17 +63,32 @@ pub fn run(a: RenderArgs) -> Result<()> {
         let dir = out.join("episode");
         std::fs::create_dir_all(&dir)?;
         let mut gif_r = Renderer::new(&track, RenderConfig::people(168, 168))?;
-        let mut gif = output::GifWriter::create(&out.join("episode.gif"), 168, 168, sim_cfg.control_dt_s() * every as f64)?;
+        let mut gif = output::GifWriter::create(
+            &out.join("episode.gif"),
+            168,
+            168,
+            sim_cfg.control_dt_s() * every as f64,
+        )?;
         let frames = samples.len().div_ceil(every);
         let mut progress = Progress::new("render", frames as u64, "frames");
         for (k, smp) in samples.iter().step_by(every).enumerate() {
             let pose = camera_pose_from_sample(smp, &car.camera);
-            output::write_png(&dir.join(format!("agent_{k:05}.png")), 84, 84, 1, &agent.render(&[pose])?)?;
+            output::write_png(
+                &dir.join(format!("agent_{k:05}.png")),
+                84,
+                84,
+                1,
+                &agent.render(&[pose])?,
+            )?;
             gif.push_rgb(&gif_r.render(&[pose])?)?;
             progress.inc(1);
         }
         progress.finish();
-        println!("wrote {frames} frames to {} and {}", dir.display(), out.join("episode.gif").display());
+        println!(
+            "wrote {frames} frames to {} and {}",
+            dir.display(),
+            out.join("episode.gif").display()
+        );
     }
     Ok(())
 }

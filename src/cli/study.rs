@@ -1,8 +1,8 @@
 //! `griplimit study`.
 
 use anyhow::Result;
-use griplimit::config::Validate;
 use clap::Args;
+use griplimit::config::Validate;
 use griplimit::sim::SimConfig;
 use griplimit::study::StudyKind;
 use griplimit::track::Track;

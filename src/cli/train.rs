@@ -39,14 +39,20 @@ pub struct EvalArgs {
 pub fn train(a: TrainArgs) -> Result<()> {
     let (run, text) = RunFile::load_with_text(&a.config)?;
     let mut learner = make_learner(&run, a.backend)?;
-    eprintln!("train: learner on burn backend {} ({} threads)", learner.backend().name(), learner.backend().threads());
+    eprintln!(
+        "train: learner on burn backend {} ({} threads)",
+        learner.backend().name(),
+        learner.backend().threads()
+    );
     if let Some(note) = learner.backend().thread_policy_note() {
         eprintln!("note: {note}");
     }
     let stop = Arc::new(AtomicBool::new(false));
     let s2 = stop.clone();
-    ctrlc::set_handler(move || s2.store(true, Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
-    let state = train_with_budget(&run, &text, learner.as_mut(), &a.out, a.resume, &stop, a.max_steps)?;
+    ctrlc::set_handler(move || s2.store(true, Ordering::SeqCst))
+        .context("cannot install the Ctrl-C handler")?;
+    let state =
+        train_with_budget(&run, &text, learner.as_mut(), &a.out, a.resume, &stop, a.max_steps)?;
     griplimit::plot::laps::learning(&a.out, &a.out.join("learning.png"))?;
     println!(
         "{} steps in {} updates, {:.0} s; best test distance {:.0} m; first full lap: {}",
@@ -68,7 +74,14 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     let shared = run.shared()?;
     let dir = run_dir.join("eval");
     for k in 0..a.episodes {
-        let ep = test_episode(learner.as_mut(), shared.clone(), run.ppo.test_max_steps, &dir, k as u64, run.ppo.seed + k as u64)?;
+        let ep = test_episode(
+            learner.as_mut(),
+            shared.clone(),
+            run.ppo.test_max_steps,
+            &dir,
+            k as u64,
+            run.ppo.seed + k as u64,
+        )?;
         println!(
             "episode {k}: distance {:.1} m, {}, {} steps, termination {}",
             ep.distance_m,

@@ -69,12 +69,18 @@ impl BaselineDriver {
         let w = (config.smooth_m / ds).round() as isize;
         let kappa: Vec<f64> = (0..n as isize)
             .map(|i| {
-                (-w..=w).map(|o| track.samples[(i + o).rem_euclid(n as isize) as usize].curvature_1pm.abs()).fold(0.0, f64::max)
+                (-w..=w)
+                    .map(|o| {
+                        track.samples[(i + o).rem_euclid(n as isize) as usize].curvature_1pm.abs()
+                    })
+                    .fold(0.0, f64::max)
             })
             .collect();
         let mu = config.grip_fraction * car.tire.pacejka.pdy1 * track.spec.surfaces.road.friction;
         let m = car.total_mass_kg();
-        let c_down = 0.5 * car.aero.air_density_kg_m3 * (car.aero.downforce_area_front_m2 + car.aero.downforce_area_rear_m2);
+        let c_down = 0.5
+            * car.aero.air_density_kg_m3
+            * (car.aero.downforce_area_front_m2 + car.aero.downforce_area_rear_m2);
         let vmax = config.max_speed_mps;
         let mut v: Vec<f64> = kappa
             .iter()
@@ -89,11 +95,18 @@ impl BaselineDriver {
                 let next = v[(i + 1) % n];
                 let a_tot = mu * (g + c_down * next * next / m);
                 let a_lat = next * next * kappa[i];
-                let a_brake = config.brake_fraction * (a_tot * a_tot - a_lat * a_lat).max(0.0).sqrt();
+                let a_brake =
+                    config.brake_fraction * (a_tot * a_tot - a_lat * a_lat).max(0.0).sqrt();
                 v[i] = v[i].min((next * next + 2.0 * a_brake * ds).sqrt());
             }
         }
-        Self { config, profile_mps: v, ds_m: ds, wheelbase_m: car.body.wheelbase_m, lock_rad: car.steering.lock_deg.to_radians() }
+        Self {
+            config,
+            profile_mps: v,
+            ds_m: ds,
+            wheelbase_m: car.body.wheelbase_m,
+            lock_rad: car.steering.lock_deg.to_radians(),
+        }
     }
 
     /// Target speed at lap distance `s`, m/s.
@@ -112,7 +125,12 @@ impl Driver for BaselineDriver {
         let v = smp.speed_mps;
         let target = self.target_speed(s + v * c.preview_s);
         let throttle_brake = (c.speed_gain * (target - v)).clamp(-1.0, 1.0);
-        let steer = pure_pursuit(sim, (c.lookahead_s * v).max(c.min_lookahead_m), self.wheelbase_m, self.lock_rad);
+        let steer = pure_pursuit(
+            sim,
+            (c.lookahead_s * v).max(c.min_lookahead_m),
+            self.wheelbase_m,
+            self.lock_rad,
+        );
         Controls::new(throttle_brake, steer)
     }
 }

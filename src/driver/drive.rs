@@ -63,10 +63,13 @@ impl DriveSummary {
     pub fn failure(&self, limits: &DriveLimits) -> Option<String> {
         match self.end {
             DriveEnd::LapsDone => None,
-            DriveEnd::LeftTrack => {
-                Some(format!("the car left the track at s = {:.0} m (track_pos {:.2})", self.end_s_m, self.end_track_pos))
+            DriveEnd::LeftTrack => Some(format!(
+                "the car left the track at s = {:.0} m (track_pos {:.2})",
+                self.end_s_m, self.end_track_pos
+            )),
+            DriveEnd::Destroyed => {
+                Some(format!("the car is destroyed (damage {:.0})", self.damage))
             }
-            DriveEnd::Destroyed => Some(format!("the car is destroyed (damage {:.0})", self.damage)),
             DriveEnd::LapTimeout => Some(format!(
                 "lap {} not finished within {} s",
                 self.lap_times_s.len() + 1,

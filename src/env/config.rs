@@ -111,7 +111,9 @@ impl EnvConfig {
     pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         let ck = Check { file };
         if self.frame_stack == 0 || self.frame_stack > 16 {
-            return Err(ck.fail("env.frame_stack", format!("expected 1..=16, got {}", self.frame_stack)));
+            return Err(
+                ck.fail("env.frame_stack", format!("expected 1..=16, got {}", self.frame_stack))
+            );
         }
         for (k, v) in [("env.width", self.width), ("env.height", self.height)] {
             if !(8..=1024).contains(&v) {
@@ -122,13 +124,18 @@ impl EnvConfig {
             return Err(ck.fail("env.max_steps", "expected at least 1"));
         }
         if self.instances == 0 || self.instances > 1024 {
-            return Err(ck.fail("env.instances", format!("expected 1..=1024, got {}", self.instances)));
+            return Err(
+                ck.fail("env.instances", format!("expected 1..=1024, got {}", self.instances))
+            );
         }
         ck.non_negative("env.start_s_m", self.start_s_m)?;
         ck.range("env.start_speed_mps", self.start_speed_mps, 0.0, 100.0)?;
         ck.non_negative("env.finish_margin_m", self.finish_margin_m)?;
         if self.threads > 1024 {
-            return Err(ck.fail("env.threads", format!("expected 0 (one per core) or 1..=1024, got {}", self.threads)));
+            return Err(ck.fail(
+                "env.threads",
+                format!("expected 0 (one per core) or 1..=1024, got {}", self.threads),
+            ));
         }
         Ok(())
     }
@@ -145,9 +152,19 @@ impl RewardConfig {
         ck.non_negative("reward.backwards_tolerance_m", self.backwards_tolerance_m)?;
         ck.range("reward.stall_speed_mps", self.stall_speed_mps, 0.0, 100.0)?;
         if (self.stall_speed_mps > 0.0) != (self.stall_steps > 0) {
-            return Err(ck.fail("reward.stall_speed_mps / reward.stall_steps", "expected both set (> 0) to end stalled episodes, or both 0 (off)"));
+            return Err(ck.fail(
+                "reward.stall_speed_mps / reward.stall_steps",
+                "expected both set (> 0) to end stalled episodes, or both 0 (off)",
+            ));
         }
-        for (k, v) in [("finish", self.finish), ("off_track", self.off_track), ("turn_back", self.turn_back), ("damage", self.damage), ("backwards", self.backwards), ("low_progress", self.low_progress)] {
+        for (k, v) in [
+            ("finish", self.finish),
+            ("off_track", self.off_track),
+            ("turn_back", self.turn_back),
+            ("damage", self.damage),
+            ("backwards", self.backwards),
+            ("low_progress", self.low_progress),
+        ] {
             if !v.is_finite() {
                 return Err(ck.fail(&format!("reward.{k}"), "expected a finite number"));
             }

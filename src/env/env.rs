@@ -1,13 +1,13 @@
 //! One racing environment instance: Gymnasium's `reset(seed)` / `step(action)` contract.
 
 use super::config::{EnvConfig, ObservationKind, RewardConfig, RewardKind, StartKind};
-use super::observation::{BoxSpace, STATE_LEN, state_vector};
 use super::episode::EpisodeSummary;
+use super::observation::{BoxSpace, STATE_LEN, state_vector};
 use super::reward::{StepFacts, StepReward, Termination, progress_term, step_reward};
 use crate::driver::{BaselineConfig, BaselineDriver};
 use crate::render::{CameraPose, RenderConfig, Renderer, camera_pose};
-use crate::sim::{Sim, SimConfig, StartState};
 use crate::sim::Sample;
+use crate::sim::{Sim, SimConfig, StartState};
 use crate::telemetry::Recorder;
 use crate::track::Track;
 use crate::vehicle::{CarSpec, Controls};
@@ -45,7 +45,14 @@ pub struct Info {
 impl Info {
     /// The info of an episode's first observation (nothing has happened yet).
     pub fn at_start(sample: Sample) -> Self {
-        Self { sample, progress_m: 0.0, action_penalty: 0.0, termination: None, episode: None, final_observation: None }
+        Self {
+            sample,
+            progress_m: 0.0,
+            action_penalty: 0.0,
+            termination: None,
+            episode: None,
+            final_observation: None,
+        }
     }
 }
 
@@ -73,8 +80,15 @@ pub struct Shared {
 }
 
 impl Shared {
-    pub fn new(track: Arc<Track>, car: CarSpec, sim: SimConfig, env: EnvConfig, reward: RewardConfig) -> Arc<Self> {
-        let baseline = BaselineDriver::new(&track, &car, BaselineConfig::default(), sim.gravity_mps2);
+    pub fn new(
+        track: Arc<Track>,
+        car: CarSpec,
+        sim: SimConfig,
+        env: EnvConfig,
+        reward: RewardConfig,
+    ) -> Arc<Self> {
+        let baseline =
+            BaselineDriver::new(&track, &car, BaselineConfig::default(), sim.gravity_mps2);
         let n = track.samples.len();
         let mut t = vec![0.0; n];
         for i in 1..n {
@@ -109,13 +123,31 @@ impl Shared {
 
     /// The render configuration of the agent's camera.
     pub fn render_config(&self, max_batch: u32) -> RenderConfig {
-        RenderConfig { width: self.env.width, height: self.env.height, ..RenderConfig::agent(max_batch) }
+        RenderConfig {
+            width: self.env.width,
+            height: self.env.height,
+            ..RenderConfig::agent(max_batch)
+        }
     }
 
     pub fn observation_space(&self) -> BoxSpace {
         match self.env.observation {
-            ObservationKind::Pixels => BoxSpace { shape: vec![self.env.frame_stack, self.env.height as usize, self.env.width as usize], low: 0.0, high: 255.0, dtype: "u8" },
-            ObservationKind::State => BoxSpace { shape: vec![STATE_LEN], low: -f64::INFINITY, high: f64::INFINITY, dtype: "f32" },
+            ObservationKind::Pixels => BoxSpace {
+                shape: vec![
+                    self.env.frame_stack,
+                    self.env.height as usize,
+                    self.env.width as usize,
+                ],
+                low: 0.0,
+                high: 255.0,
+                dtype: "u8",
+            },
+            ObservationKind::State => BoxSpace {
+                shape: vec![STATE_LEN],
+                low: -f64::INFINITY,
+                high: f64::INFINITY,
+                dtype: "f32",
+            },
         }
     }
 
@@ -144,7 +176,12 @@ pub struct EnvCore {
 
 impl EnvCore {
     pub fn new(shared: Arc<Shared>, seed: u64) -> Self {
-        let sim = Sim::new(shared.track.clone(), &shared.car, shared.sim.clone(), StartState::at(shared.env.start_s_m));
+        let sim = Sim::new(
+            shared.track.clone(),
+            &shared.car,
+            shared.sim.clone(),
+            StartState::at(shared.env.start_s_m),
+        );
         Self {
             shared,
             sim,
@@ -176,7 +213,10 @@ impl EnvCore {
             StartKind::Line => StartState::at(sh.env.start_s_m),
             StartKind::Random => {
                 let s = self.rng.random_range(0.0..sh.track.length_m);
-                StartState { speed_mps: sh.env.start_speed_mps.min(sh.baseline.target_speed(s)), ..StartState::at(s) }
+                StartState {
+                    speed_mps: sh.env.start_speed_mps.min(sh.baseline.target_speed(s)),
+                    ..StartState::at(s)
+                }
             }
         };
         self.sim.reset(start);
@@ -195,7 +235,10 @@ impl EnvCore {
 
     /// The physics part of `step`: applies the (clipped) action for one control step, computes the
     /// reward and the termination.
-    pub fn physics_step(&mut self, raw_action: [f64; 2]) -> std::io::Result<(f64, bool, bool, Info)> {
+    pub fn physics_step(
+        &mut self,
+        raw_action: [f64; 2],
+    ) -> std::io::Result<(f64, bool, bool, Info)> {
         let sh = self.shared.clone();
         let cfg = &sh.reward;
         let d0 = self.sim.distance_m;
@@ -205,12 +248,15 @@ impl EnvCore {
         let start = self.sim.start_s_m();
         let dt_ref_s = match cfg.kind {
             RewardKind::Progress => 0.0,
-            RewardKind::TimeDifference => sh.reference_time(start + self.sim.distance_m) - sh.reference_time(start + d0),
+            RewardKind::TimeDifference => {
+                sh.reference_time(start + self.sim.distance_m) - sh.reference_time(start + d0)
+            }
         };
         let signal = progress_term(cfg, progress, dt_ref_s, sh.sim.control_dt_s());
         let sample = self.sim.sample();
         self.max_abs_track_pos = self.max_abs_track_pos.max(sample.track_pos.abs());
-        self.slow_steps = if sample.speed_mps < cfg.stall_speed_mps { self.slow_steps + 1 } else { 0 };
+        self.slow_steps =
+            if sample.speed_mps < cfg.stall_speed_mps { self.slow_steps + 1 } else { 0 };
         let facts = StepFacts {
             distance_m: self.sim.distance_m,
             finish_distance_m: sh.finish_distance_m(),
@@ -222,7 +268,8 @@ impl EnvCore {
             episode_reward: self.episode_return,
             slow_steps: self.slow_steps,
         };
-        let StepReward { total: reward, action_penalty: penalty, termination: term } = step_reward(cfg, signal, raw_action, facts);
+        let StepReward { total: reward, action_penalty: penalty, termination: term } =
+            step_reward(cfg, signal, raw_action, facts);
         self.episode_return += reward;
         let terminated = term.is_some();
         let truncated = !terminated && self.steps >= sh.env.max_steps;
@@ -239,12 +286,19 @@ impl EnvCore {
             max_abs_track_pos: self.max_abs_track_pos,
             damage: sample.damage,
         });
-        if let Some(ep) = &episode {
-            if let Some(r) = self.recorder.take() {
-                r.finish(ep)?;
-            }
+        if let Some(ep) = &episode
+            && let Some(r) = self.recorder.take()
+        {
+            r.finish(ep)?;
         }
-        let info = Info { sample, progress_m: progress, action_penalty: penalty, termination: term, episode, final_observation: None };
+        let info = Info {
+            sample,
+            progress_m: progress,
+            action_penalty: penalty,
+            termination: term,
+            episode,
+            final_observation: None,
+        };
         Ok((reward, terminated, truncated, info))
     }
 
@@ -303,7 +357,11 @@ pub struct Env {
 impl Env {
     pub fn new(shared: Arc<Shared>, seed: u64) -> Result<Self, crate::render::RenderError> {
         let core = EnvCore::new(shared.clone(), seed);
-        let renderer = if core.needs_pixels() { Some(Renderer::new(&shared.track, shared.render_config(1))?) } else { None };
+        let renderer = if core.needs_pixels() {
+            Some(Renderer::new(&shared.track, shared.render_config(1))?)
+        } else {
+            None
+        };
         Ok(Self { core, renderer })
     }
 

@@ -14,7 +14,10 @@ use crate::sim::Sim;
 use crate::track::Track;
 
 /// Range-finder angles, degrees (SCR's default set).
-pub const RANGE_ANGLES_DEG: [f64; 19] = [-90.0, -75.0, -60.0, -45.0, -30.0, -20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 45.0, 60.0, 75.0, 90.0];
+pub const RANGE_ANGLES_DEG: [f64; 19] = [
+    -90.0, -75.0, -60.0, -45.0, -30.0, -20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0, 30.0,
+    45.0, 60.0, 75.0, 90.0,
+];
 /// Longest range, m.
 pub const RANGE_MAX_M: f64 = 200.0;
 /// Length of the state vector.
@@ -61,7 +64,8 @@ pub fn state_vector(sim: &Sim) -> [f32; STATE_LEN] {
     let smp = sim.sample();
     let on_road = smp.track_pos.abs() <= 1.0;
     for (i, a) in RANGE_ANGLES_DEG.iter().enumerate() {
-        let r = if on_road { range_to_edge(&sim.track, p, sim.s_m, yaw + a.to_radians()) } else { 0.0 };
+        let r =
+            if on_road { range_to_edge(&sim.track, p, sim.s_m, yaw + a.to_radians()) } else { 0.0 };
         out[i] = (r / RANGE_MAX_M) as f32;
     }
     out[19] = (smp.vx_mps / 50.0) as f32;

@@ -93,10 +93,16 @@ pub struct StepReward {
 /// The whole reward of a step from its progress term, the raw action and the facts of the step
 /// (`facts.episode_reward` is the episode's reward before this step; the termination rules see
 /// it with this step's progress and penalty added).
-pub fn step_reward(cfg: &RewardConfig, progress_term: f64, raw_action: [f64; 2], facts: StepFacts) -> StepReward {
+pub fn step_reward(
+    cfg: &RewardConfig,
+    progress_term: f64,
+    raw_action: [f64; 2],
+    facts: StepFacts,
+) -> StepReward {
     let penalty = action_penalty(raw_action, cfg);
     let mut total = progress_term - penalty;
-    let termination = termination(&StepFacts { episode_reward: facts.episode_reward + total, ..facts }, cfg);
+    let termination =
+        termination(&StepFacts { episode_reward: facts.episode_reward + total, ..facts }, cfg);
     if let Some(t) = termination {
         total += t.reward(cfg);
     }
@@ -105,7 +111,8 @@ pub fn step_reward(cfg: &RewardConfig, progress_term: f64, raw_action: [f64; 2],
 
 /// r_act for the raw (unclipped) action.
 pub fn action_penalty(raw: [f64; 2], cfg: &RewardConfig) -> f64 {
-    raw.iter().map(|a| (a.abs() - cfg.action_bound).max(0.0).powi(2)).sum::<f64>() * cfg.action_scale
+    raw.iter().map(|a| (a.abs() - cfg.action_bound).max(0.0).powi(2)).sum::<f64>()
+        * cfg.action_scale
 }
 
 /// What the termination check looks at after a step.
@@ -137,7 +144,9 @@ pub fn termination(f: &StepFacts, cfg: &RewardConfig) -> Option<Termination> {
         Some(Termination::TurnedBack)
     } else if f.progress_m < -cfg.backwards_tolerance_m {
         Some(Termination::Backwards)
-    } else if (f.steps > cfg.low_progress_steps && f.episode_reward < 0.0) || (cfg.stall_steps > 0 && f.slow_steps >= cfg.stall_steps) {
+    } else if (f.steps > cfg.low_progress_steps && f.episode_reward < 0.0)
+        || (cfg.stall_steps > 0 && f.slow_steps >= cfg.stall_steps)
+    {
         Some(Termination::LowProgress)
     } else {
         None

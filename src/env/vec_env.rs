@@ -20,10 +20,10 @@
 
 use super::env::{EnvCore, Info, Observation, Shared, StepResult};
 use super::observation::BoxSpace;
+use super::workers::{SpinBarrier, Workers, lock};
 use crate::render::{CameraPose, Renderer};
 use anyhow::Result;
 use std::collections::VecDeque;
-use super::workers::{SpinBarrier, Workers, lock};
 use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
@@ -47,10 +47,13 @@ struct Slot {
 fn owners(weights: &[u8], shares: &[f64]) -> Vec<usize> {
     let total: f64 = weights.iter().map(|&w| w as f64).sum::<f64>().max(1.0);
     let sum: f64 = shares.iter().sum();
-    let mut bounds: Vec<f64> = shares.iter().scan(0.0, |acc, s| {
-        *acc += s / sum;
-        Some(*acc)
-    }).collect();
+    let mut bounds: Vec<f64> = shares
+        .iter()
+        .scan(0.0, |acc, s| {
+            *acc += s / sum;
+            Some(*acc)
+        })
+        .collect();
     if let Some(last) = bounds.last_mut() {
         *last = f64::INFINITY;
     }
@@ -85,15 +88,25 @@ impl VecEnv {
     /// `n` instances on `threads` workers (the calling thread is one of them).
     pub fn new(shared: Arc<Shared>, n: usize, threads: usize) -> Result<Self> {
         let workers = threads.clamp(1, n.max(1));
-        let instances: Vec<Mutex<EnvCore>> = (0..n).map(|i| Mutex::new(EnvCore::new(shared.clone(), i as u64))).collect();
+        let instances: Vec<Mutex<EnvCore>> =
+            (0..n).map(|i| Mutex::new(EnvCore::new(shared.clone(), i as u64))).collect();
         let pixels = instances.first().is_some_and(|c| lock(c).needs_pixels());
         // an even deal gives a worker at most ~n/W instances and their restarts, plus one instance
         // (a worker measured faster may get more: `render_all` then draws several batches)
         let max_batch = (2 * n.div_ceil(workers) + 2).min(256) as u32;
         let renderers = (0..workers)
-            .map(|_| if pixels { Renderer::new(&shared.track, shared.render_config(max_batch)).map(|r| Mutex::new(Some(r))) } else { Ok(Mutex::new(None)) })
+            .map(|_| {
+                if pixels {
+                    Renderer::new(&shared.track, shared.render_config(max_batch))
+                        .map(|r| Mutex::new(Some(r)))
+                } else {
+                    Ok(Mutex::new(None))
+                }
+            })
             .collect::<Result<Vec<_>, _>>()?;
-        let pool = Workers::new(workers, "griplimit-env").map_err(|e| anyhow::anyhow!("cannot start the environment's {} worker threads: {e}", workers - 1))?;
+        let pool = Workers::new(workers, "griplimit-env").map_err(|e| {
+            anyhow::anyhow!("cannot start the environment's {} worker threads: {e}", workers - 1)
+        })?;
         Ok(Self {
             shared,
             slots: (0..n).map(|_| Mutex::new(Slot::default())).collect(),
@@ -123,25 +136,31 @@ impl VecEnv {
         let n = self.instances.len();
         let owner = owners(&vec![1u8; n], &vec![1.0; self.workers()]);
         let instances = &self.instances;
-        let parts = on_workers(&mut self.workers, &self.renderers, |w, renderer| -> Result<Vec<(usize, (Observation, Info))>> {
-            let mine: Vec<usize> = (0..n).filter(|&k| owner[k] == w).collect();
-            let mut guards: Vec<MutexGuard<EnvCore>> = mine.iter().map(|&k| lock(&instances[k])).collect();
-            for (c, &k) in guards.iter_mut().zip(&mine) {
-                c.begin_episode(Some(seed + k as u64))?;
-            }
-            if let Some(r) = renderer {
-                let poses: Vec<CameraPose> = guards.iter().map(|c| c.camera_pose()).collect();
-                let frames = render_all(r, &poses)?;
-                for (c, f) in guards.iter_mut().zip(frames.chunks_exact(r.config.frame_bytes())) {
-                    c.push_frame(f);
+        let parts = on_workers(
+            &mut self.workers,
+            &self.renderers,
+            |w, renderer| -> Result<Vec<(usize, (Observation, Info))>> {
+                let mine: Vec<usize> = (0..n).filter(|&k| owner[k] == w).collect();
+                let mut guards: Vec<MutexGuard<EnvCore>> =
+                    mine.iter().map(|&k| lock(&instances[k])).collect();
+                for (c, &k) in guards.iter_mut().zip(&mine) {
+                    c.begin_episode(Some(seed + k as u64))?;
                 }
-            }
-            Ok(guards
-                .iter()
-                .zip(&mine)
-                .map(|(c, &k)| (k, (c.observation(), Info::at_start(c.sim.sample()))))
-                .collect())
-        });
+                if let Some(r) = renderer {
+                    let poses: Vec<CameraPose> = guards.iter().map(|c| c.camera_pose()).collect();
+                    let frames = render_all(r, &poses)?;
+                    for (c, f) in guards.iter_mut().zip(frames.chunks_exact(r.config.frame_bytes()))
+                    {
+                        c.push_frame(f);
+                    }
+                }
+                Ok(guards
+                    .iter()
+                    .zip(&mine)
+                    .map(|(c, &k)| (k, (c.observation(), Info::at_start(c.sim.sample()))))
+                    .collect())
+            },
+        );
         gather(n, parts)
     }
 
@@ -152,67 +171,90 @@ impl VecEnv {
         let next = AtomicUsize::new(0);
         let barrier = SpinBarrier::new(self.workers());
         let shares: Vec<f64> = self.view_cost_s.iter().map(|c| 1.0 / *lock(c)).collect();
-        let (instances, slots, weights, view_cost_s) = (&self.instances, &self.slots, &self.weights, &self.view_cost_s);
-        let parts = on_workers(&mut self.workers, &self.renderers, |w, renderer| -> Result<Vec<(usize, StepResult)>> {
-            // phase 1; a panic must still reach the barrier, or the other workers wait forever
-            let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| loop {
-                let k = next.fetch_add(1, Ordering::Relaxed);
-                if k >= n {
-                    break;
-                }
-                let mut core = lock(&instances[k]);
-                let mut slot = lock(&slots[k]);
-                physics_phase(&mut core, &mut slot, actions[k]);
-                weights[k].store(if slot.restart_pose.is_some() { 2 } else { 1 }, Ordering::Relaxed);
-            }));
-            barrier.wait();
-            if let Err(panic) = stepped {
-                std::panic::resume_unwind(panic);
-            }
-            // phase 2: this worker's run of instances
-            let wts: Vec<u8> = weights.iter().map(|x| x.load(Ordering::Relaxed)).collect();
-            let t_camera = std::time::Instant::now();
-            let owner = owners(&wts, &shares);
-            let mine: Vec<usize> = (0..n).filter(|&k| owner[k] == w).collect();
-            let mut guards: Vec<MutexGuard<EnvCore>> = mine.iter().map(|&k| lock(&instances[k])).collect();
-            let mut my_slots: Vec<Slot> = mine.iter().map(|&k| std::mem::take(&mut *lock(&slots[k]))).collect();
-            if let Some(r) = renderer {
-                let mut poses = Vec::with_capacity(2 * mine.len());
-                for s in &my_slots {
-                    poses.extend(s.pose);
-                    poses.extend(s.restart_pose);
-                }
-                let frames = render_all(r, &poses)?;
-                let mut views = frames.chunks_exact(r.config.frame_bytes());
-                for (c, s) in guards.iter_mut().zip(&mut my_slots) {
-                    let Some(view) = views.next() else { break };
-                    match s.ended_frames.take() {
-                        // the finished episode's final observation: its stack moved on by its last view
-                        Some(stack) => {
-                            s.final_state = Some(Observation::Pixels(super::env::stack_with(stack, view)));
-                            c.push_frame(views.next().expect("a restart view follows"));
+        let (instances, slots, weights, view_cost_s) =
+            (&self.instances, &self.slots, &self.weights, &self.view_cost_s);
+        let parts = on_workers(
+            &mut self.workers,
+            &self.renderers,
+            |w, renderer| -> Result<Vec<(usize, StepResult)>> {
+                // phase 1; a panic must still reach the barrier, or the other workers wait forever
+                let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    loop {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        if k >= n {
+                            break;
                         }
-                        None => c.push_frame(view),
+                        let mut core = lock(&instances[k]);
+                        let mut slot = lock(&slots[k]);
+                        physics_phase(&mut core, &mut slot, actions[k]);
+                        weights[k].store(
+                            if slot.restart_pose.is_some() { 2 } else { 1 },
+                            Ordering::Relaxed,
+                        );
+                    }
+                }));
+                barrier.wait();
+                if let Err(panic) = stepped {
+                    std::panic::resume_unwind(panic);
+                }
+                // phase 2: this worker's run of instances
+                let wts: Vec<u8> = weights.iter().map(|x| x.load(Ordering::Relaxed)).collect();
+                let t_camera = std::time::Instant::now();
+                let owner = owners(&wts, &shares);
+                let mine: Vec<usize> = (0..n).filter(|&k| owner[k] == w).collect();
+                let mut guards: Vec<MutexGuard<EnvCore>> =
+                    mine.iter().map(|&k| lock(&instances[k])).collect();
+                let mut my_slots: Vec<Slot> =
+                    mine.iter().map(|&k| std::mem::take(&mut *lock(&slots[k]))).collect();
+                if let Some(r) = renderer {
+                    let mut poses = Vec::with_capacity(2 * mine.len());
+                    for s in &my_slots {
+                        poses.extend(s.pose);
+                        poses.extend(s.restart_pose);
+                    }
+                    let frames = render_all(r, &poses)?;
+                    let mut views = frames.chunks_exact(r.config.frame_bytes());
+                    for (c, s) in guards.iter_mut().zip(&mut my_slots) {
+                        let Some(view) = views.next() else { break };
+                        match s.ended_frames.take() {
+                            // the finished episode's final observation: its stack moved on by its last view
+                            Some(stack) => {
+                                s.final_state =
+                                    Some(Observation::Pixels(super::env::stack_with(stack, view)));
+                                c.push_frame(views.next().expect("a restart view follows"));
+                            }
+                            None => c.push_frame(view),
+                        }
                     }
                 }
-            }
-            let out = guards
-                .iter()
-                .zip(my_slots)
-                .zip(&mine)
-                .map(|((c, s), &k)| {
-                    let (reward, terminated, truncated, mut info) = s.result.expect("every instance was stepped")?;
-                    info.final_observation = s.final_state;
-                    Ok((k, StepResult { observation: c.observation(), reward, terminated, truncated, info }))
-                })
-                .collect();
-            let views: usize = mine.iter().map(|&k| wts[k] as usize).sum();
-            if views > 0 {
-                let mut c = lock(&view_cost_s[w]);
-                *c = 0.8 * *c + 0.2 * t_camera.elapsed().as_secs_f64() / views as f64;
-            }
-            out
-        });
+                let out = guards
+                    .iter()
+                    .zip(my_slots)
+                    .zip(&mine)
+                    .map(|((c, s), &k)| {
+                        let (reward, terminated, truncated, mut info) =
+                            s.result.expect("every instance was stepped")?;
+                        info.final_observation = s.final_state;
+                        Ok((
+                            k,
+                            StepResult {
+                                observation: c.observation(),
+                                reward,
+                                terminated,
+                                truncated,
+                                info,
+                            },
+                        ))
+                    })
+                    .collect();
+                let views: usize = mine.iter().map(|&k| wts[k] as usize).sum();
+                if views > 0 {
+                    let mut c = lock(&view_cost_s[w]);
+                    *c = 0.8 * *c + 0.2 * t_camera.elapsed().as_secs_f64() / views as f64;
+                }
+                out
+            },
+        );
         gather(n, parts)
     }
 
@@ -227,13 +269,19 @@ impl VecEnv {
 
 /// Runs `work(w, renderer_w)` for every worker w, worker 0 on the calling thread; returns the
 /// workers' outputs in worker order.
-fn on_workers<T: Send>(workers: &mut Workers, renderers: &[Mutex<Option<Renderer>>], work: impl Fn(usize, Option<&mut Renderer>) -> T + Sync) -> Vec<T> {
+fn on_workers<T: Send>(
+    workers: &mut Workers,
+    renderers: &[Mutex<Option<Renderer>>],
+    work: impl Fn(usize, Option<&mut Renderer>) -> T + Sync,
+) -> Vec<T> {
     let out: Vec<Mutex<Option<T>>> = (0..renderers.len()).map(|_| Mutex::new(None)).collect();
     workers.run(&|w| {
         let mut r = lock(&renderers[w]);
         *lock(&out[w]) = Some(work(w, r.as_mut()));
     });
-    out.into_iter().map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()).expect("every worker ran")).collect()
+    out.into_iter()
+        .map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()).expect("every worker ran"))
+        .collect()
 }
 
 /// One instance's physics phase: the step, its camera pose, and for an episode that ended, the
@@ -265,7 +313,10 @@ fn physics_phase(core: &mut EnvCore, slot: &mut Slot, action: [f64; 2]) {
 }
 
 /// All `poses` in batches of the renderer's `max_batch`, back to back.
-fn render_all(r: &mut Renderer, poses: &[CameraPose]) -> Result<Vec<u8>, crate::render::RenderError> {
+fn render_all(
+    r: &mut Renderer,
+    poses: &[CameraPose],
+) -> Result<Vec<u8>, crate::render::RenderError> {
     let mut out = Vec::with_capacity(poses.len() * r.config.frame_bytes());
     for batch in poses.chunks(r.config.max_batch as usize) {
         out.extend_from_slice(&r.render(batch)?);
@@ -295,7 +346,9 @@ mod tests {
         for k in [0, 1, 2, 3, 20] {
             w[k] = 2;
         }
-        let load = |o: &[usize], t: usize| o.iter().zip(&w).filter(|(x, _)| **x == t).map(|(_, &v)| v as usize).sum::<usize>();
+        let load = |o: &[usize], t: usize| {
+            o.iter().zip(&w).filter(|(x, _)| **x == t).map(|(_, &v)| v as usize).sum::<usize>()
+        };
         let o = owners(&w, &[1.0, 1.0]);
         assert!(o.windows(2).all(|p| p[0] <= p[1]), "contiguous: {o:?}");
         assert!(load(&o, 0).abs_diff(load(&o, 1)) <= 2, "{} vs {}", load(&o, 0), load(&o, 1));

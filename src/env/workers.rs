@@ -83,7 +83,11 @@ impl Workers {
         let mut threads = Vec::new();
         for w in 1..workers.max(1) {
             let s = pool.clone();
-            threads.push(std::thread::Builder::new().name(format!("{name}-{w}")).spawn(move || worker_loop(&s, w))?);
+            threads.push(
+                std::thread::Builder::new()
+                    .name(format!("{name}-{w}"))
+                    .spawn(move || worker_loop(&s, w))?,
+            );
         }
         Ok(Self { pool, threads })
     }
@@ -145,7 +149,9 @@ fn worker_loop(s: &Pool, w: usize) {
             turns = turns.wrapping_add(1);
             if turns % 64 == 0 && since.elapsed() > SPIN {
                 let guard = lock(&s.sleep);
-                if s.generation.load(Ordering::Acquire) == seen && !s.shutdown.load(Ordering::Acquire) {
+                if s.generation.load(Ordering::Acquire) == seen
+                    && !s.shutdown.load(Ordering::Acquire)
+                {
                     drop(s.wake.wait(guard).unwrap_or_else(|e| e.into_inner()));
                 }
                 since = Instant::now();

@@ -48,8 +48,17 @@ pub struct Panel {
 }
 
 impl Panel {
-    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
-        Self { title: title.into(), x_label: x_label.into(), y_label: y_label.into(), ..Default::default() }
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            ..Default::default()
+        }
     }
     pub fn with(mut self, s: Series) -> Self {
         self.series.push(s);
@@ -73,7 +82,11 @@ fn register_fonts() {
     ONCE.call_once(|| {
         for style in [FontStyle::Normal, FontStyle::Bold] {
             // the bundled font is valid; a failure here would be a build problem
-            let _ = plotters::style::register_font("sans-serif", style, epaint_default_fonts::UBUNTU_LIGHT);
+            let _ = plotters::style::register_font(
+                "sans-serif",
+                style,
+                epaint_default_fonts::UBUNTU_LIGHT,
+            );
         }
     });
 }
@@ -98,8 +111,12 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
 where
     DB::ErrorType: 'static,
 {
-    let mut xr = p.x_range.unwrap_or_else(|| range(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0))));
-    let mut yr = p.y_range.unwrap_or_else(|| range(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1))));
+    let mut xr = p
+        .x_range
+        .unwrap_or_else(|| range(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0))));
+    let mut yr = p
+        .y_range
+        .unwrap_or_else(|| range(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1))));
     if p.equal_aspect {
         let (w, h) = area.dim_in_pixel();
         let (w, h) = ((w as f64 - 70.0).max(10.0), (h as f64 - 60.0).max(10.0));
@@ -128,14 +145,21 @@ where
     let mut named = false;
     for s in &p.series {
         let c = PALETTE[s.color % PALETTE.len()];
-        let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|q| q.0.is_finite() && q.1.is_finite()).collect();
+        let pts: Vec<(f64, f64)> =
+            s.points.iter().copied().filter(|q| q.0.is_finite() && q.1.is_finite()).collect();
         let anno = match s.style {
-            Style::Line => chart.draw_series(LineSeries::new(pts, c.stroke_width(2))).map_err(|e| e.to_string())?,
-            Style::Points => chart.draw_series(pts.into_iter().map(|q| Circle::new(q, 2, c.filled()))).map_err(|e| e.to_string())?,
+            Style::Line => chart
+                .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                .map_err(|e| e.to_string())?,
+            Style::Points => chart
+                .draw_series(pts.into_iter().map(|q| Circle::new(q, 2, c.filled())))
+                .map_err(|e| e.to_string())?,
         };
         if !s.name.is_empty() {
             named = true;
-            anno.label(&s.name).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2)));
+            anno.label(&s.name).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
+            });
         }
     }
     if named {
@@ -151,7 +175,12 @@ where
     Ok(())
 }
 
-fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, rows: usize, cols: usize, panels: &[Panel]) -> Result<(), String>
+fn draw_all<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    rows: usize,
+    cols: usize,
+    panels: &[Panel],
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -164,22 +193,44 @@ where
 }
 
 /// Draws `panels` on a `rows` × `cols` grid into `path` (`.png` or `.svg`), `width` × `height` pixels.
-pub fn save(path: &Path, width: u32, height: u32, rows: usize, cols: usize, panels: &[Panel]) -> std::io::Result<()> {
+pub fn save(
+    path: &Path,
+    width: u32,
+    height: u32,
+    rows: usize,
+    cols: usize,
+    panels: &[Panel],
+) -> std::io::Result<()> {
     register_fonts();
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     match ext.as_str() {
         "svg" => {
             let mut text = String::new();
-            draw_all(SVGBackend::with_string(&mut text, (width, height)).into_drawing_area(), rows, cols, panels).map_err(std::io::Error::other)?;
+            draw_all(
+                SVGBackend::with_string(&mut text, (width, height)).into_drawing_area(),
+                rows,
+                cols,
+                panels,
+            )
+            .map_err(std::io::Error::other)?;
             crate::files::write_atomic(path, text.as_bytes())
         }
         "png" => {
             let mut buf = vec![0u8; (width * height * 3) as usize];
-            draw_all(BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area(), rows, cols, panels).map_err(std::io::Error::other)?;
+            draw_all(
+                BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area(),
+                rows,
+                cols,
+                panels,
+            )
+            .map_err(std::io::Error::other)?;
             let tmp = crate::files::temp_beside(path)?;
             crate::render::output::write_png(&tmp, width, height, 3, &buf)?;
             std::fs::rename(&tmp, path)
         }
-        other => Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, format!("{}: expected a .png or .svg file name, got .{other}", path.display()))),
+        other => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("{}: expected a .png or .svg file name, got .{other}", path.display()),
+        )),
     }
 }

@@ -29,7 +29,11 @@ pub enum BackendKind {
 impl BackendKind {
     /// The backends this binary was compiled with.
     pub fn compiled() -> &'static [BackendKind] {
-        if cfg!(feature = "tch") { &[BackendKind::Flex, BackendKind::TchCpu, BackendKind::TchCuda] } else { &[BackendKind::Flex] }
+        if cfg!(feature = "tch") {
+            &[BackendKind::Flex, BackendKind::TchCpu, BackendKind::TchCuda]
+        } else {
+            &[BackendKind::Flex]
+        }
     }
 
     /// The name used on the command line and in run logs.
@@ -64,7 +68,9 @@ impl BackendKind {
                     );
                 }
                 if self == BackendKind::TchCuda && !cuda_available() {
-                    bail!("backend tch-cuda: libtorch sees no CUDA device (no GPU, or a CPU-only torch wheel); use tch-cpu or flex");
+                    bail!(
+                        "backend tch-cuda: libtorch sees no CUDA device (no GPU, or a CPU-only torch wheel); use tch-cpu or flex"
+                    );
                 }
                 Ok(self)
             }
@@ -77,13 +83,16 @@ impl BackendKind {
         Ok(match self.resolve()? {
             BackendKind::Auto | BackendKind::Flex => Device::flex().autodiff(),
             #[cfg(feature = "tch")]
-            #[allow(deprecated)] // burn-tch is deprecated in 0.22 but is the fast CPU backend measured here
+            #[allow(deprecated)]
+            // burn-tch is deprecated in 0.22 but is the fast CPU backend measured here
             BackendKind::TchCpu => Device::libtorch().autodiff(),
             #[cfg(feature = "tch")]
             #[allow(deprecated)]
             BackendKind::TchCuda => Device::libtorch_cuda(0).autodiff(),
             #[cfg(not(feature = "tch"))]
-            BackendKind::TchCpu | BackendKind::TchCuda => unreachable!("resolve() rejects tch backends in builds without the tch feature"),
+            BackendKind::TchCpu | BackendKind::TchCuda => {
+                unreachable!("resolve() rejects tch backends in builds without the tch feature")
+            }
         })
     }
 

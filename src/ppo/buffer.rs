@@ -24,8 +24,14 @@ impl ObsRows {
         out.resize(rows.len() * dim, 0.0);
         let dst = out.par_chunks_mut(dim).zip(rows.par_iter());
         match self {
-            ObsRows::Pixels(b) => dst.for_each(|(o, &i)| o.iter_mut().zip(&b[i * dim..(i + 1) * dim]).for_each(|(o, &v)| *o = pixel_to_f32(v))),
-            ObsRows::State(b) => dst.for_each(|(o, &i)| o.copy_from_slice(&b[i * dim..(i + 1) * dim])),
+            ObsRows::Pixels(b) => dst.for_each(|(o, &i)| {
+                o.iter_mut()
+                    .zip(&b[i * dim..(i + 1) * dim])
+                    .for_each(|(o, &v)| *o = pixel_to_f32(v))
+            }),
+            ObsRows::State(b) => {
+                dst.for_each(|(o, &i)| o.copy_from_slice(&b[i * dim..(i + 1) * dim]))
+            }
         }
     }
 }
@@ -47,8 +53,20 @@ pub struct RolloutBuffer {
 impl RolloutBuffer {
     /// A buffer of `len` samples of `obs_dim` pixels (`pixels`) or reals.
     pub fn new(pixels: bool, len: usize, obs_dim: usize) -> Self {
-        let obs = if pixels { ObsRows::Pixels(vec![0; len * obs_dim]) } else { ObsRows::State(vec![0.0; len * obs_dim]) };
-        Self { obs_dim, obs, actions: vec![[0.0; 2]; len], logp: vec![0.0; len], values: vec![0.0; len], rewards: vec![0.0; len], dones: vec![0.0; len] }
+        let obs = if pixels {
+            ObsRows::Pixels(vec![0; len * obs_dim])
+        } else {
+            ObsRows::State(vec![0.0; len * obs_dim])
+        };
+        Self {
+            obs_dim,
+            obs,
+            actions: vec![[0.0; 2]; len],
+            logp: vec![0.0; len],
+            values: vec![0.0; len],
+            rewards: vec![0.0; len],
+            dones: vec![0.0; len],
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -79,7 +97,13 @@ impl RolloutBuffer {
 
     /// The minibatch of samples `rows`, with their advantages and returns; `obs` is filled with
     /// the rows' network input and borrowed by the result, as are the other gathered columns.
-    pub fn minibatch<'a>(&self, rows: &[usize], adv: &[f32], ret: &[f32], cols: &'a mut MinibatchColumns) -> Minibatch<'a> {
+    pub fn minibatch<'a>(
+        &self,
+        rows: &[usize],
+        adv: &[f32],
+        ret: &[f32],
+        cols: &'a mut MinibatchColumns,
+    ) -> Minibatch<'a> {
         self.obs.gather(rows, self.obs_dim, &mut cols.obs);
         let pick = |v: &[f32]| rows.iter().map(|&i| v[i]).collect::<Vec<f32>>();
         cols.actions = rows.iter().map(|&i| self.actions[i]).collect();

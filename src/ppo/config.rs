@@ -83,8 +83,14 @@ impl PpoConfig {
         ck.positive("ppo.max_grad_norm", self.max_grad_norm)?;
         ck.non_negative("ppo.target_kl", self.target_kl)?;
         ck.range("ppo.init_log_std", self.init_log_std, -5.0, 2.0)?;
-        if self.test_every_steps == 0 || self.test_max_steps == 0 || self.checkpoint_every_updates == 0 {
-            return Err(ck.fail("ppo.test_every_steps / test_max_steps / checkpoint_every_updates", "expected at least 1"));
+        if self.test_every_steps == 0
+            || self.test_max_steps == 0
+            || self.checkpoint_every_updates == 0
+        {
+            return Err(ck.fail(
+                "ppo.test_every_steps / test_max_steps / checkpoint_every_updates",
+                "expected at least 1",
+            ));
         }
         if self.mlp_hidden.is_empty() || self.mlp_hidden.iter().any(|&h| h == 0 || h > 4096) {
             return Err(ck.fail("ppo.mlp_hidden", "expected one or more layer widths in 1..=4096"));

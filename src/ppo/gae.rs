@@ -6,7 +6,15 @@
 /// `values[t+1]`; `truncated` episodes bootstrap from the value of their final observation, which the
 /// caller folds into `rewards` (r += γ·V(final obs)) before calling, as Stable-Baselines does.
 /// `last_values` are V(s_T) of the observations after the last step.
-pub fn gae(rewards: &[f32], values: &[f32], dones: &[f32], last_values: &[f32], n_envs: usize, gamma: f32, lambda: f32) -> (Vec<f32>, Vec<f32>) {
+pub fn gae(
+    rewards: &[f32],
+    values: &[f32],
+    dones: &[f32],
+    last_values: &[f32],
+    n_envs: usize,
+    gamma: f32,
+    lambda: f32,
+) -> (Vec<f32>, Vec<f32>) {
     let steps = rewards.len() / n_envs;
     let mut adv = vec![0f32; rewards.len()];
     let mut last = vec![0f32; n_envs];

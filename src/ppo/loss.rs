@@ -12,7 +12,14 @@ pub const LOG_2PI: f32 = 1.837_877_1;
 /// ratio = exp(log π(a|s) − log π_old(a|s)); L_pg = mean(max(−A·ratio, −A·clip(ratio, 1±ε)));
 /// L_v = ½·mean(max((V − R)², (V_old + clip(V − V_old, ±ε_v) − R)²)) (unclipped when ε_v = 0);
 /// loss = L_pg − c_ent·H + c_v·L_v. Returns the loss tensor and the diagnostics.
-pub fn ppo_loss(mean: Tensor<2>, log_std: Tensor<1>, value: Tensor<2>, mb: &Minibatch, cfg: &PpoConfig, device: &Device) -> (Tensor<1>, UpdateStats) {
+pub fn ppo_loss(
+    mean: Tensor<2>,
+    log_std: Tensor<1>,
+    value: Tensor<2>,
+    mb: &Minibatch,
+    cfg: &PpoConfig,
+    device: &Device,
+) -> (Tensor<1>, UpdateStats) {
     let b = mb.n;
     let t1 = |v: &[f32]| Tensor::<1>::from_data(TensorData::new(v.to_vec(), [b]), device);
     let actions: Vec<f32> = mb.actions.iter().flat_map(|a| [a[0], a[1]]).collect();
@@ -28,7 +35,8 @@ pub fn ppo_loss(mean: Tensor<2>, log_std: Tensor<1>, value: Tensor<2>, mb: &Mini
     let adv = t1(&adv);
     let ls2: Tensor<2> = log_std.clone().unsqueeze::<2>();
     let z = (actions - mean) / ls2.clone().exp();
-    let logp: Tensor<1> = (z.square().mul_scalar(-0.5) - ls2 - 0.5 * LOG_2PI).sum_dim(1).reshape([b]);
+    let logp: Tensor<1> =
+        (z.square().mul_scalar(-0.5) - ls2 - 0.5 * LOG_2PI).sum_dim(1).reshape([b]);
     let log_ratio = logp - t1(mb.old_logp);
     let ratio = log_ratio.clone().exp();
     let eps = cfg.clip_range as f32;
@@ -58,6 +66,7 @@ pub fn ppo_loss(mean: Tensor<2>, log_std: Tensor<1>, value: Tensor<2>, mb: &Mini
         approx_kl,
         clip_frac,
     };
-    let loss = pg_loss - entropy.mul_scalar(cfg.ent_coef as f32) + v_loss.mul_scalar(cfg.vf_coef as f32);
+    let loss =
+        pg_loss - entropy.mul_scalar(cfg.ent_coef as f32) + v_loss.mul_scalar(cfg.vf_coef as f32);
     (loss, stats)
 }

@@ -29,14 +29,27 @@ pub trait PolicyNet: Module + Clone + std::fmt::Debug {
     /// The PPO loss's parameter gradients and diagnostics on one minibatch (`obs_dim` values per
     /// observation): burn's autodiff through [`PolicyNet::forward`], unless the network has a
     /// faster way on `backend` that gives the same gradients.
-    fn loss_grads(&self, mb: &Minibatch, obs_dim: usize, cfg: &PpoConfig, device: &Device, backend: BackendKind) -> (GradientsParams, UpdateStats) {
+    fn loss_grads(
+        &self,
+        mb: &Minibatch,
+        obs_dim: usize,
+        cfg: &PpoConfig,
+        device: &Device,
+        backend: BackendKind,
+    ) -> (GradientsParams, UpdateStats) {
         let _ = backend;
         autodiff_loss_grads(self, mb, obs_dim, cfg, device)
     }
 }
 
 /// [`PolicyNet::loss_grads`] by burn's autodiff.
-pub fn autodiff_loss_grads<M: PolicyNet>(net: &M, mb: &Minibatch, obs_dim: usize, cfg: &PpoConfig, device: &Device) -> (GradientsParams, UpdateStats) {
+pub fn autodiff_loss_grads<M: PolicyNet>(
+    net: &M,
+    mb: &Minibatch,
+    obs_dim: usize,
+    cfg: &PpoConfig,
+    device: &Device,
+) -> (GradientsParams, UpdateStats) {
     let x = Tensor::<2>::from_data(TensorData::new(mb.obs.to_vec(), [mb.n, obs_dim]), device);
     let (mean, value) = net.forward(x);
     let (loss, stats) = ppo_loss(mean, net.log_std(), value, mb, cfg, device);
@@ -45,7 +58,8 @@ pub fn autodiff_loss_grads<M: PolicyNet>(net: &M, mb: &Minibatch, obs_dim: usize
 
 fn ortho(d_in: usize, d_out: usize, gain: f64, device: &Device) -> Linear {
     let mut l = LinearConfig::new(d_in, d_out).init(device);
-    l.weight = Initializer::Orthogonal { gain }.init_with([d_in, d_out], Some(d_in), Some(d_out), device);
+    l.weight =
+        Initializer::Orthogonal { gain }.init_with([d_in, d_out], Some(d_in), Some(d_out), device);
     l.bias = Some(Initializer::Zeros.init([d_out], device));
     l
 }
@@ -77,7 +91,14 @@ impl CnnPolicy {
     /// 4x4 blocks, with the weight rearranged the same way. flex runs the rearranged form through its
     /// fast path instead of the direct loop it uses for ≤ 4 input channels (+45 % on the update);
     /// libtorch is faster with the plain convolution. Ignored unless height and width divide by 4.
-    pub fn new(frames: usize, height: usize, width: usize, init_log_std: f64, space_to_depth: bool, device: &Device) -> Self {
+    pub fn new(
+        frames: usize,
+        height: usize,
+        width: usize,
+        init_log_std: f64,
+        space_to_depth: bool,
+        device: &Device,
+    ) -> Self {
         let h1 = (height - 8) / 4 + 1;
         let w1 = (width - 8) / 4 + 1;
         let (h2, w2) = ((h1 - 4) / 2 + 1, (w1 - 4) / 2 + 1);
@@ -89,7 +110,7 @@ impl CnnPolicy {
             v: ortho(256, 1, 1.0, device),
             log_std: Param::from_tensor(Tensor::full([2], init_log_std as f32, device)),
             shape: [frames, height, width],
-            space_to_depth: space_to_depth && height % 4 == 0 && width % 4 == 0,
+            space_to_depth: space_to_depth && height.is_multiple_of(4) && width.is_multiple_of(4),
             native_trunk: true,
         }
     }
@@ -108,7 +129,12 @@ impl CnnPolicy {
         let wt: Tensor<4> = wt.permute([0, 1, 3, 5, 2, 4]).reshape([16, f * 16, 2, 2]);
         let bias = self.conv1.bias.as_ref().map(|p| p.val());
         // h/4 blocks give h/4 − 1 = (h − 8)/4 + 1 outputs: the same size as the 8x8/4 convolution
-        burn::tensor::module::conv2d(x, wt, bias, burn::tensor::ops::ConvOptions::new([1, 1], [0, 0], [1, 1], 1))
+        burn::tensor::module::conv2d(
+            x,
+            wt,
+            bias,
+            burn::tensor::ops::ConvOptions::new([1, 1], [0, 0], [1, 1], 1),
+        )
     }
 
     /// The same network computing its first layer the other way (see [`CnnPolicy::new`]).
@@ -142,9 +168,19 @@ impl PolicyNet for CnnPolicy {
     fn log_std(&self) -> Tensor<1> {
         self.log_std.val()
     }
-    fn loss_grads(&self, mb: &Minibatch, obs_dim: usize, cfg: &PpoConfig, device: &Device, backend: BackendKind) -> (GradientsParams, UpdateStats) {
+    fn loss_grads(
+        &self,
+        mb: &Minibatch,
+        obs_dim: usize,
+        cfg: &PpoConfig,
+        device: &Device,
+        backend: BackendKind,
+    ) -> (GradientsParams, UpdateStats) {
         #[cfg(feature = "tch")]
-        if self.native_trunk && !self.space_to_depth && matches!(backend, BackendKind::TchCpu | BackendKind::TchCuda) {
+        if self.native_trunk
+            && !self.space_to_depth
+            && matches!(backend, BackendKind::TchCpu | BackendKind::TchCuda)
+        {
             return tch_trunk::loss_grads(self, mb, cfg, device);
         }
         let _ = backend;
@@ -175,7 +211,11 @@ impl MlpPolicy {
             v.push(ortho(d, out, last_gain, device));
             v
         };
-        Self { actor: stack(2, 0.01), critic: stack(1, 1.0), log_std: Param::from_tensor(Tensor::full([2], init_log_std as f32, device)) }
+        Self {
+            actor: stack(2, 0.01),
+            critic: stack(1, 1.0),
+            log_std: Param::from_tensor(Tensor::full([2], init_log_std as f32, device)),
+        }
     }
 }
 
@@ -257,7 +297,12 @@ pub struct BurnLearner<M: PolicyNet> {
 impl<M: PolicyNet> BurnLearner<M> {
     /// `build(device)` makes the network on `backend` (`auto` settled, an error if it is not in this
     /// build or on this machine); it is seeded with `cfg.seed` and initialised at once.
-    pub fn new(cfg: &PpoConfig, backend: BackendKind, obs_dim: usize, build: impl Fn(&Device) -> M) -> Result<Self> {
+    pub fn new(
+        cfg: &PpoConfig,
+        backend: BackendKind,
+        obs_dim: usize,
+        build: impl Fn(&Device) -> M,
+    ) -> Result<Self> {
         let backend = backend.resolve()?;
         let device = backend.device()?;
         device.seed(cfg.seed);
@@ -287,14 +332,18 @@ impl<M: PolicyNet> BurnLearner<M> {
 
 /// log N(a; μ, σ) summed over the two action components.
 pub fn gaussian_logp(a: [f32; 2], mean: [f32; 2], log_std: [f32; 2]) -> f32 {
-    (0..2).map(|k| {
-        let z = (a[k] - mean[k]) / log_std[k].exp();
-        -0.5 * z * z - log_std[k] - 0.5 * LOG_2PI
-    }).sum()
+    (0..2)
+        .map(|k| {
+            let z = (a[k] - mean[k]) / log_std[k].exp();
+            -0.5 * z * z - log_std[k] - 0.5 * LOG_2PI
+        })
+        .sum()
 }
 
+/// A standard normal draw (Box–Muller). Kept by hand: `rand_distr` for this crate's rand 0.9
+/// would sit beside burn's `rand_distr` 0.6 (for rand 0.10) as a second version, and moving to
+/// rand 0.10 must first be shown to leave the track's seeded bump fields bit-identical.
 fn normal(rng: &mut ChaCha8Rng) -> f32 {
-    // Box–Muller
     let u1: f64 = rng.random::<f64>().max(1e-300);
     let u2: f64 = rng.random::<f64>();
     ((-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()) as f32
@@ -307,7 +356,11 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
         let mut logp = Vec::with_capacity(n);
         for i in 0..n {
             let m = [mean[2 * i], mean[2 * i + 1]];
-            let a = if deterministic { m } else { [m[0] + ls[0].exp() * normal(rng), m[1] + ls[1].exp() * normal(rng)] };
+            let a = if deterministic {
+                m
+            } else {
+                [m[0] + ls[0].exp() * normal(rng), m[1] + ls[1].exp() * normal(rng)]
+            };
             logp.push(gaussian_logp(a, m, [ls[0], ls[1]]));
             actions.push(a);
         }
@@ -339,14 +392,31 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
     }
 
     fn save(&self, dir: &Path) -> Result<()> {
-        self.model.clone().save_file(dir.join("model.bpk")).map_err(|e| anyhow::anyhow!("saving the model: {e:?}"))?;
-        self.optim.save(dir.join("optim.bpk")).map_err(|e| anyhow::anyhow!("saving the optimiser: {e:?}"))?;
+        self.model
+            .clone()
+            .save_file(dir.join("model.bpk"))
+            .map_err(|e| anyhow::anyhow!("saving the model: {e:?}"))?;
+        self.optim
+            .save(dir.join("optim.bpk"))
+            .map_err(|e| anyhow::anyhow!("saving the optimiser: {e:?}"))?;
         Ok(())
     }
 
     fn load(&mut self, dir: &Path) -> Result<()> {
-        let m = self.model.clone().try_load_file(dir.join("model.bpk")).map_err(|e| anyhow::anyhow!("{}: cannot load the model: {e:?}", dir.join("model.bpk").display()))?;
-        let o = self.adam.init().load(dir.join("optim.bpk")).map_err(|e| anyhow::anyhow!("{}: cannot load the optimiser: {e:?}", dir.join("optim.bpk").display())).context("checkpoint")?;
+        let m = self.model.clone().try_load_file(dir.join("model.bpk")).map_err(|e| {
+            anyhow::anyhow!("{}: cannot load the model: {e:?}", dir.join("model.bpk").display())
+        })?;
+        let o = self
+            .adam
+            .init()
+            .load(dir.join("optim.bpk"))
+            .map_err(|e| {
+                anyhow::anyhow!(
+                    "{}: cannot load the optimiser: {e:?}",
+                    dir.join("optim.bpk").display()
+                )
+            })
+            .context("checkpoint")?;
         self.model = m;
         self.optim = o;
         Ok(())

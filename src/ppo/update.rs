@@ -9,7 +9,15 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
 /// Runs the gradient steps of one update at learning rate `lr`; returns each step's diagnostics.
-pub fn optimise(learner: &mut dyn Learner, buf: &RolloutBuffer, adv: &[f32], ret: &[f32], cfg: &PpoConfig, lr: f64, rng: &mut ChaCha8Rng) -> Vec<UpdateStats> {
+pub fn optimise(
+    learner: &mut dyn Learner,
+    buf: &RolloutBuffer,
+    adv: &[f32],
+    ret: &[f32],
+    cfg: &PpoConfig,
+    lr: f64,
+    rng: &mut ChaCha8Rng,
+) -> Vec<UpdateStats> {
     let mut idx: Vec<usize> = (0..buf.len()).collect();
     let mut stats = Vec::new();
     let mut cols = MinibatchColumns::default();

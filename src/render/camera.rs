@@ -24,7 +24,13 @@ pub fn camera_pose(sim: &Sim, cam: &CameraSpec) -> CameraPose {
     let f = body.rotation * local_f;
     let l = body.rotation * Vector::Y;
     let u = body.rotation * local_u;
-    CameraPose { eye_m: eye.into(), forward: f.into(), left: l.into(), up: u.into(), fov_rad: cam.fov_deg.to_radians() as f32 }
+    CameraPose {
+        eye_m: eye.into(),
+        forward: f.into(),
+        left: l.into(),
+        up: u.into(),
+        fov_rad: cam.fov_deg.to_radians() as f32,
+    }
 }
 
 impl CameraPose {
@@ -42,7 +48,9 @@ impl CameraPose {
         let b = -near * far / (far - near);
         // rows of the combined matrix: x_clip = sx·(r·(p−e)), y_clip = sy·(u·(p−e)),
         // z_clip = a·(f·(p−e)) + b, w_clip = f·(p−e)
-        let row = |v: [f32; 3], s: f32, extra: f32| [s * v[0], s * v[1], s * v[2], -s * dot(v, e) + extra];
+        let row = |v: [f32; 3], s: f32, extra: f32| {
+            [s * v[0], s * v[1], s * v[2], -s * dot(v, e) + extra]
+        };
         let rx = row(r, sx, 0.0);
         let ry = row(u, sy, 0.0);
         let rz = row(f, a, b);
@@ -65,7 +73,13 @@ pub fn camera_pose_from_sample(s: &crate::sim::Sample, cam: &CameraSpec) -> Came
     let bx = [cy * cp, sy * cp, -sp];
     let by = [cy * sp * sr - sy * cr, sy * sp * sr + cy * cr, cp * sr];
     let bz = [cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr];
-    let apply = |v: [f64; 3]| [bx[0] * v[0] + by[0] * v[1] + bz[0] * v[2], bx[1] * v[0] + by[1] * v[1] + bz[1] * v[2], bx[2] * v[0] + by[2] * v[1] + bz[2] * v[2]];
+    let apply = |v: [f64; 3]| {
+        [
+            bx[0] * v[0] + by[0] * v[1] + bz[0] * v[2],
+            bx[1] * v[0] + by[1] * v[1] + bz[1] * v[2],
+            bx[2] * v[0] + by[2] * v[1] + bz[2] * v[2],
+        ]
+    };
     let p = apply(cam.position_m);
     let pitch = cam.pitch_deg.to_radians();
     let f = apply([pitch.cos(), 0.0, -pitch.sin()]);

@@ -5,7 +5,13 @@ use std::io::BufWriter;
 use std::path::Path;
 
 /// Writes an 8-bit grayscale (1 channel) or RGB (3 channels) image as PNG.
-pub fn write_png(path: &Path, width: u32, height: u32, channels: usize, data: &[u8]) -> std::io::Result<()> {
+pub fn write_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    channels: usize,
+    data: &[u8],
+) -> std::io::Result<()> {
     let w = BufWriter::new(File::create(path)?);
     let mut enc = png::Encoder::new(w, width, height);
     enc.set_color(if channels == 1 { png::ColorType::Grayscale } else { png::ColorType::Rgb });
@@ -16,7 +22,13 @@ pub fn write_png(path: &Path, width: u32, height: u32, channels: usize, data: &[
 }
 
 /// Nearest-neighbour upscaling by an integer factor.
-pub fn upscale(width: usize, height: usize, channels: usize, data: &[u8], factor: usize) -> Vec<u8> {
+pub fn upscale(
+    width: usize,
+    height: usize,
+    channels: usize,
+    data: &[u8],
+    factor: usize,
+) -> Vec<u8> {
     let mut out = Vec::with_capacity(data.len() * factor * factor);
     for y in 0..height * factor {
         let row = &data[(y / factor) * width * channels..(y / factor + 1) * width * channels];
@@ -38,8 +50,14 @@ pub struct GifWriter {
 
 impl GifWriter {
     /// `frame_time_s` is the time between frames.
-    pub fn create(path: &Path, width: u16, height: u16, frame_time_s: f64) -> std::io::Result<Self> {
-        let mut enc = gif::Encoder::new(BufWriter::new(File::create(path)?), width, height, &[]).map_err(std::io::Error::other)?;
+    pub fn create(
+        path: &Path,
+        width: u16,
+        height: u16,
+        frame_time_s: f64,
+    ) -> std::io::Result<Self> {
+        let mut enc = gif::Encoder::new(BufWriter::new(File::create(path)?), width, height, &[])
+            .map_err(std::io::Error::other)?;
         enc.set_repeat(gif::Repeat::Infinite).map_err(std::io::Error::other)?;
         Ok(Self { enc, width, height, delay_cs: (frame_time_s * 100.0).round().max(2.0) as u16 })
     }

@@ -40,7 +40,16 @@ pub struct RenderConfig {
 impl RenderConfig {
     /// The agent's camera: 84x84 grayscale.
     pub fn agent(max_batch: u32) -> Self {
-        Self { width: 84, height: 84, format: ImageFormat::Gray, max_batch, view_distance_m: 150.0, near_m: 0.1, far_m: 3000.0, fog_start_m: 80.0 }
+        Self {
+            width: 84,
+            height: 84,
+            format: ImageFormat::Gray,
+            max_batch,
+            view_distance_m: 150.0,
+            near_m: 0.1,
+            far_m: 3000.0,
+            fog_start_m: 80.0,
+        }
     }
 
     /// The same camera in colour at `width` x `height`, one view per call: what people look at.
@@ -57,7 +66,9 @@ impl RenderConfig {
 /// Why rendering could not start or failed.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
-    #[error("no Vulkan adapter found ({0}); on a machine without a GPU install Mesa's lavapipe: apt-get install mesa-vulkan-drivers libvulkan1")]
+    #[error(
+        "no Vulkan adapter found ({0}); on a machine without a GPU install Mesa's lavapipe: apt-get install mesa-vulkan-drivers libvulkan1"
+    )]
     NoAdapter(String),
     #[error("cannot open the graphics device: {0}")]
     Device(String),
@@ -109,10 +120,16 @@ impl Renderer {
     /// Opens the first Vulkan adapter (a GPU if there is one, else lavapipe) and uploads the scene.
     pub fn new(track: &Track, config: RenderConfig) -> Result<Self, RenderError> {
         if config.width == 0 || config.height == 0 || config.width > 4096 || config.height > 4096 {
-            return Err(RenderError::Config(format!("width and height must be in 1..=4096, got {}x{}", config.width, config.height)));
+            return Err(RenderError::Config(format!(
+                "width and height must be in 1..=4096, got {}x{}",
+                config.width, config.height
+            )));
         }
         if config.max_batch == 0 || config.max_batch > 256 {
-            return Err(RenderError::Config(format!("max_batch must be in 1..=256, got {}", config.max_batch)));
+            return Err(RenderError::Config(format!(
+                "max_batch must be in 1..=256, got {}",
+                config.max_batch
+            )));
         }
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
         desc.backends = wgpu::Backends::VULKAN;
@@ -156,7 +173,9 @@ impl Renderer {
                 ty: wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Uniform,
                     has_dynamic_offset: true,
-                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<CameraUniform>() as u64),
+                    min_binding_size: wgpu::BufferSize::new(
+                        std::mem::size_of::<CameraUniform>() as u64
+                    ),
                 },
                 count: None,
             }],
@@ -173,8 +192,15 @@ impl Renderer {
                 }),
             }],
         });
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("track.wgsl"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("track"), bind_group_layouts: &[Some(&bgl)], immediate_size: 0 });
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("track.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("track"),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
         let (color_format, vertex_entry, fragment_entry) = match config.format {
             ImageFormat::Gray => (wgpu::TextureFormat::R8Unorm, "vs_gray", "fs_gray"),
             ImageFormat::Rgb => (wgpu::TextureFormat::Rgba8Unorm, "vs_main", "fs_rgb"),
@@ -211,7 +237,11 @@ impl Renderer {
             cache: None,
         });
 
-        let size = wgpu::Extent3d { width: config.width, height: config.height, depth_or_array_layers: config.max_batch };
+        let size = wgpu::Extent3d {
+            width: config.width,
+            height: config.height,
+            depth_or_array_layers: config.max_batch,
+        };
         let color = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("frames"),
             size,
@@ -294,14 +324,19 @@ impl Renderer {
         let dot = |a: [f32; 3], b: [f32; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
         // (in view, wholly inside the view volume)
         let test = |c: &super::scene::DrawRange| -> (bool, bool) {
-            let v = [c.center[0] - cam.eye_m[0], c.center[1] - cam.eye_m[1], c.center[2] - cam.eye_m[2]];
+            let v = [
+                c.center[0] - cam.eye_m[0],
+                c.center[1] - cam.eye_m[1],
+                c.center[2] - cam.eye_m[2],
+            ];
             let z = dot(v, cam.forward);
             if z < -c.radius || dot(v, v).sqrt() - c.radius > self.config.view_distance_m {
                 return (false, false);
             }
             let x = -dot(v, cam.left);
             let y = dot(v, cam.up);
-            let planes = [(x - tx * z) / nx, (-x - tx * z) / nx, (y - ty * z) / ny, (-y - ty * z) / ny];
+            let planes =
+                [(x - tx * z) / nx, (-x - tx * z) / nx, (y - ty * z) / ny, (-y - ty * z) / ny];
             let out = planes.iter().any(|&p| p > c.radius);
             let inside = planes.iter().all(|&p| p < -c.radius) && z - c.radius > self.config.near_m;
             (!out, inside)
@@ -312,7 +347,7 @@ impl Renderer {
             if let Some(last) = draws.last_mut() {
                 let adjacent = last.0 + last.1 == first;
                 // runs wholly inside merge freely; runs that need clipping only while small
-                if adjacent && ((front && last.2) || (!front || !last.2) && last.1 + count <= small) {
+                if adjacent && ((front && last.2) || last.1 + count <= small) {
                     last.1 += count;
                     last.2 &= front;
                     return;
@@ -321,12 +356,20 @@ impl Renderer {
             draws.push((first, count, front));
         };
         for c in &self.scene.chunks {
-            let v = [c.road_center[0] - cam.eye_m[0], c.road_center[1] - cam.eye_m[1], c.road_center[2] - cam.eye_m[2]];
+            let v = [
+                c.road_center[0] - cam.eye_m[0],
+                c.road_center[1] - cam.eye_m[1],
+                c.road_center[2] - cam.eye_m[2],
+            ];
             let dist = dot(v, v).sqrt() - c.road_half_length;
             if dist > self.config.view_distance_m {
                 continue;
             }
-            let level = if dist > LOD_DISTANCE_M { &self.scene.far[c.far.start as usize..c.far.end as usize] } else { &self.scene.near[c.near.start as usize..c.near.end as usize] };
+            let level = if dist > LOD_DISTANCE_M {
+                &self.scene.far[c.far.start as usize..c.far.end as usize]
+            } else {
+                &self.scene.near[c.near.start as usize..c.near.end as usize]
+            };
             // roadside objects (the far level's fourth range) are left out in the distance
             let keep = if dist > OBJECT_DISTANCE_M { level.len().min(3) } else { level.len() };
             for p in &level[..keep] {
@@ -344,7 +387,10 @@ impl Renderer {
     pub fn render(&mut self, cams: &[CameraPose]) -> Result<Vec<u8>, RenderError> {
         let n = cams.len() as u32;
         if n == 0 || n > self.config.max_batch {
-            return Err(RenderError::Config(format!("expected 1..={} views, got {n}", self.config.max_batch)));
+            return Err(RenderError::Config(format!(
+                "expected 1..={} views, got {n}",
+                self.config.max_batch
+            )));
         }
         let aspect = self.config.width as f32 / self.config.height as f32;
         let mut uniforms = vec![0u8; (UNIFORM_STRIDE * n as u64) as usize];
@@ -355,7 +401,8 @@ impl Renderer {
                 fog: [self.config.fog_start_m, self.config.view_distance_m, 0.0, 0.0],
             };
             let o = i * UNIFORM_STRIDE as usize;
-            uniforms[o..o + std::mem::size_of::<CameraUniform>()].copy_from_slice(bytemuck::bytes_of(&u));
+            uniforms[o..o + std::mem::size_of::<CameraUniform>()]
+                .copy_from_slice(bytemuck::bytes_of(&u));
         }
         self.queue.write_buffer(&self.uniform_buffer, 0, &uniforms);
         let clear = match self.config.format {
@@ -365,7 +412,9 @@ impl Renderer {
             }
             ImageFormat::Rgb => wgpu::Color { r: SKY[0], g: SKY[1], b: SKY[2], a: 1.0 },
         };
-        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frames") });
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frames") });
         for (i, cam) in cams.iter().enumerate() {
             let draws = self.visible(cam);
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -374,11 +423,17 @@ impl Renderer {
                     view: &self.layer_views[i],
                     depth_slice: None,
                     resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(clear),
+                        store: wgpu::StoreOp::Store,
+                    },
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.depth_views[i],
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
                     stencil_ops: None,
                 }),
                 timestamp_writes: None,
@@ -393,12 +448,25 @@ impl Renderer {
             }
         }
         enc.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo { texture: &self.color, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.color,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
             wgpu::TexelCopyBufferInfo {
                 buffer: &self.readback,
-                layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(self.padded_row), rows_per_image: Some(self.config.height) },
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.config.height),
+                },
             },
-            wgpu::Extent3d { width: self.config.width, height: self.config.height, depth_or_array_layers: n },
+            wgpu::Extent3d {
+                width: self.config.width,
+                height: self.config.height,
+                depth_or_array_layers: n,
+            },
         );
         self.queue.submit(Some(enc.finish()));
         let bytes = self.padded_row as u64 * self.config.height as u64 * n as u64;
@@ -407,12 +475,17 @@ impl Renderer {
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
         });
-        self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Readback(e.to_string()))?;
-        rx.recv().map_err(|e| RenderError::Readback(e.to_string()))?.map_err(|e| RenderError::Readback(e.to_string()))?;
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
         let (w, h) = (self.config.width as usize, self.config.height as usize);
         let mut out = Vec::with_capacity(n as usize * self.config.frame_bytes());
         {
-            let data = slice.get_mapped_range().map_err(|e| RenderError::Readback(e.to_string()))?;
+            let data =
+                slice.get_mapped_range().map_err(|e| RenderError::Readback(e.to_string()))?;
             for img in 0..n as usize {
                 for row in 0..h {
                     let o = (img * h + row) * self.padded_row as usize;
@@ -431,4 +504,3 @@ impl Renderer {
         Ok(out)
     }
 }
-

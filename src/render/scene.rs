@@ -61,7 +61,12 @@ fn bounds(first: u32, verts: &[Vertex]) -> DrawRange {
     let center = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0, (lo[2] + hi[2]) / 2.0];
     let radius = verts
         .iter()
-        .map(|v| ((v.pos[0] - center[0]).powi(2) + (v.pos[1] - center[1]).powi(2) + (v.pos[2] - center[2]).powi(2)).sqrt())
+        .map(|v| {
+            ((v.pos[0] - center[0]).powi(2)
+                + (v.pos[1] - center[1]).powi(2)
+                + (v.pos[2] - center[2]).powi(2))
+            .sqrt()
+        })
         .fold(0.0, f32::max);
     DrawRange { first, count: verts.len() as u32, center, radius }
 }
@@ -92,7 +97,14 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    fn tri(&mut self, p: [[f64; 3]; 3], track: [[f64; 2]; 3], hw: f64, material: f32, color: [f32; 3]) {
+    fn tri(
+        &mut self,
+        p: [[f64; 3]; 3],
+        track: [[f64; 2]; 3],
+        hw: f64,
+        material: f32,
+        color: [f32; 3],
+    ) {
         for k in 0..3 {
             self.out.push(Vertex {
                 pos: [p[k][0] as f32, p[k][1] as f32, p[k][2] as f32],
@@ -117,7 +129,17 @@ impl Builder<'_> {
     }
 
     /// A vertical board facing the road at lap distance `s`, its centre `d` to the side.
-    fn board(&mut self, s: f64, d: f64, width: f64, z0: f64, z1: f64, color: [f32; 3], toward_road: f64) {
+    #[allow(clippy::too_many_arguments)] // a board's place, size and colour, each a number of the track frame
+    fn board(
+        &mut self,
+        s: f64,
+        d: f64,
+        width: f64,
+        z0: f64,
+        z1: f64,
+        color: [f32; 3],
+        toward_road: f64,
+    ) {
         let f = self.track.frame(s);
         let t = [f.tangent[0], f.tangent[1], 0.0];
         let base = self.at(s, d, 0.0);
@@ -127,7 +149,13 @@ impl Builder<'_> {
         // layers drawn later sit 2 cm closer to the road, so bars show on their board
         let lift = 0.02 * self.layer as f64;
         self.layer += 1;
-        let q = |u: f64, z: f64| [base[0] + u * t[0] + lift * toward_road * f.left[0], base[1] + u * t[1] + lift * toward_road * f.left[1], base[2] + z];
+        let q = |u: f64, z: f64| {
+            [
+                base[0] + u * t[0] + lift * toward_road * f.left[0],
+                base[1] + u * t[1] + lift * toward_road * f.left[1],
+                base[2] + z,
+            ]
+        };
         self.quad(q(l, z0), q(r, z0), q(r, z1), q(l, z1), color);
     }
 }
@@ -136,7 +164,7 @@ impl Scene {
     /// Builds the scene of `track`.
     pub fn build(track: &Track) -> Self {
         let spec = &track.spec;
-        let mut rng = ChaCha8Rng::seed_from_u64(spec.bump_seed ^ 0x5EED_0B1E_C7_u64);
+        let mut rng = ChaCha8Rng::seed_from_u64(spec.bump_seed ^ 0x005E_ED0B_1EC7_u64);
         let mut b = Builder { track, out: Vec::new(), layer: 0 };
         let mut chunks = Vec::new();
         let mut coarse: Vec<Vertex> = Vec::new();
@@ -181,7 +209,9 @@ impl Scene {
             while s < chunk.s_end_m {
                 let start = b.out.len() as u32;
                 let side: f64 = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
-                let d = side * (edge(track.frame(s).half_width_m) + rng.random_range(4.0..TERRAIN_WIDTH_M - 2.0));
+                let d = side
+                    * (edge(track.frame(s).half_width_m)
+                        + rng.random_range(4.0..TERRAIN_WIDTH_M - 2.0));
                 let h = rng.random_range(6.0..13.0);
                 let r = rng.random_range(1.5..3.0);
                 let green = rng.random_range(0.25..0.45) as f32;
@@ -197,14 +227,26 @@ impl Scene {
                 for k in 0..3 {
                     let (p, q) = (ring[k], ring[(k + 1) % 3]);
                     let shade = [1.0f32, 0.8, 0.65][k];
-                    b.tri([p, q, top], [[0.0; 2]; 3], 0.0, OBJECT, [0.08 * shade, green * shade, 0.08 * shade]);
+                    b.tri(
+                        [p, q, top],
+                        [[0.0; 2]; 3],
+                        0.0,
+                        OBJECT,
+                        [0.08 * shade, green * shade, 0.08 * shade],
+                    );
                 }
                 let trunk = 0.25;
                 for a in [0.3f64, 0.3 + std::f64::consts::FRAC_PI_2] {
                     let (c, sn) = (trunk * a.cos(), trunk * a.sin());
                     let p0 = [base[0] - c, base[1] - sn, base[2]];
                     let p1 = [base[0] + c, base[1] + sn, base[2]];
-                    b.quad(p0, p1, [p1[0], p1[1], p1[2] + 0.3 * h], [p0[0], p0[1], p0[2] + 0.3 * h], [0.35, 0.22, 0.10]);
+                    b.quad(
+                        p0,
+                        p1,
+                        [p1[0], p1[1], p1[2] + 0.3 * h],
+                        [p0[0], p0[1], p0[2] + 0.3 * h],
+                        [0.35, 0.22, 0.10],
+                    );
                 }
                 pieces.push(bounds(start, &b.out[start as usize..]));
                 s += rng.random_range(8.0..16.0);
@@ -294,12 +336,26 @@ fn rows(track: &Track, chunk: &crate::track::MeshChunk, step_m: f64) -> Vec<(f64
 /// raised by `z0` and `z1` (m), with the bump field where `bumps`: corners (s0, d0[0]) (s0, d1[0])
 /// at s0 and (s1, d0[1]) (s1, d1[1]) at s1.
 #[allow(clippy::too_many_arguments)]
-fn strip(out: &mut Vec<Vertex>, track: &Track, row: (f64, f64, f64, f64), d0: [f64; 2], d1: [f64; 2], z0: [f64; 2], z1: [f64; 2], mat: f32, bumps: bool) {
+fn strip(
+    out: &mut Vec<Vertex>,
+    track: &Track,
+    row: (f64, f64, f64, f64),
+    d0: [f64; 2],
+    d1: [f64; 2],
+    z0: [f64; 2],
+    z1: [f64; 2],
+    mat: f32,
+    bumps: bool,
+) {
     let (s0, s1, hw0, hw1) = row;
     let v = |s: f64, d: f64, z: f64, hw: f64| {
         let mut p = track.surface_point(s, d, bumps);
         p[2] += z;
-        Vertex { pos: [p[0] as f32, p[1] as f32, p[2] as f32], track: [s as f32, d as f32, hw as f32, mat], color: [0.0; 3] }
+        Vertex {
+            pos: [p[0] as f32, p[1] as f32, p[2] as f32],
+            track: [s as f32, d as f32, hw as f32, mat],
+            color: [0.0; 3],
+        }
     };
     let a0 = v(s0, d0[0], z0[0], hw0);
     let a1 = v(s0, d1[0], z1[0], hw0);
@@ -312,7 +368,13 @@ fn strip(out: &mut Vec<Vertex>, track: &Track, row: (f64, f64, f64, f64), d0: [f
 /// side, the right side), each side with its grass and barrier. Rows every `step_m`, the road in
 /// `road_strips` strips, the bump field optional. A side without a kerb has its grass from the
 /// road edge to the barrier in one strip.
-fn ground(track: &Track, chunk: &crate::track::MeshChunk, step_m: f64, road_strips: usize, bumps: bool) -> Vec<[Vec<Vertex>; 3]> {
+fn ground(
+    track: &Track,
+    chunk: &crate::track::MeshChunk,
+    step_m: f64,
+    road_strips: usize,
+    bumps: bool,
+) -> Vec<[Vec<Vertex>; 3]> {
     let spec = &track.spec;
     let g = Material::Grass as u8 as f32;
     let kerb_mat = Material::Kerb as u8 as f32;
@@ -329,11 +391,31 @@ fn ground(track: &Track, chunk: &crate::track::MeshChunk, step_m: f64, road_stri
             for j in 0..road_strips {
                 let f0 = -1.0 + 2.0 * j as f64 / road_strips as f64;
                 let f1 = -1.0 + 2.0 * (j + 1) as f64 / road_strips as f64;
-                strip(&mut road, track, row, [f0 * hw0, f0 * hw1], [f1 * hw0, f1 * hw1], [0.0; 2], [0.0; 2], Material::Road as u8 as f32, bumps);
+                strip(
+                    &mut road,
+                    track,
+                    row,
+                    [f0 * hw0, f0 * hw1],
+                    [f1 * hw0, f1 * hw1],
+                    [0.0; 2],
+                    [0.0; 2],
+                    Material::Road as u8 as f32,
+                    bumps,
+                );
             }
             let kerb = [seg.kerb_left, seg.kerb_right];
             if kerb[1] {
-                strip(&mut road, track, row, [-k[0], -k[1]], [-hw0, -hw1], [0.0; 2], [0.0; 2], kerb_mat, bumps);
+                strip(
+                    &mut road,
+                    track,
+                    row,
+                    [-k[0], -k[1]],
+                    [-hw0, -hw1],
+                    [0.0; 2],
+                    [0.0; 2],
+                    kerb_mat,
+                    bumps,
+                );
             }
             if kerb[0] {
                 strip(&mut road, track, row, [hw0, hw1], k, [0.0; 2], [0.0; 2], kerb_mat, bumps);
@@ -359,7 +441,10 @@ fn terrain(track: &Track, chunk: &crate::track::MeshChunk, step_m: f64) -> [Vec<
     let mut sides = [Vec::new(), Vec::new()];
     for row in rows(track, chunk, step_m) {
         let (_, _, hw0, hw1) = row;
-        let e = [hw0 + spec.kerb_width_m + spec.runoff_width_m, hw1 + spec.kerb_width_m + spec.runoff_width_m];
+        let e = [
+            hw0 + spec.kerb_width_m + spec.runoff_width_m,
+            hw1 + spec.kerb_width_m + spec.runoff_width_m,
+        ];
         let t = [e[0] + TERRAIN_WIDTH_M, e[1] + TERRAIN_WIDTH_M];
         for (i, sign) in [(0usize, 1.0f64), (1, -1.0)] {
             let m = |a: [f64; 2]| [sign * a[0], sign * a[1]];
@@ -374,6 +459,9 @@ fn terrain(track: &Track, chunk: &crate::track::MeshChunk, step_m: f64) -> [Vec<
 fn coarse_step_m(track: &Track, chunk: &crate::track::MeshChunk) -> f64 {
     let straight = [chunk.s_start_m, 0.5 * (chunk.s_start_m + chunk.s_end_m), chunk.s_end_m - 1e-6]
         .iter()
-        .all(|&s| track.segments[track.segment_at(s.rem_euclid(track.length_m))].kind == SegmentKind::Straight);
+        .all(|&s| {
+            track.segments[track.segment_at(s.rem_euclid(track.length_m))].kind
+                == SegmentKind::Straight
+        });
     if straight { chunk.s_end_m - chunk.s_start_m } else { COARSE_STEP_M }
 }

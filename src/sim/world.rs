@@ -84,7 +84,12 @@ impl Sim {
             start_s_m: start.s_m,
             last_velocity: [0.0; 3],
             last_accel_body: [0.0; 2],
-            last_coord: crate::track::TrackCoord { s_m: 0.0, lateral_m: 0.0, track_pos: 0.0, heading_rad: 0.0 },
+            last_coord: crate::track::TrackCoord {
+                s_m: 0.0,
+                lateral_m: 0.0,
+                track_pos: 0.0,
+                heading_rad: 0.0,
+            },
         };
         sim.init_state(start);
         sim
@@ -104,7 +109,12 @@ impl Sim {
         self.last_accel_body = [0.0; 2];
     }
 
-    fn spawn_car(world: &mut PhysicsWorld, track: &Track, spec: &CarSpec, start: StartState) -> Car {
+    fn spawn_car(
+        world: &mut PhysicsWorld,
+        track: &Track,
+        spec: &CarSpec,
+        start: StartState,
+    ) -> Car {
         let f = track.frame(start.s_m);
         let ground = track.surface_point(start.s_m, start.lateral_m, true);
         let up = Vector::new(f.up[0] as f32, f.up[1] as f32, f.up[2] as f32);
@@ -112,7 +122,8 @@ impl Sim {
         let l = Vector::new(f.left[0] as f32, f.left[1] as f32, f.left[2] as f32);
         let base = Rotation::from_mat3(&Matrix::from_cols(t, l, up));
         let rot = Rotation::from_axis_angle(up, start.heading_offset_rad as f32) * base;
-        let origin = Vector::new(ground[0] as f32, ground[1] as f32, ground[2] as f32) + up * spec.body.cg_height_m as f32;
+        let origin = Vector::new(ground[0] as f32, ground[1] as f32, ground[2] as f32)
+            + up * spec.body.cg_height_m as f32;
         Car::spawn(world, spec, Pose::from_parts(origin, rot), start.speed_mps)
     }
 
@@ -150,7 +161,11 @@ impl Sim {
         self.last_coord = coord;
         // kinematic acceleration over the step, body frame
         let (v, _) = self.car.velocity(&self.world);
-        let a = [(v[0] - self.last_velocity[0]) / dt_c, (v[1] - self.last_velocity[1]) / dt_c, (v[2] - self.last_velocity[2]) / dt_c];
+        let a = [
+            (v[0] - self.last_velocity[0]) / dt_c,
+            (v[1] - self.last_velocity[1]) / dt_c,
+            (v[2] - self.last_velocity[2]) / dt_c,
+        ];
         self.last_velocity = v;
         let rot = *self.world.bodies[self.car.chassis].rotation();
         let fwd = rot * Vector::X;
@@ -226,7 +241,12 @@ impl Sim {
             yaw_rad: self.yaw_rad(),
             pitch_rad: att.0,
             roll_rad: att.1,
-            wheel_load_n: [self.car.wheels[0].fz_n, self.car.wheels[1].fz_n, self.car.wheels[2].fz_n, self.car.wheels[3].fz_n],
+            wheel_load_n: [
+                self.car.wheels[0].fz_n,
+                self.car.wheels[1].fz_n,
+                self.car.wheels[2].fz_n,
+                self.car.wheels[3].fz_n,
+            ],
         }
     }
 

@@ -1,12 +1,15 @@
 //! The driven studies: skidpad, braking, acceleration, step steer, bumps, QSS and the lap.
 
 use super::qss::{self, Envelope};
-use super::rows::{AccelerationRow, BrakingRow, BumpsRow, QssCentrelineRow, QssRacingLineRow, SkidpadRow, StepSteerRow};
+use super::rows::{
+    AccelerationRow, BrakingRow, BumpsRow, QssCentrelineRow, QssRacingLineRow, SkidpadRow,
+    StepSteerRow,
+};
 use super::{Report, StudyKind, fit_line};
-use crate::telemetry::CsvF64 as F;
 use crate::driver::{BaselineConfig, BaselineDriver, Driver, pure_pursuit};
 use crate::plot::{Panel, Series, save};
 use crate::sim::{Sample, Sim, SimConfig, StartState};
+use crate::telemetry::CsvF64 as F;
 use crate::track::Track;
 use crate::vehicle::{CarSpec, Controls};
 use anyhow::{Context, Result};
@@ -41,8 +44,14 @@ pub struct SkidpadPoint {
 /// Steady-state cornering at increasing speed on the skidpad's centreline circle until the car
 /// can no longer hold it. Returns the steady points.
 pub fn skidpad(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig) -> Vec<SkidpadPoint> {
-    let mut sim = Sim::new(track.clone(), car, sim_cfg.clone(), StartState { speed_mps: 8.0, ..StartState::at(0.0) });
-    let env = Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
+    let mut sim = Sim::new(
+        track.clone(),
+        car,
+        sim_cfg.clone(),
+        StartState { speed_mps: 8.0, ..StartState::at(0.0) },
+    );
+    let env =
+        Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
     let mut out = Vec::new();
     let mut target = 8.0;
     loop {
@@ -89,27 +98,70 @@ pub fn skidpad(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig) -> Vec<Ski
     out
 }
 
-fn skidpad_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Path) -> Result<PathBuf> {
+fn skidpad_report(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+    out: &Path,
+) -> Result<PathBuf> {
     let pts = skidpad(track.clone(), car, sim_cfg);
     anyhow::ensure!(pts.len() >= 3, "skidpad: the car could not hold the circle at low speed");
     let mut rep = Report::new(out, &format!("Skidpad: {} on {}", car.name, track.name))?;
     let radius = 1.0 / track.samples[0].curvature_1pm.abs();
     let max = pts.iter().copied().fold(pts[0], |a, p| if p.ay_mps2 > a.ay_mps2 { p } else { a });
-    let low: Vec<(f64, f64)> = pts.iter().filter(|p| p.ay_mps2 < 0.5 * max.ay_mps2).map(|p| (p.ay_mps2, p.steer_rad)).collect();
+    let low: Vec<(f64, f64)> = pts
+        .iter()
+        .filter(|p| p.ay_mps2 < 0.5 * max.ay_mps2)
+        .map(|p| (p.ay_mps2, p.steer_rad))
+        .collect();
     let (a, k) = if low.len() >= 2 { fit_line(&low) } else { (f64::NAN, f64::NAN) };
     let rows: Vec<SkidpadRow> = pts
         .iter()
-        .map(|p| SkidpadRow { speed_mps: F(p.speed_mps), ay_mps2: F(p.ay_mps2), steer_rad: F(p.steer_rad), body_slip_rad: F(p.body_slip_rad), track_pos: F(p.track_pos), ay_theory_mps2: F(p.ay_theory_mps2) })
+        .map(|p| SkidpadRow {
+            speed_mps: F(p.speed_mps),
+            ay_mps2: F(p.ay_mps2),
+            steer_rad: F(p.steer_rad),
+            body_slip_rad: F(p.body_slip_rad),
+            track_pos: F(p.track_pos),
+            ay_theory_mps2: F(p.ay_theory_mps2),
+        })
         .collect();
     rep.csv("skidpad.csv", &rows)?;
     let panels = [
         Panel::new("Lateral acceleration", "speed (m/s)", "ay (m/s²)")
-            .with(Series::line("measured", 0, pts.iter().map(|p| (p.speed_mps, p.ay_mps2)).collect()))
-            .with(Series::line("tire-layer bound μy·(mg + downforce)/m", 1, pts.iter().map(|p| (p.speed_mps, p.ay_theory_mps2)).collect())),
-        Panel::new("Steer angle against lateral acceleration", "ay (m/s²)", "road-wheel angle (deg)")
-            .with(Series::points("measured", 0, pts.iter().map(|p| (p.ay_mps2, p.steer_rad.to_degrees())).collect()))
-            .with(Series::line("Ackermann L/R", 6, vec![(0.0, (car.body.wheelbase_m / radius).to_degrees()), (max.ay_mps2, (car.body.wheelbase_m / radius).to_degrees())])),
-        Panel::new("Body slip angle", "ay (m/s²)", "β (deg)").with(Series::points("", 2, pts.iter().map(|p| (p.ay_mps2, p.body_slip_rad.to_degrees())).collect())),
+            .with(Series::line(
+                "measured",
+                0,
+                pts.iter().map(|p| (p.speed_mps, p.ay_mps2)).collect(),
+            ))
+            .with(Series::line(
+                "tire-layer bound μy·(mg + downforce)/m",
+                1,
+                pts.iter().map(|p| (p.speed_mps, p.ay_theory_mps2)).collect(),
+            )),
+        Panel::new(
+            "Steer angle against lateral acceleration",
+            "ay (m/s²)",
+            "road-wheel angle (deg)",
+        )
+        .with(Series::points(
+            "measured",
+            0,
+            pts.iter().map(|p| (p.ay_mps2, p.steer_rad.to_degrees())).collect(),
+        ))
+        .with(Series::line(
+            "Ackermann L/R",
+            6,
+            vec![
+                (0.0, (car.body.wheelbase_m / radius).to_degrees()),
+                (max.ay_mps2, (car.body.wheelbase_m / radius).to_degrees()),
+            ],
+        )),
+        Panel::new("Body slip angle", "ay (m/s²)", "β (deg)").with(Series::points(
+            "",
+            2,
+            pts.iter().map(|p| (p.ay_mps2, p.body_slip_rad.to_degrees())).collect(),
+        )),
     ];
     save(&out.join("skidpad.png"), 1500, 480, 1, 3, &panels)?;
     rep.line(format!("Circle of radius {radius:.0} m, speed raised by 2 m/s every 6 s, averages over the last 2 s of each step."));
@@ -117,10 +169,35 @@ fn skidpad_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &P
     rep.table(
         &["quantity", "value"],
         &[
-            vec!["maximum steady lateral acceleration".into(), format!("{:.2} m/s² ({:.2} g) at {:.1} m/s", max.ay_mps2, max.ay_mps2 / G, max.speed_mps)],
-            vec!["tire-layer bound at that speed".into(), format!("{:.2} m/s² ({:.0} % reached)", max.ay_theory_mps2, 100.0 * max.ay_mps2 / max.ay_theory_mps2)],
-            vec!["understeer gradient (fit below half the maximum)".into(), format!("{:.2} deg/g", k.to_degrees() * G)],
-            vec!["steer intercept (Ackermann L/R)".into(), format!("{:.2} deg ({:.2} deg)", a.to_degrees(), (car.body.wheelbase_m / radius).to_degrees())],
+            vec![
+                "maximum steady lateral acceleration".into(),
+                format!(
+                    "{:.2} m/s² ({:.2} g) at {:.1} m/s",
+                    max.ay_mps2,
+                    max.ay_mps2 / G,
+                    max.speed_mps
+                ),
+            ],
+            vec![
+                "tire-layer bound at that speed".into(),
+                format!(
+                    "{:.2} m/s² ({:.0} % reached)",
+                    max.ay_theory_mps2,
+                    100.0 * max.ay_mps2 / max.ay_theory_mps2
+                ),
+            ],
+            vec![
+                "understeer gradient (fit below half the maximum)".into(),
+                format!("{:.2} deg/g", k.to_degrees() * G),
+            ],
+            vec![
+                "steer intercept (Ackermann L/R)".into(),
+                format!(
+                    "{:.2} deg ({:.2} deg)",
+                    a.to_degrees(),
+                    (car.body.wheelbase_m / radius).to_degrees()
+                ),
+            ],
         ],
     );
     rep.line("The measured maximum stays below the bound because lateral load transfer loads the outer tires into their falling friction coefficient (load sensitivity) and the steady state is held just short of the peak.");
@@ -144,7 +221,12 @@ pub struct Stop {
 pub fn stop(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, v0: f64, abs: bool) -> Stop {
     let mut spec = car.clone();
     spec.brakes.abs = abs;
-    let mut sim = Sim::new(track, &spec, sim_cfg.clone(), StartState { speed_mps: v0, ..StartState::at(50.0) });
+    let mut sim = Sim::new(
+        track,
+        &spec,
+        sim_cfg.clone(),
+        StartState { speed_mps: v0, ..StartState::at(50.0) },
+    );
     let mut locked = [false; 4];
     let mut events = 0;
     let mut peak = 0.0f64;
@@ -171,21 +253,50 @@ pub fn stop(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, v0: f64, abs:
             break;
         }
     }
-    Stop { from_mps: v0, abs, distance_m: sim.distance_m, peak_decel_mps2: peak, lock_events: events, trace }
+    Stop {
+        from_mps: v0,
+        abs,
+        distance_m: sim.distance_m,
+        peak_decel_mps2: peak,
+        lock_events: events,
+        trace,
+    }
 }
 
-fn braking_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Path) -> Result<PathBuf> {
+fn braking_report(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+    out: &Path,
+) -> Result<PathBuf> {
     let mut rep = Report::new(out, &format!("Straight-line braking: {}", car.name))?;
-    let env = Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
+    let env =
+        Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
     let mut rows = Vec::new();
     let mut table = Vec::new();
-    let mut panel = Panel::new("Deceleration during the stop", "speed (km/h)", "deceleration (m/s²)");
-    for (c, (kmh, abs)) in [(100.0, false), (100.0, true), (200.0, false), (200.0, true)].into_iter().enumerate() {
+    let mut panel =
+        Panel::new("Deceleration during the stop", "speed (km/h)", "deceleration (m/s²)");
+    for (c, (kmh, abs)) in
+        [(100.0, false), (100.0, true), (200.0, false), (200.0, true)].into_iter().enumerate()
+    {
         let st = stop(track.clone(), car, sim_cfg, kmh / 3.6, abs);
         for s in &st.trace {
-            rows.push(BrakingRow { from_kmh: F(kmh), abs: abs as u8, time_s: F(s.time_s), distance_m: F(s.distance_m), speed_mps: F(s.speed_mps), ax_mps2: F(s.ax_mps2), wheel_fl_radps: F(s.wheel_radps[0]), wheel_rl_radps: F(s.wheel_radps[2]) });
+            rows.push(BrakingRow {
+                from_kmh: F(kmh),
+                abs: abs as u8,
+                time_s: F(s.time_s),
+                distance_m: F(s.distance_m),
+                speed_mps: F(s.speed_mps),
+                ax_mps2: F(s.ax_mps2),
+                wheel_fl_radps: F(s.wheel_radps[0]),
+                wheel_rl_radps: F(s.wheel_radps[2]),
+            });
         }
-        panel.series.push(Series::line(format!("{kmh:.0}–0 km/h, ABS {}", if abs { "on" } else { "off" }), c, st.trace.iter().map(|s| (s.speed_mps * 3.6, -s.ax_mps2)).collect()));
+        panel.series.push(Series::line(
+            format!("{kmh:.0}–0 km/h, ABS {}", if abs { "on" } else { "off" }),
+            c,
+            st.trace.iter().map(|s| (s.speed_mps * 3.6, -s.ax_mps2)).collect(),
+        ));
         let bound = env.ax_max(kmh / 3.6, 0.0);
         table.push(vec![
             format!("{kmh:.0}–0 km/h"),
@@ -198,9 +309,22 @@ fn braking_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &P
     }
     rep.csv("braking.csv", &rows)?;
     save(&out.join("braking.png"), 1000, 600, 1, 1, &[panel])?;
-    rep.line(format!("Full pedal from the speed to rest on {}, ABS (slip target {}) off and on.", track.name, car.brakes.abs_slip));
+    rep.line(format!(
+        "Full pedal from the speed to rest on {}, ABS (slip target {}) off and on.",
+        track.name, car.brakes.abs_slip
+    ));
     rep.line("");
-    rep.table(&["stop", "ABS", "distance", "peak deceleration (0.25 s average)", "tire-layer bound at the start speed μx·(mg + downforce)/m", "wheel-lock events"], &table);
+    rep.table(
+        &[
+            "stop",
+            "ABS",
+            "distance",
+            "peak deceleration (0.25 s average)",
+            "tire-layer bound at the start speed μx·(mg + downforce)/m",
+            "wheel-lock events",
+        ],
+        &table,
+    );
     Ok(rep.finish()?)
 }
 
@@ -219,11 +343,24 @@ pub struct Launch {
 }
 
 /// Full throttle from rest along the first straight of `track` (a dragstrip).
-pub fn launch(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, tc: bool, straight_m: f64) -> Launch {
+pub fn launch(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+    tc: bool,
+    straight_m: f64,
+) -> Launch {
     let mut spec = car.clone();
     spec.traction_control.enabled = tc;
     let mut sim = Sim::new(track, &spec, sim_cfg.clone(), StartState::at(0.0));
-    let mut r = Launch { tc, t_100_s: None, t_200_s: None, top_speed_mps: 0.0, shifts: Vec::new(), trace: Vec::new() };
+    let mut r = Launch {
+        tc,
+        t_100_s: None,
+        t_200_s: None,
+        top_speed_mps: 0.0,
+        shifts: Vec::new(),
+        trace: Vec::new(),
+    };
     let mut gear = 1;
     while sim.distance_m < straight_m && sim.time_s < 120.0 {
         let steer = pure_pursuit(&sim, 15.0, spec.body.wheelbase_m, lock_rad(&spec));
@@ -245,31 +382,77 @@ pub fn launch(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, tc: bool, s
     r
 }
 
-fn acceleration_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Path) -> Result<PathBuf> {
+fn acceleration_report(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+    out: &Path,
+) -> Result<PathBuf> {
     let straight = track.segments[0].length_m;
     let mut rep = Report::new(out, &format!("Acceleration: {}", car.name))?;
-    let env = Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
+    let env =
+        Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
     let mut rows = Vec::new();
     let mut table = Vec::new();
     let mut speed = Panel::new("Speed from a standing start", "time (s)", "speed (km/h)");
     let mut gears = Panel::new("Gear", "time (s)", "gear");
-    let fmt = |t: Option<f64>| t.map(|t| format!("{t:.2} s")).unwrap_or_else(|| "not reached".into());
+    let fmt =
+        |t: Option<f64>| t.map(|t| format!("{t:.2} s")).unwrap_or_else(|| "not reached".into());
     for (c, tc) in [false, true].into_iter().enumerate() {
         let l = launch(track.clone(), car, sim_cfg, tc, straight - 50.0);
         for s in &l.trace {
-            rows.push(AccelerationRow { tc: tc as u8, time_s: F(s.time_s), distance_m: F(s.distance_m), speed_mps: F(s.speed_mps), gear: s.gear, rpm: F(s.rpm), wheel_rl_radps: F(s.wheel_radps[2]) });
+            rows.push(AccelerationRow {
+                tc: tc as u8,
+                time_s: F(s.time_s),
+                distance_m: F(s.distance_m),
+                speed_mps: F(s.speed_mps),
+                gear: s.gear,
+                rpm: F(s.rpm),
+                wheel_rl_radps: F(s.wheel_radps[2]),
+            });
         }
         let name = if tc { "traction control on" } else { "traction control off" };
-        speed.series.push(Series::line(name, c, l.trace.iter().map(|s| (s.time_s, s.speed_mps * 3.6)).collect()));
-        gears.series.push(Series::line(name, c, l.trace.iter().map(|s| (s.time_s, s.gear as f64)).collect()));
-        let shifts: Vec<String> = l.shifts.iter().map(|(t, g, v)| format!("{g} at {t:.2} s/{:.0} km/h", v * 3.6)).collect();
-        table.push(vec![name.into(), fmt(l.t_100_s), fmt(l.t_200_s), format!("{:.1} km/h", l.top_speed_mps * 3.6), shifts.join(", ")]);
+        speed.series.push(Series::line(
+            name,
+            c,
+            l.trace.iter().map(|s| (s.time_s, s.speed_mps * 3.6)).collect(),
+        ));
+        gears.series.push(Series::line(
+            name,
+            c,
+            l.trace.iter().map(|s| (s.time_s, s.gear as f64)).collect(),
+        ));
+        let shifts: Vec<String> = l
+            .shifts
+            .iter()
+            .map(|(t, g, v)| format!("{g} at {t:.2} s/{:.0} km/h", v * 3.6))
+            .collect();
+        table.push(vec![
+            name.into(),
+            fmt(l.t_100_s),
+            fmt(l.t_200_s),
+            format!("{:.1} km/h", l.top_speed_mps * 3.6),
+            shifts.join(", "),
+        ]);
     }
     rep.csv("acceleration.csv", &rows)?;
     save(&out.join("acceleration.png"), 1400, 500, 1, 2, &[speed, gears])?;
-    rep.line(format!("Full throttle from rest over {:.0} m of straight on {}.", straight - 50.0, track.name));
+    rep.line(format!(
+        "Full throttle from rest over {:.0} m of straight on {}.",
+        straight - 50.0,
+        track.name
+    ));
     rep.line("");
-    rep.table(&["run", "0–100 km/h", "0–200 km/h", "top speed in the distance", "up-shifts (gear at time/speed)"], &table);
+    rep.table(
+        &[
+            "run",
+            "0–100 km/h",
+            "0–200 km/h",
+            "top speed in the distance",
+            "up-shifts (gear at time/speed)",
+        ],
+        &table,
+    );
     let vmax = qss::top_speed(&env);
     rep.line(format!("Top speed where the best gear's wheel force equals drag and rolling resistance: {:.1} km/h (the rev limit in top gear is {:.1} km/h).", vmax * 3.6, car.engine.rev_limit_rpm * std::f64::consts::TAU / 60.0 / (car.gearbox.ratios.last().unwrap() * car.gearbox.final_drive) * car.tire.radius_m * 3.6));
     rep.line("");
@@ -294,7 +477,13 @@ pub struct StepResponse {
 }
 
 /// A step of `steer_deg` road-wheel angle at `speed_mps` on the first straight of `track`.
-pub fn step_steer(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, speed_mps: f64, steer_deg: f64) -> StepResponse {
+pub fn step_steer(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+    speed_mps: f64,
+    steer_deg: f64,
+) -> StepResponse {
     // control every physics step for a fine time base
     let fine = SimConfig { substeps: 1, ..sim_cfg.clone() };
     let dt = fine.physics_dt_s;
@@ -321,7 +510,11 @@ pub fn step_steer(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, speed_m
             let ay = if n > 2 * w {
                 let (a, b) = (vel_hist[n - 1 - 2 * w], vel_hist[n - 1]);
                 let left = body.rotation() * rapier3d::math::Vector::Y;
-                ((b[0] - a[0]) * left.x as f64 + (b[1] - a[1]) * left.y as f64 + (b[2] - a[2]) * left.z as f64) / (2 * w) as f64 / dt
+                ((b[0] - a[0]) * left.x as f64
+                    + (b[1] - a[1]) * left.y as f64
+                    + (b[2] - a[2]) * left.z as f64)
+                    / (2 * w) as f64
+                    / dt
             } else {
                 0.0
             };
@@ -333,18 +526,39 @@ pub fn step_steer(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, speed_m
     let ay_ss = tail.iter().map(|p| p.2).sum::<f64>() / tail.len() as f64;
     let t10 = trace.iter().find(|p| p.1 >= 0.1 * yaw_ss).map(|p| p.0).unwrap_or(f64::NAN);
     let t90 = trace.iter().find(|p| p.1 >= 0.9 * yaw_ss).map(|p| p.0).unwrap_or(f64::NAN);
-    let peak = trace.iter().copied().fold((0.0, f64::MIN), |m, p| if p.1 > m.1 { (p.0, p.1) } else { m });
-    StepResponse { yaw_rate_ss: yaw_ss, ay_ss, rise_time_s: t90 - t10, overshoot: (peak.1 - yaw_ss) / yaw_ss, peak_time_s: peak.0, trace }
+    let peak =
+        trace.iter().copied().fold((0.0, f64::MIN), |m, p| if p.1 > m.1 { (p.0, p.1) } else { m });
+    StepResponse {
+        yaw_rate_ss: yaw_ss,
+        ay_ss,
+        rise_time_s: t90 - t10,
+        overshoot: (peak.1 - yaw_ss) / yaw_ss,
+        peak_time_s: peak.0,
+        trace,
+    }
 }
 
-fn step_steer_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Path) -> Result<PathBuf> {
+fn step_steer_report(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+    out: &Path,
+) -> Result<PathBuf> {
     let (v, deg) = (100.0 / 3.6, 1.0);
     let r = step_steer(track.clone(), car, sim_cfg, v, deg);
     let mut rep = Report::new(out, &format!("Step steer at 100 km/h: {}", car.name))?;
-    rep.csv("step_steer.csv", &r.trace.iter().map(|p| StepSteerRow { time_s: F(p.0), yaw_rate_radps: F(p.1), ay_mps2: F(p.2) }).collect::<Vec<_>>())?;
+    rep.csv(
+        "step_steer.csv",
+        &r.trace
+            .iter()
+            .map(|p| StepSteerRow { time_s: F(p.0), yaw_rate_radps: F(p.1), ay_mps2: F(p.2) })
+            .collect::<Vec<_>>(),
+    )?;
     let panels = [
-        Panel::new("Yaw rate after the step", "time after the step (s)", "yaw rate (deg/s)").with(Series::line("", 0, r.trace.iter().map(|p| (p.0, p.1.to_degrees())).collect())),
-        Panel::new("Lateral acceleration after the step", "time after the step (s)", "ay (m/s²)").with(Series::line("", 1, r.trace.iter().map(|p| (p.0, p.2)).collect())),
+        Panel::new("Yaw rate after the step", "time after the step (s)", "yaw rate (deg/s)")
+            .with(Series::line("", 0, r.trace.iter().map(|p| (p.0, p.1.to_degrees())).collect())),
+        Panel::new("Lateral acceleration after the step", "time after the step (s)", "ay (m/s²)")
+            .with(Series::line("", 1, r.trace.iter().map(|p| (p.0, p.2)).collect())),
     ];
     save(&out.join("step_steer.png"), 1400, 500, 1, 2, &panels)?;
     rep.line(format!("A {deg}° road-wheel step at {:.0} km/h held by a speed controller; physics and control at {} s.", v * 3.6, sim_cfg.physics_dt_s));
@@ -353,10 +567,20 @@ fn step_steer_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out:
     rep.table(
         &["quantity", "value"],
         &[
-            vec!["steady yaw rate".into(), format!("{:.2} deg/s (neutral steer: {:.2} deg/s)", r.yaw_rate_ss.to_degrees(), neutral.to_degrees())],
+            vec![
+                "steady yaw rate".into(),
+                format!(
+                    "{:.2} deg/s (neutral steer: {:.2} deg/s)",
+                    r.yaw_rate_ss.to_degrees(),
+                    neutral.to_degrees()
+                ),
+            ],
             vec!["steady lateral acceleration".into(), format!("{:.2} m/s²", r.ay_ss)],
             vec!["yaw-rate rise time (10–90 %)".into(), format!("{:.3} s", r.rise_time_s)],
-            vec!["yaw-rate overshoot".into(), format!("{:.1} % at {:.3} s", 100.0 * r.overshoot, r.peak_time_s)],
+            vec![
+                "yaw-rate overshoot".into(),
+                format!("{:.1} % at {:.3} s", 100.0 * r.overshoot, r.peak_time_s),
+            ],
         ],
     );
     Ok(rep.finish()?)
@@ -385,14 +609,31 @@ pub fn bumpy_section(track: &Track) -> Option<(f64, f64)> {
 }
 
 /// Drives through `[s0, s1]` at constant `speed` with the baseline driver's steering.
-pub fn section_pass(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, s0: f64, s1: f64, speed: f64) -> SectionPass {
+pub fn section_pass(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+    s0: f64,
+    s1: f64,
+    speed: f64,
+) -> SectionPass {
     let base = BaselineConfig::default();
-    let mut sim = Sim::new(track, car, sim_cfg.clone(), StartState { speed_mps: speed, ..StartState::at(s0 - 150.0) });
+    let mut sim = Sim::new(
+        track,
+        car,
+        sim_cfg.clone(),
+        StartState { speed_mps: speed, ..StartState::at(s0 - 150.0) },
+    );
     let mut trace = Vec::new();
     let mut t_in = None;
     for _ in 0..20_000 {
         let v = sim.sample().speed_mps;
-        let steer = pure_pursuit(&sim, (base.lookahead_s * v).max(base.min_lookahead_m), car.body.wheelbase_m, lock_rad(car));
+        let steer = pure_pursuit(
+            &sim,
+            (base.lookahead_s * v).max(base.min_lookahead_m),
+            car.body.wheelbase_m,
+            lock_rad(car),
+        );
         sim.step(Controls::new(hold_speed(v, speed), steer));
         let s = sim.sample();
         let d = sim.track.delta_s(s0, s.s_m);
@@ -409,19 +650,33 @@ pub fn section_pass(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, s0: f
     let mut air = [0.0; 4];
     for w in 0..4 {
         mean[w] = trace.iter().map(|s| s.wheel_load_n[w]).sum::<f64>() / n;
-        std[w] = (trace.iter().map(|s| (s.wheel_load_n[w] - mean[w]).powi(2)).sum::<f64>() / n).sqrt();
+        std[w] =
+            (trace.iter().map(|s| (s.wheel_load_n[w] - mean[w]).powi(2)).sum::<f64>() / n).sqrt();
         air[w] = trace.iter().filter(|s| s.wheel_load_n[w] <= 0.0).count() as f64 / n;
     }
     let t = &car.tire.pacejka;
     let mu = 1.0;
     let grip = |f: f64| if f > 0.0 { t.peak_mu_y(f, mu) * f } else { 0.0 };
-    let actual = trace.iter().map(|s| s.wheel_load_n.iter().map(|&f| grip(f)).sum::<f64>()).sum::<f64>() / n;
+    let actual =
+        trace.iter().map(|s| s.wheel_load_n.iter().map(|&f| grip(f)).sum::<f64>()).sum::<f64>() / n;
     let steady: f64 = mean.iter().map(|&f| grip(f)).sum();
     let time = trace.last().map(|s| s.time_s).unwrap_or(0.0) - t_in.unwrap_or(0.0);
-    SectionPass { trace, mean_n: mean, std_n: std, airborne: air, grip_ratio: actual / steady.max(1e-9), section_time_s: time }
+    SectionPass {
+        trace,
+        mean_n: mean,
+        std_n: std,
+        airborne: air,
+        grip_ratio: actual / steady.max(1e-9),
+        section_time_s: time,
+    }
 }
 
-fn bumps_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Path) -> Result<PathBuf> {
+fn bumps_report(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+    out: &Path,
+) -> Result<PathBuf> {
     let (s0, s1) = bumpy_section(&track).context("bumps: the track has no bumpy segment")?;
     let driver = BaselineDriver::new(&track, car, BaselineConfig::default(), sim_cfg.gravity_mps2);
     let n = track.samples.len();
@@ -436,7 +691,10 @@ fn bumps_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Pat
     let smooth = Arc::new(Track::build(smooth_spec, &track.file)?);
     let bumpy = section_pass(track.clone(), car, sim_cfg, s0, s1, speed);
     let flat = section_pass(smooth, car, sim_cfg, s0, s1, speed);
-    let mut rep = Report::new(out, &format!("Bumps: {} through the bumpy section of {}", car.name, track.name))?;
+    let mut rep = Report::new(
+        out,
+        &format!("Bumps: {} through the bumpy section of {}", car.name, track.name),
+    )?;
     let row = |bumpy: u8, s: &Sample| BumpsRow {
         bumpy,
         s_m: F(s.s_m),
@@ -446,22 +704,65 @@ fn bumps_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Pat
         load_rr_n: F(s.wheel_load_n[3]),
         track_pos: F(s.track_pos),
     };
-    let rows: Vec<BumpsRow> = bumpy.trace.iter().map(|s| row(1, s)).chain(flat.trace.iter().map(|s| row(0, s))).collect();
+    let rows: Vec<BumpsRow> =
+        bumpy.trace.iter().map(|s| row(1, s)).chain(flat.trace.iter().map(|s| row(0, s))).collect();
     rep.csv("bumps.csv", &rows)?;
     let panel = |w: usize, name: &str| {
         Panel::new(format!("{name} wheel load"), "lap distance (m)", "Fz (N)")
-            .with(Series::line("bumpy", 1, bumpy.trace.iter().map(|s| (s.s_m, s.wheel_load_n[w])).collect()))
-            .with(Series::line("smooth", 0, flat.trace.iter().map(|s| (s.s_m, s.wheel_load_n[w])).collect()))
+            .with(Series::line(
+                "bumpy",
+                1,
+                bumpy.trace.iter().map(|s| (s.s_m, s.wheel_load_n[w])).collect(),
+            ))
+            .with(Series::line(
+                "smooth",
+                0,
+                flat.trace.iter().map(|s| (s.s_m, s.wheel_load_n[w])).collect(),
+            ))
     };
-    save(&out.join("bumps.png"), 1400, 800, 2, 2, &[panel(0, "Front-left"), panel(1, "Front-right"), panel(2, "Rear-left"), panel(3, "Rear-right")])?;
+    save(
+        &out.join("bumps.png"),
+        1400,
+        800,
+        2,
+        2,
+        &[
+            panel(0, "Front-left"),
+            panel(1, "Front-right"),
+            panel(2, "Rear-left"),
+            panel(3, "Rear-right"),
+        ],
+    )?;
     rep.line(format!("Section {s0:.0}–{s1:.0} m at a constant {:.1} m/s (0.9 × the baseline profile's lowest speed there), steered by pure pursuit; the same pass with the bumps removed.", speed));
     rep.line("");
-    let wheel = |p: &SectionPass| (0..4).map(|w| format!("{:.0} ± {:.0} ({:.0} %)", p.mean_n[w], p.std_n[w], 100.0 * p.airborne[w])).collect::<Vec<_>>().join("; ");
+    let wheel = |p: &SectionPass| {
+        (0..4)
+            .map(|w| {
+                format!("{:.0} ± {:.0} ({:.0} %)", p.mean_n[w], p.std_n[w], 100.0 * p.airborne[w])
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
     rep.table(
-        &["pass", "load FL; FR; RL; RR: mean ± std N (share unloaded)", "lateral grip left by the load variation", "section time"],
         &[
-            vec!["bumpy".into(), wheel(&bumpy), format!("{:.1} %", 100.0 * bumpy.grip_ratio), format!("{:.2} s", bumpy.section_time_s)],
-            vec!["smooth".into(), wheel(&flat), format!("{:.1} %", 100.0 * flat.grip_ratio), format!("{:.2} s", flat.section_time_s)],
+            "pass",
+            "load FL; FR; RL; RR: mean ± std N (share unloaded)",
+            "lateral grip left by the load variation",
+            "section time",
+        ],
+        &[
+            vec![
+                "bumpy".into(),
+                wheel(&bumpy),
+                format!("{:.1} %", 100.0 * bumpy.grip_ratio),
+                format!("{:.2} s", bumpy.section_time_s),
+            ],
+            vec![
+                "smooth".into(),
+                wheel(&flat),
+                format!("{:.1} %", 100.0 * flat.grip_ratio),
+                format!("{:.2} s", flat.section_time_s),
+            ],
         ],
     );
     rep.line(format!(
@@ -478,16 +779,34 @@ fn qss_paths(track: &Track, car: &CarSpec) -> (qss::Path2, qss::Path2) {
     (qss::centreline(track, 2.5), qss::min_curvature_line(track, 5.0, margin, 20_000))
 }
 
-fn qss_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Path, baseline_lap: Option<f64>) -> Result<PathBuf> {
-    let env = Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
+fn qss_report(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+    out: &Path,
+    baseline_lap: Option<f64>,
+) -> Result<PathBuf> {
+    let env =
+        Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
     let vcap = qss::top_speed(&env);
     let (cl, rl) = qss_paths(&track, car);
     let a = qss::solve(&cl, &env, vcap);
     let b = qss::solve(&rl, &env, vcap);
-    let title = if baseline_lap.is_some() { "Baseline lap against the QSS limit" } else { "Quasi-steady-state lap time" };
+    let title = if baseline_lap.is_some() {
+        "Baseline lap against the QSS limit"
+    } else {
+        "Quasi-steady-state lap time"
+    };
     let mut rep = Report::new(out, &format!("{title}: {} on {}", car.name, track.name))?;
     let centreline: Vec<QssCentrelineRow> = (0..cl.s_m.len())
-        .map(|i| QssCentrelineRow { s_m: F(cl.s_m[i]), x_m: F(cl.xy_m[i][0]), y_m: F(cl.xy_m[i][1]), curvature_1pm: F(cl.curvature_1pm[i]), v_mps: F(a.v_mps[i]), v_corner_mps: F(a.v_corner_mps[i]) })
+        .map(|i| QssCentrelineRow {
+            s_m: F(cl.s_m[i]),
+            x_m: F(cl.xy_m[i][0]),
+            y_m: F(cl.xy_m[i][1]),
+            curvature_1pm: F(cl.curvature_1pm[i]),
+            v_mps: F(a.v_mps[i]),
+            v_corner_mps: F(a.v_corner_mps[i]),
+        })
         .collect();
     rep.csv("qss_centreline.csv", &centreline)?;
     let line: Vec<QssRacingLineRow> = (0..rl.s_m.len())
@@ -504,21 +823,62 @@ fn qss_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Path,
         .collect();
     rep.csv("qss_racing_line.csv", &line)?;
     let mut speed = Panel::new("QSS speed profile", "lap distance (m)", "speed (km/h)")
-        .with(Series::line(format!("centreline {:.2} s", a.lap_time_s), 0, (0..cl.s_m.len()).map(|i| (cl.track_s_m[i], a.v_mps[i] * 3.6)).collect()))
-        .with(Series::line(format!("min-curvature line {:.2} s", b.lap_time_s), 1, (0..rl.s_m.len()).map(|i| (rl.track_s_m[i], b.v_mps[i] * 3.6)).collect()));
+        .with(Series::line(
+            format!("centreline {:.2} s", a.lap_time_s),
+            0,
+            (0..cl.s_m.len()).map(|i| (cl.track_s_m[i], a.v_mps[i] * 3.6)).collect(),
+        ))
+        .with(Series::line(
+            format!("min-curvature line {:.2} s", b.lap_time_s),
+            1,
+            (0..rl.s_m.len()).map(|i| (rl.track_s_m[i], b.v_mps[i] * 3.6)).collect(),
+        ));
     let mut rows = vec![
-        vec!["QSS on the centreline (flying lap)".into(), format!("{:.2} s", a.lap_time_s), format!("{:.1} m", cl.length_m)],
-        vec!["QSS on the minimum-curvature line (flying lap)".into(), format!("{:.2} s", b.lap_time_s), format!("{:.1} m", rl.length_m)],
+        vec![
+            "QSS on the centreline (flying lap)".into(),
+            format!("{:.2} s", a.lap_time_s),
+            format!("{:.1} m", cl.length_m),
+        ],
+        vec![
+            "QSS on the minimum-curvature line (flying lap)".into(),
+            format!("{:.2} s", b.lap_time_s),
+            format!("{:.1} m", rl.length_m),
+        ],
     ];
     if let Some(t) = baseline_lap {
         let (trace, _) = baseline_trace(track.clone(), car, sim_cfg)?;
-        speed.series.push(Series::line(format!("baseline driver {t:.2} s"), 2, trace.iter().map(|s| (s.s_m, s.speed_mps * 3.6)).collect()));
-        rows.push(vec!["baseline driver, second (flying) lap".into(), format!("{t:.2} s ({:.0} % of the centreline limit's speed, {:.0} % of the line's)", 100.0 * a.lap_time_s / t, 100.0 * b.lap_time_s / t), "centreline".into()]);
+        speed.series.push(Series::line(
+            format!("baseline driver {t:.2} s"),
+            2,
+            trace.iter().map(|s| (s.s_m, s.speed_mps * 3.6)).collect(),
+        ));
+        rows.push(vec![
+            "baseline driver, second (flying) lap".into(),
+            format!(
+                "{t:.2} s ({:.0} % of the centreline limit's speed, {:.0} % of the line's)",
+                100.0 * a.lap_time_s / t,
+                100.0 * b.lap_time_s / t
+            ),
+            "centreline".into(),
+        ]);
     }
     let mut map = Panel::new("Minimum-curvature line", "x (m)", "y (m)");
     map.equal_aspect = true;
     for side in [-1.0, 1.0] {
-        map.series.push(Series::line("", 6, (0..track.samples.len()).step_by(4).map(|i| track.samples[i]).map(|s| (s.pos_m[0] - side * s.half_width_m * s.heading_rad.sin(), s.pos_m[1] + side * s.half_width_m * s.heading_rad.cos())).collect()));
+        map.series.push(Series::line(
+            "",
+            6,
+            (0..track.samples.len())
+                .step_by(4)
+                .map(|i| track.samples[i])
+                .map(|s| {
+                    (
+                        s.pos_m[0] - side * s.half_width_m * s.heading_rad.sin(),
+                        s.pos_m[1] + side * s.half_width_m * s.heading_rad.cos(),
+                    )
+                })
+                .collect(),
+        ));
     }
     map.series.push(Series::line("racing line", 1, rl.xy_m.iter().map(|p| (p[0], p[1])).collect()));
     save(&out.join("qss.png"), 1600, 600, 1, 2, &[speed, map])?;
@@ -536,7 +896,11 @@ fn qss_report(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, out: &Path,
 }
 
 /// The baseline driver's second lap (a flying lap): its samples and its time.
-pub fn baseline_trace(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig) -> Result<(Vec<Sample>, f64)> {
+pub fn baseline_trace(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+) -> Result<(Vec<Sample>, f64)> {
     let mut sim = Sim::new(track.clone(), car, sim_cfg.clone(), StartState::at(0.0));
     let mut d = BaselineDriver::new(&track, car, BaselineConfig::default(), sim_cfg.gravity_mps2);
     let mut trace = Vec::new();
@@ -546,13 +910,22 @@ pub fn baseline_trace(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig) -> 
         if sim.laps.len() == 1 {
             trace.push(sim.sample());
         }
-        anyhow::ensure!(sim.time_s < 600.0 && sim.coord().track_pos.abs() < 3.0, "the baseline driver did not complete two laps");
+        anyhow::ensure!(
+            sim.time_s < 600.0 && sim.coord().track_pos.abs() < 3.0,
+            "the baseline driver did not complete two laps"
+        );
     }
     Ok((trace, sim.laps[1]))
 }
 
 /// Runs the named study; returns the path of its summary.
-pub fn run(study: StudyKind, car: &CarSpec, track: Option<Arc<Track>>, sim_cfg: &SimConfig, out: &Path) -> Result<PathBuf> {
+pub fn run(
+    study: StudyKind,
+    car: &CarSpec,
+    track: Option<Arc<Track>>,
+    sim_cfg: &SimConfig,
+    out: &Path,
+) -> Result<PathBuf> {
     let need = |t: Option<Arc<Track>>, default: &str| -> Result<Arc<Track>> {
         match t {
             Some(t) => Ok(t),
@@ -564,12 +937,22 @@ pub fn run(study: StudyKind, car: &CarSpec, track: Option<Arc<Track>>, sim_cfg: 
             let road = track.map(|t| t.spec.surfaces.road.friction).unwrap_or(1.1);
             super::tire::run(car, road, out)
         }
-        StudyKind::Skidpad => skidpad_report(need(track, "tracks/skidpad.toml")?, car, sim_cfg, out),
-        StudyKind::Braking => braking_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out),
-        StudyKind::Acceleration => acceleration_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out),
-        StudyKind::StepSteer => step_steer_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out),
+        StudyKind::Skidpad => {
+            skidpad_report(need(track, "tracks/skidpad.toml")?, car, sim_cfg, out)
+        }
+        StudyKind::Braking => {
+            braking_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out)
+        }
+        StudyKind::Acceleration => {
+            acceleration_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out)
+        }
+        StudyKind::StepSteer => {
+            step_steer_report(need(track, "tracks/dragstrip.toml")?, car, sim_cfg, out)
+        }
         StudyKind::Bumps => bumps_report(need(track, "tracks/brondehach.toml")?, car, sim_cfg, out),
-        StudyKind::Qss => qss_report(need(track, "tracks/brondehach.toml")?, car, sim_cfg, out, None),
+        StudyKind::Qss => {
+            qss_report(need(track, "tracks/brondehach.toml")?, car, sim_cfg, out, None)
+        }
         StudyKind::Lap => {
             let t = need(track, "tracks/brondehach.toml")?;
             let (_, lap) = baseline_trace(t.clone(), car, sim_cfg)?;

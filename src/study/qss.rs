@@ -66,8 +66,21 @@ fn build_path(track: &Track, n: usize, offsets: &[f64]) -> Path2 {
             crate::track::wrap_angle(h1 - h0) / (0.5 * (l0 + l1)).max(1e-6)
         })
         .collect();
-    let slope = (0..n).map(|i| track.samples[((i as f64 * ds / track.ds_m).round() as usize) % track.samples.len()].slope).collect();
-    Path2 { s_m: s, track_s_m: (0..n).map(|i| i as f64 * ds).collect(), xy_m: xy, offset_m: offsets.to_vec(), curvature_1pm: curvature, slope, length_m: length }
+    let slope = (0..n)
+        .map(|i| {
+            track.samples[((i as f64 * ds / track.ds_m).round() as usize) % track.samples.len()]
+                .slope
+        })
+        .collect();
+    Path2 {
+        s_m: s,
+        track_s_m: (0..n).map(|i| i as f64 * ds).collect(),
+        xy_m: xy,
+        offset_m: offsets.to_vec(),
+        curvature_1pm: curvature,
+        slope,
+        length_m: length,
+    }
 }
 
 /// The centreline sampled about every `step_m`.
@@ -82,7 +95,8 @@ pub fn min_curvature_line(track: &Track, step_m: f64, margin_m: f64, iterations:
     let ds = track.length_m / n as f64;
     let frames: Vec<_> = (0..n).map(|i| track.frame(i as f64 * ds)).collect();
     let c: Vec<[f64; 2]> = frames.iter().map(|f| [f.pos_m[0], f.pos_m[1]]).collect();
-    let nrm: Vec<[f64; 2]> = frames.iter().map(|f| [-f.heading_rad.sin(), f.heading_rad.cos()]).collect();
+    let nrm: Vec<[f64; 2]> =
+        frames.iter().map(|f| [-f.heading_rad.sin(), f.heading_rad.cos()]).collect();
     let lim: Vec<f64> = frames.iter().map(|f| (f.half_width_m - margin_m).max(0.0)).collect();
     let mut d = vec![0.0f64; n];
     let p = |d: &[f64], i: usize| [c[i][0] + d[i] * nrm[i][0], c[i][1] + d[i] * nrm[i][1]];
@@ -116,7 +130,8 @@ impl Envelope<'_> {
     }
     /// Downforce coefficient, N/(m/s)².
     pub fn c_down(&self) -> f64 {
-        0.5 * self.car.aero.air_density_kg_m3 * (self.car.aero.downforce_area_front_m2 + self.car.aero.downforce_area_rear_m2)
+        0.5 * self.car.aero.air_density_kg_m3
+            * (self.car.aero.downforce_area_front_m2 + self.car.aero.downforce_area_rear_m2)
     }
     fn normal_n(&self, v: f64, slope: f64) -> f64 {
         self.mass() * self.g * (1.0 + slope * slope).sqrt().recip() + self.c_down() * v * v
@@ -140,13 +155,16 @@ impl Envelope<'_> {
             .filter_map(|gear| {
                 let ratio = gear * g.final_drive;
                 let rpm = v / r * ratio * 60.0 / std::f64::consts::TAU;
-                (rpm < e.rev_limit_rpm).then(|| full_torque_nm(self.car, rpm.max(e.launch_rpm)) * ratio * g.efficiency / r)
+                (rpm < e.rev_limit_rpm).then(|| {
+                    full_torque_nm(self.car, rpm.max(e.launch_rpm)) * ratio * g.efficiency / r
+                })
             })
             .fold(0.0, f64::max)
     }
     /// Drag plus rolling resistance at speed `v`, N.
     pub fn resistance_n(&self, v: f64, slope: f64) -> f64 {
-        0.5 * self.car.aero.air_density_kg_m3 * self.car.aero.drag_area_m2 * v * v + self.car.tire.rolling_resistance * self.normal_n(v, slope)
+        0.5 * self.car.aero.air_density_kg_m3 * self.car.aero.drag_area_m2 * v * v
+            + self.car.tire.rolling_resistance * self.normal_n(v, slope)
     }
     /// The cornering speed limit for curvature `k` (fixed point of v² = a_y,max(v)/|k|), m/s.
     pub fn corner_speed(&self, k: f64, slope: f64, v_cap: f64) -> f64 {
@@ -170,8 +188,11 @@ impl Envelope<'_> {
 pub fn solve(path: &Path2, env: &Envelope, v_cap: f64) -> QssResult {
     let n = path.s_m.len();
     let m = env.car.total_mass_kg();
-    let ds = |i: usize| if i + 1 < n { path.s_m[i + 1] - path.s_m[i] } else { path.length_m - path.s_m[n - 1] };
-    let vc: Vec<f64> = (0..n).map(|i| env.corner_speed(path.curvature_1pm[i], path.slope[i], v_cap)).collect();
+    let ds = |i: usize| {
+        if i + 1 < n { path.s_m[i + 1] - path.s_m[i] } else { path.length_m - path.s_m[n - 1] }
+    };
+    let vc: Vec<f64> =
+        (0..n).map(|i| env.corner_speed(path.curvature_1pm[i], path.slope[i], v_cap)).collect();
     let mut v = vc.clone();
     let ellipse = |a_max: f64, v: f64, k: f64, ay_max: f64| {
         let ay = v * v * k.abs();
@@ -184,7 +205,12 @@ pub fn solve(path: &Path2, env: &Envelope, v_cap: f64) -> QssResult {
             let i = (start + j) % n;
             let k = (i + 1) % n;
             let (vi, sl, kk) = (v[i], path.slope[i], path.curvature_1pm[i]);
-            let drive = (env.engine_force_n(vi) / m).min(ellipse(env.ax_max(vi, sl), vi, kk, env.ay_max(vi, sl)));
+            let drive = (env.engine_force_n(vi) / m).min(ellipse(
+                env.ax_max(vi, sl),
+                vi,
+                kk,
+                env.ay_max(vi, sl),
+            ));
             let a = drive - env.resistance_n(vi, sl) / m - env.g * sl;
             v[k] = v[k].min((vi * vi + 2.0 * a * ds(i)).max(0.0).sqrt());
         }
@@ -192,7 +218,9 @@ pub fn solve(path: &Path2, env: &Envelope, v_cap: f64) -> QssResult {
             let k = (start + n - j) % n;
             let i = (k + n - 1) % n;
             let (vk, sl, kk) = (v[k], path.slope[i], path.curvature_1pm[i]);
-            let brake = ellipse(env.ax_max(vk, sl), vk, kk, env.ay_max(vk, sl)) + env.resistance_n(vk, sl) / m + env.g * sl;
+            let brake = ellipse(env.ax_max(vk, sl), vk, kk, env.ay_max(vk, sl))
+                + env.resistance_n(vk, sl) / m
+                + env.g * sl;
             v[i] = v[i].min((vk * vk + 2.0 * brake.max(0.0) * ds(i)).sqrt());
         }
     }

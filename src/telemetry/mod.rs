@@ -126,7 +126,12 @@ impl TelemetryRow {
             speed_mps: self.speed_mps.0,
             vx_mps: self.vx_mps.0,
             vy_mps: self.vy_mps.0,
-            wheel_radps: [self.wheel_fl_radps.0, self.wheel_fr_radps.0, self.wheel_rl_radps.0, self.wheel_rr_radps.0],
+            wheel_radps: [
+                self.wheel_fl_radps.0,
+                self.wheel_fr_radps.0,
+                self.wheel_rl_radps.0,
+                self.wheel_rr_radps.0,
+            ],
             ax_mps2: self.ax_mps2.0,
             ay_mps2: self.ay_mps2.0,
             steer: self.steer.0,
@@ -158,8 +163,13 @@ pub fn csv_error(path: &Path, e: &csv::Error) -> ConfigError {
                 None => row,
             };
             let message = match err.kind() {
-                csv::DeserializeErrorKind::Message(m) if m.starts_with("missing field") => m.replacen("missing field", "missing column", 1),
-                csv::DeserializeErrorKind::ParseFloat(_) | csv::DeserializeErrorKind::ParseInt(_) => format!("expected a number: {}", err.kind()),
+                csv::DeserializeErrorKind::Message(m) if m.starts_with("missing field") => {
+                    m.replacen("missing field", "missing column", 1)
+                }
+                csv::DeserializeErrorKind::ParseFloat(_)
+                | csv::DeserializeErrorKind::ParseInt(_) => {
+                    format!("expected a number: {}", err.kind())
+                }
                 k => k.to_string(),
             };
             ConfigError::new(path, field.trim(), message)
@@ -171,7 +181,8 @@ pub fn csv_error(path: &Path, e: &csv::Error) -> ConfigError {
 /// Reads the rows of a CSV file with a header row into `T` (matched by column name; extra columns
 /// are skipped). Errors name the file, the row and column, and what was expected.
 pub fn read_rows<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>, ConfigError> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| ConfigError::new(path, "", format!("cannot read file: {e}")))?;
+    let mut r = csv::Reader::from_path(path)
+        .map_err(|e| ConfigError::new(path, "", format!("cannot read file: {e}")))?;
     if r.headers().map_err(|e| csv_error(path, &e))?.is_empty() {
         return Err(ConfigError::new(path, "", "empty file: expected a header row"));
     }

@@ -34,7 +34,8 @@ impl SegmentBumps {
         if rms_m <= 0.0 {
             return Self::default();
         }
-        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut rng =
+            ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         // A sum of N unit sines with amplitude a has RMS a·sqrt(N/2).
         let amp = rms_m * (2.0 / WAVES as f64).sqrt();
         let waves = (0..WAVES)

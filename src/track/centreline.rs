@@ -57,7 +57,10 @@ pub fn pieces(spec: &TrackSpec, file: &Path) -> Result<Vec<Piece>, ConfigError> 
         ck.range(&format!("surfaces.{name}.rolling_resistance"), s.rolling_resistance, 0.0, 1.0)?;
     }
     if spec.segments.len() < 2 {
-        return Err(ck.fail("segment", format!("expected at least 2 segments, got {}", spec.segments.len())));
+        return Err(ck.fail(
+            "segment",
+            format!("expected at least 2 segments, got {}", spec.segments.len()),
+        ));
     }
     let mut out = Vec::new();
     for (i, seg) in spec.segments.iter().enumerate() {
@@ -70,26 +73,47 @@ pub fn pieces(spec: &TrackSpec, file: &Path) -> Result<Vec<Piece>, ConfigError> 
         if let Some(b) = seg.bumps {
             ck.range(&f("bumps.rms_height_m"), b.rms_height_m, 0.0, 0.5)?;
             ck.range(&f("bumps.wavelength_m"), b.wavelength_m, 2.0 * spec.mesh_step_m, 1000.0)
-                .map_err(|e| ConfigError { message: format!("{} (at least twice mesh_step_m to be resolved by the mesh)", e.message), ..e })?;
+                .map_err(|e| ConfigError {
+                    message: format!(
+                        "{} (at least twice mesh_step_m to be resolved by the mesh)",
+                        e.message
+                    ),
+                    ..e
+                })?;
         }
         match seg.kind {
             SegmentKind::Straight => {
-                let len = seg.length_m.ok_or_else(|| ck.fail(&f("length_m"), "a straight needs length_m (m)"))?;
+                let len = seg
+                    .length_m
+                    .ok_or_else(|| ck.fail(&f("length_m"), "a straight needs length_m (m)"))?;
                 ck.positive(&f("length_m"), len)?;
-                for (k, v) in [("arc_deg", seg.arc_deg), ("radius_start_m", seg.radius_start_m), ("radius_end_m", seg.radius_end_m)] {
+                for (k, v) in [
+                    ("arc_deg", seg.arc_deg),
+                    ("radius_start_m", seg.radius_start_m),
+                    ("radius_end_m", seg.radius_end_m),
+                ] {
                     if v.is_some() {
-                        return Err(ck.fail(&f(k), "a straight takes only length_m, not curve keys"));
+                        return Err(
+                            ck.fail(&f(k), "a straight takes only length_m, not curve keys")
+                        );
                     }
                 }
                 out.push(Piece { curvature_1pm: 0.0, length_m: len, segment: i });
             }
             SegmentKind::Left | SegmentKind::Right => {
                 if seg.length_m.is_some() {
-                    return Err(ck.fail(&f("length_m"), "a curve is given by arc_deg and radius_start_m, not length_m"));
+                    return Err(ck.fail(
+                        &f("length_m"),
+                        "a curve is given by arc_deg and radius_start_m, not length_m",
+                    ));
                 }
-                let arc_deg = seg.arc_deg.ok_or_else(|| ck.fail(&f("arc_deg"), "a curve needs arc_deg (degrees, > 0)"))?;
+                let arc_deg = seg.arc_deg.ok_or_else(|| {
+                    ck.fail(&f("arc_deg"), "a curve needs arc_deg (degrees, > 0)")
+                })?;
                 ck.range(&f("arc_deg"), arc_deg, 1e-6, 360.0)?;
-                let r0 = seg.radius_start_m.ok_or_else(|| ck.fail(&f("radius_start_m"), "a curve needs radius_start_m (m, > 0)"))?;
+                let r0 = seg.radius_start_m.ok_or_else(|| {
+                    ck.fail(&f("radius_start_m"), "a curve needs radius_start_m (m, > 0)")
+                })?;
                 ck.positive(&f("radius_start_m"), r0)?;
                 let r1 = seg.radius_end_m.unwrap_or(r0);
                 ck.positive(&f("radius_end_m"), r1)?;
@@ -106,7 +130,11 @@ pub fn pieces(spec: &TrackSpec, file: &Path) -> Result<Vec<Piece>, ConfigError> 
                     let turned: f64 = (0..steps).map(|k| len / (r0 + k as f64 * dr)).sum();
                     len *= arc / turned;
                     for k in 0..steps {
-                        out.push(Piece { curvature_1pm: sign / (r0 + k as f64 * dr), length_m: len, segment: i });
+                        out.push(Piece {
+                            curvature_1pm: sign / (r0 + k as f64 * dr),
+                            length_m: len,
+                            segment: i,
+                        });
                     }
                 }
             }
@@ -153,7 +181,12 @@ pub struct Closure {
 }
 
 /// Checks that the pieces form a loop and computes the correction that closes it exactly.
-pub fn closure(pieces: &[Piece], psi0: f64, spec: &TrackSpec, file: &Path) -> Result<Closure, ConfigError> {
+pub fn closure(
+    pieces: &[Piece],
+    psi0: f64,
+    spec: &TrackSpec,
+    file: &Path,
+) -> Result<Closure, ConfigError> {
     let length: f64 = pieces.iter().map(|p| p.length_m).sum();
     let turned: f64 = pieces.iter().map(|p| p.curvature_1pm * p.length_m).sum();
     let turns = (turned / TAU).round();
@@ -188,5 +221,10 @@ pub fn closure(pieces: &[Piece], psi0: f64, spec: &TrackSpec, file: &Path) -> Re
             ),
         ));
     }
-    Ok(Closure { curvature_offset_1pm: k_off, heading_error_rad: heading_error, position_error_m: (x, y), direction: turns })
+    Ok(Closure {
+        curvature_offset_1pm: k_off,
+        heading_error_rad: heading_error,
+        position_error_m: (x, y),
+        direction: turns,
+    })
 }

@@ -41,7 +41,11 @@ impl TrackColliders {
                         GROUP_CAR,
                         InteractionTestMode::And,
                     ))
-                    .friction(track.surface(if barrier { Material::Barrier } else { Material::Road }).friction as f32)
+                    .friction(
+                        track
+                            .surface(if barrier { Material::Barrier } else { Material::Road })
+                            .friction as f32,
+                    )
                     .user_data(idx)
                     .build();
                 let h = world.insert_collider(co, None);
@@ -68,7 +72,11 @@ impl TrackColliders {
 
     fn lookup(&self, h: ColliderHandle) -> Option<u128> {
         let i = h.into_raw_parts().0 as usize;
-        self.user_data.get(i).filter(|(hh, _)| *hh == h).map(|(_, u)| *u).or_else(|| self.user_data.iter().find(|(hh, _)| *hh == h).map(|(_, u)| *u))
+        self.user_data
+            .get(i)
+            .filter(|(hh, _)| *hh == h)
+            .map(|(_, u)| *u)
+            .or_else(|| self.user_data.iter().find(|(hh, _)| *hh == h).map(|(_, u)| *u))
     }
 
     /// Surface properties of a material.

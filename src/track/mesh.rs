@@ -35,7 +35,10 @@ pub struct MeshChunk {
 
 impl MeshChunk {
     /// Triangles of the given materials, re-indexed, for a collider.
-    pub fn submesh(&self, keep: impl Fn(Material) -> bool) -> (Vec<[f32; 3]>, Vec<[u32; 3]>, Vec<Material>) {
+    pub fn submesh(
+        &self,
+        keep: impl Fn(Material) -> bool,
+    ) -> (Vec<[f32; 3]>, Vec<[u32; 3]>, Vec<Material>) {
         let mut map = vec![u32::MAX; self.vertices.len()];
         let (mut v, mut t, mut m) = (Vec::new(), Vec::new(), Vec::new());
         for (tri, &mat) in self.triangles.iter().zip(&self.materials) {
@@ -115,8 +118,20 @@ impl Track {
             match k {
                 0 | 15 => Material::Barrier,
                 1 | 2 | 13 | 14 => Material::Grass,
-                3 => if seg.kerb_right { Material::Kerb } else { Material::Grass },
-                12 => if seg.kerb_left { Material::Kerb } else { Material::Grass },
+                3 => {
+                    if seg.kerb_right {
+                        Material::Kerb
+                    } else {
+                        Material::Grass
+                    }
+                }
+                12 => {
+                    if seg.kerb_left {
+                        Material::Kerb
+                    } else {
+                        Material::Grass
+                    }
+                }
                 _ => Material::Road,
             }
         };

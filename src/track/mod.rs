@@ -138,11 +138,15 @@ impl Track {
                 KerbSides::Left => (true, false),
                 KerbSides::Right => (false, true),
                 KerbSides::Both => (true, true),
-                KerbSides::Inside => (seg.kind == SegmentKind::Left, seg.kind == SegmentKind::Right),
+                KerbSides::Inside => {
+                    (seg.kind == SegmentKind::Left, seg.kind == SegmentKind::Right)
+                }
             };
             let bumps = seg
                 .bumps
-                .map(|b| bumps::SegmentBumps::new(spec.bump_seed, i, b.rms_height_m, b.wavelength_m))
+                .map(|b| {
+                    bumps::SegmentBumps::new(spec.bump_seed, i, b.rms_height_m, b.wavelength_m)
+                })
                 .unwrap_or_default();
             segments.push(SegmentInfo {
                 name: seg.name.clone(),
@@ -190,7 +194,11 @@ impl Track {
             let f = s / length;
             samples.push(CentrelineSample {
                 s_m: s,
-                pos_m: [x - closure.position_error_m.0 * f, y - closure.position_error_m.1 * f, 0.0],
+                pos_m: [
+                    x - closure.position_error_m.0 * f,
+                    y - closure.position_error_m.1 * f,
+                    0.0,
+                ],
                 heading_rad: psi,
                 curvature_1pm: p.curvature_1pm + closure.curvature_offset_1pm,
                 slope: 0.0,
@@ -216,7 +224,8 @@ impl Track {
         // Blended grade, banking and width; elevation by integrating the grade, closed linearly.
         for i in 0..n {
             let s = track.samples[i].s_m;
-            track.samples[i].slope = track.blend_over(s, track.spec.grade_blend_length_m, |seg, _| seg.grade);
+            track.samples[i].slope =
+                track.blend_over(s, track.spec.grade_blend_length_m, |seg, _| seg.grade);
             track.samples[i].bank_rad = track.blend(s, |seg, _| seg.bank_rad);
             track.samples[i].half_width_m = track.blend(s, |seg, _| seg.half_width_m);
         }
@@ -270,7 +279,10 @@ impl Track {
                 // the barrier of one part must not stand on the road of another
                 let limit = w.max(si.half_width_m + outer).max(sj.half_width_m + outer);
                 if d < limit {
-                    let (na, nb) = (&self.segments[si.segment as usize].name, &self.segments[sj.segment as usize].name);
+                    let (na, nb) = (
+                        &self.segments[si.segment as usize].name,
+                        &self.segments[sj.segment as usize].name,
+                    );
                     return Err(Check { file }.fail(
                         &format!("segment[{}] \"{na}\"", si.segment),
                         format!(
@@ -300,14 +312,21 @@ impl Track {
     }
 
     /// [`Track::blend`] with an explicit blend length, m.
-    pub fn blend_over(&self, s: f64, blend_length_m: f64, f: impl Fn(&SegmentInfo, f64) -> f64) -> f64 {
+    pub fn blend_over(
+        &self,
+        s: f64,
+        blend_length_m: f64,
+        f: impl Fn(&SegmentInfo, f64) -> f64,
+    ) -> f64 {
         let s = s.rem_euclid(self.length_m);
         let n = self.segments.len();
         let i = self.segment_at(s);
         let seg = &self.segments[i];
         let u = s - seg.s_start_m;
         let v = f(seg, u);
-        let half = |a: &SegmentInfo, b: &SegmentInfo| (0.5 * blend_length_m).min(0.5 * a.length_m).min(0.5 * b.length_m);
+        let half = |a: &SegmentInfo, b: &SegmentInfo| {
+            (0.5 * blend_length_m).min(0.5 * a.length_m).min(0.5 * b.length_m)
+        };
         let prev = &self.segments[(i + n - 1) % n];
         let next = &self.segments[(i + 1) % n];
         let b0 = half(prev, seg);
@@ -328,7 +347,12 @@ impl Track {
 
     /// Road-surface bump height at (s, d), m, along the road normal.
     pub fn bump_height(&self, s: f64, d: f64) -> f64 {
-        self.blend(s, |seg, u| if seg.bumps.waves.is_empty() { 0.0 } else { seg.bumps.height(u, d) })
+        self.blend(
+            s,
+            |seg, u| {
+                if seg.bumps.waves.is_empty() { 0.0 } else { seg.bumps.height(u, d) }
+            },
+        )
     }
 
     /// Index of the sample at or before `s` and the fraction towards the next one.
@@ -346,7 +370,11 @@ impl Track {
         let (a, b) = (&self.samples[i], &self.samples[j]);
         let lerp = |p: f64, q: f64| p + (q - p) * t;
         // (the last interval wraps back to sample 0)
-        let pos = [lerp(a.pos_m[0], b.pos_m[0]), lerp(a.pos_m[1], b.pos_m[1]), lerp(a.pos_m[2], b.pos_m[2])];
+        let pos = [
+            lerp(a.pos_m[0], b.pos_m[0]),
+            lerp(a.pos_m[1], b.pos_m[1]),
+            lerp(a.pos_m[2], b.pos_m[2]),
+        ];
         let dpsi = wrap_angle(b.heading_rad - a.heading_rad);
         let psi = a.heading_rad + dpsi * t;
         let slope = lerp(a.slope, b.slope);
@@ -358,7 +386,14 @@ impl Track {
         let (sb, cb) = bank.sin_cos();
         let left = [-sp * cb, cp * cb, sb];
         let up = cross(tangent, left);
-        Frame { pos_m: pos, tangent, left, up: normalize(up), heading_rad: wrap_angle(psi), half_width_m: lerp(a.half_width_m, b.half_width_m) }
+        Frame {
+            pos_m: pos,
+            tangent,
+            left,
+            up: normalize(up),
+            heading_rad: wrap_angle(psi),
+            half_width_m: lerp(a.half_width_m, b.half_width_m),
+        }
     }
 
     /// World position of the road surface at (s, d); with `bumps` the bump field is added.
@@ -447,7 +482,12 @@ impl Track {
         let (_, j, _) = self.locate(s);
         let bank = self.samples[j].bank_rad;
         let lateral = lat_plan / bank.cos();
-        TrackCoord { s_m: s, lateral_m: lateral, track_pos: lateral / f.half_width_m, heading_rad: f.heading_rad }
+        TrackCoord {
+            s_m: s,
+            lateral_m: lateral,
+            track_pos: lateral / f.half_width_m,
+            heading_rad: f.heading_rad,
+        }
     }
 
     /// Signed distance from `s_from` to `s_to` along the loop, m, in (−L/2, L/2].
@@ -486,8 +526,12 @@ impl Track {
     /// Summary figures of the track (for `griplimit track`).
     pub fn facts(&self) -> TrackFacts {
         let chunks = self.mesh_chunks();
-        let (min_z_m, max_z_m) = self.samples.iter().fold((f64::MAX, f64::MIN), |(a, b), s| (a.min(s.pos_m[2]), b.max(s.pos_m[2])));
-        let max_curvature_1pm = self.samples.iter().map(|s| s.curvature_1pm.abs()).fold(0.0, f64::max);
+        let (min_z_m, max_z_m) = self
+            .samples
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), s| (a.min(s.pos_m[2]), b.max(s.pos_m[2])));
+        let max_curvature_1pm =
+            self.samples.iter().map(|s| s.curvature_1pm.abs()).fold(0.0, f64::max);
         TrackFacts {
             min_radius_m: 1.0 / max_curvature_1pm,
             min_z_m,

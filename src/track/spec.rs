@@ -123,4 +123,3 @@ pub struct SegmentSpec {
     /// Road-surface bumps on this segment; none when absent.
     pub bumps: Option<BumpSpec>,
 }
-

@@ -56,8 +56,10 @@ impl TrainState {
     /// Reads `dir/state.json`.
     pub fn load(dir: &Path) -> Result<Self> {
         let p = dir.join("state.json");
-        let text = std::fs::read_to_string(&p).with_context(|| format!("--resume: no checkpoint in {}", dir.display()))?;
-        serde_json::from_str(&text).with_context(|| format!("{}: malformed checkpoint state", p.display()))
+        let text = std::fs::read_to_string(&p)
+            .with_context(|| format!("--resume: no checkpoint in {}", dir.display()))?;
+        serde_json::from_str(&text)
+            .with_context(|| format!("{}: malformed checkpoint state", p.display()))
     }
 
     /// The action sampler's and shuffler's generator.
@@ -73,7 +75,12 @@ fn rng_state(r: &ChaCha8Rng) -> ([u8; 32], u128) {
 }
 
 /// Writes the checkpoint folder atomically: into `checkpoint.tmp`, then renamed over `checkpoint`.
-pub fn checkpoint(learner: &dyn Learner, state: &TrainState, rng: &ChaCha8Rng, dir: &Path) -> Result<()> {
+pub fn checkpoint(
+    learner: &dyn Learner,
+    state: &TrainState,
+    rng: &ChaCha8Rng,
+    dir: &Path,
+) -> Result<()> {
     let mut s = state.clone();
     (s.rng_seed, s.rng_word_pos) = rng_state(rng);
     let tmp: PathBuf = dir.with_extension("tmp");
@@ -100,10 +107,16 @@ pub fn checkpoint(learner: &dyn Learner, state: &TrainState, rng: &ChaCha8Rng, d
 /// Cuts a log written after the last checkpoint back to its length at that checkpoint. A log that
 /// is shorter (rows lost in a system crash) is kept as it is, with a warning.
 pub fn cut_log(p: &Path, len: u64) -> Result<()> {
-    let f = std::fs::OpenOptions::new().write(true).open(p).with_context(|| format!("--resume: cannot open {}", p.display()))?;
+    let f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(p)
+        .with_context(|| format!("--resume: cannot open {}", p.display()))?;
     let now = f.metadata()?.len();
     if now < len {
-        eprintln!("warning: --resume: {} is shorter ({now} bytes) than at the checkpoint ({len} bytes); some logged updates are missing", p.display());
+        eprintln!(
+            "warning: --resume: {} is shorter ({now} bytes) than at the checkpoint ({len} bytes); some logged updates are missing",
+            p.display()
+        );
         return Ok(());
     }
     f.set_len(len)?;

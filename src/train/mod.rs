@@ -8,11 +8,11 @@ pub mod run_file;
 pub mod tensorboard;
 pub mod trainer;
 
-pub use run_file::RunFile;
 pub use checkpoint::TrainState;
+pub use run_file::RunFile;
 pub use trainer::{test_episode, train, train_with_budget};
 
-use crate::env::{ObservationKind, Observation, STATE_LEN};
+use crate::env::{Observation, ObservationKind, STATE_LEN};
 use crate::ppo::buffer::pixel_to_f32;
 use crate::ppo::model::{BurnLearner, CnnPolicy, MlpPolicy};
 use crate::ppo::{BackendKind, Learner};
@@ -25,9 +25,13 @@ pub fn make_learner(run: &RunFile, backend: BackendKind) -> anyhow::Result<Box<d
     Ok(match run.env.observation {
         ObservationKind::Pixels => {
             let (f, h, w) = (run.env.frame_stack, run.env.height as usize, run.env.width as usize);
-            Box::new(BurnLearner::new(p, backend, f * h * w, |d| CnnPolicy::new(f, h, w, p.init_log_std, backend.prefers_space_to_depth(), d))?)
+            Box::new(BurnLearner::new(p, backend, f * h * w, |d| {
+                CnnPolicy::new(f, h, w, p.init_log_std, backend.prefers_space_to_depth(), d)
+            })?)
         }
-        ObservationKind::State => Box::new(BurnLearner::new(p, backend, STATE_LEN, |d| MlpPolicy::new(STATE_LEN, &p.mlp_hidden, p.init_log_std, d))?),
+        ObservationKind::State => Box::new(BurnLearner::new(p, backend, STATE_LEN, |d| {
+            MlpPolicy::new(STATE_LEN, &p.mlp_hidden, p.init_log_std, d)
+        })?),
     })
 }
 

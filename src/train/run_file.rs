@@ -31,7 +31,8 @@ impl RunFile {
     /// Reads, parses and validates a run file; also returns its text (a run folder keeps it, and
     /// `--resume` checks that it is unchanged).
     pub fn load_with_text(path: &Path) -> Result<(Self, String), ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::new(path, "", format!("cannot read file: {e}")))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::new(path, "", format!("cannot read file: {e}")))?;
         Ok((Self::from_toml_str(&text, path)?, text))
     }
 

@@ -48,7 +48,11 @@ pub struct EventWriter {
 
 /// The event file of a run folder, if there is one.
 pub fn event_file(dir: &Path) -> Option<std::path::PathBuf> {
-    std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok()).map(|e| e.path()).find(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("events.out.tfevents.")))
+    std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok()).map(|e| e.path()).find(|p| {
+        p.file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.starts_with("events.out.tfevents."))
+    })
 }
 
 impl EventWriter {
@@ -59,7 +63,10 @@ impl EventWriter {
         let (path, fresh) = match existing {
             Some(p) => (p, false),
             None => {
-                let t = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
+                let t = std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map(|d| d.as_secs())
+                    .unwrap_or(0);
                 (dir.join(format!("events.out.tfevents.{t}.griplimit")), true)
             }
         };
@@ -118,13 +125,18 @@ impl EventWriter {
 }
 
 fn wall_time() -> f64 {
-    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs_f64()).unwrap_or(0.0)
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
 }
 
 /// Reads back the scalar events of a file: (step, tag, value). Checks both CRCs of every record.
 pub fn read_scalars(path: &Path) -> std::io::Result<Vec<(u64, String, f32)>> {
     let data = std::fs::read(path)?;
-    let bad = |m: &str| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("{}: {m}", path.display()));
+    let bad = |m: &str| {
+        std::io::Error::new(std::io::ErrorKind::InvalidData, format!("{}: {m}", path.display()))
+    };
     let mut out = Vec::new();
     let mut i = 0;
     while i < data.len() {
@@ -132,11 +144,14 @@ pub fn read_scalars(path: &Path) -> std::io::Result<Vec<(u64, String, f32)>> {
             return Err(bad("truncated record header"));
         }
         let len = u64::from_le_bytes(data[i..i + 8].try_into().unwrap()) as usize;
-        if masked(crc32c(&data[i..i + 8])) != u32::from_le_bytes(data[i + 8..i + 12].try_into().unwrap()) {
+        if masked(crc32c(&data[i..i + 8]))
+            != u32::from_le_bytes(data[i + 8..i + 12].try_into().unwrap())
+        {
             return Err(bad("length CRC mismatch"));
         }
         let body = data.get(i + 12..i + 12 + len).ok_or_else(|| bad("truncated record"))?;
-        let crc = data.get(i + 12 + len..i + 16 + len).ok_or_else(|| bad("truncated record CRC"))?;
+        let crc =
+            data.get(i + 12 + len..i + 16 + len).ok_or_else(|| bad("truncated record CRC"))?;
         if masked(crc32c(body)) != u32::from_le_bytes(crc.try_into().unwrap()) {
             return Err(bad("data CRC mismatch"));
         }
@@ -160,7 +175,10 @@ fn read_varint(b: &[u8], i: &mut usize) -> Option<u64> {
     }
 }
 
-fn fields(b: &[u8]) -> Option<Vec<(u32, u8, &[u8], u64)>> {
+/// A protobuf field as read: number, wire type, bytes (length-delimited) and value (varint/fixed).
+type Field<'a> = (u32, u8, &'a [u8], u64);
+
+fn fields(b: &[u8]) -> Option<Vec<Field<'_>>> {
     let mut i = 0;
     let mut out = Vec::new();
     while i < b.len() {

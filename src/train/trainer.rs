@@ -22,7 +22,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Runs a test episode with the mean action; records it to `dir/test_<step>.{csv,json}`.
-pub fn test_episode(learner: &mut dyn Learner, shared: Arc<Shared>, max_steps: u64, dir: &Path, step: u64, seed: u64) -> Result<EpisodeSummary> {
+pub fn test_episode(
+    learner: &mut dyn Learner,
+    shared: Arc<Shared>,
+    max_steps: u64,
+    dir: &Path,
+    step: u64,
+    seed: u64,
+) -> Result<EpisodeSummary> {
     let mut env = Env::new(shared, seed)?;
     env.core.record_to(Some(dir.to_path_buf()));
     let (mut obs, _) = env.reset(Some(seed))?;
@@ -36,29 +43,51 @@ pub fn test_episode(learner: &mut dyn Learner, shared: Arc<Shared>, max_steps: u
         if let Some(ep) = r.info.episode {
             let from = dir.join("episode_00000");
             for ext in ["csv", "json"] {
-                std::fs::rename(from.with_extension(ext), dir.join(format!("test_{step:010}.{ext}")))?;
+                std::fs::rename(
+                    from.with_extension(ext),
+                    dir.join(format!("test_{step:010}.{ext}")),
+                )?;
             }
             return Ok(ep);
         }
         obs = r.observation;
     }
-    anyhow::bail!("test episode did not end in {max_steps} steps (max_steps of the env is larger than test_max_steps)")
+    anyhow::bail!(
+        "test episode did not end in {max_steps} steps (max_steps of the env is larger than test_max_steps)"
+    )
 }
 
 /// Trains as the run file says, into `out`; with `resume` continues from `out/checkpoint`.
-pub fn train(run: &RunFile, run_text: &str, learner: &mut dyn Learner, out: &Path, resume: bool, stop: &AtomicBool) -> Result<TrainState> {
+pub fn train(
+    run: &RunFile,
+    run_text: &str,
+    learner: &mut dyn Learner,
+    out: &Path,
+    resume: bool,
+    stop: &AtomicBool,
+) -> Result<TrainState> {
     train_with_budget(run, run_text, learner, out, resume, stop, None)
 }
 
 /// Opens the run folder: a new run writes its run file; `--resume` checks it, loads the learner
 /// and cuts the logs back to the checkpoint.
-fn open_run(out: &Path, run_text: &str, cfg: &PpoConfig, learner: &mut dyn Learner, resume: bool) -> Result<TrainState> {
+fn open_run(
+    out: &Path,
+    run_text: &str,
+    cfg: &PpoConfig,
+    learner: &mut dyn Learner,
+    resume: bool,
+) -> Result<TrainState> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let ck_dir = out.join("checkpoint");
     if resume {
         let s = TrainState::load(&ck_dir)?;
         let saved = std::fs::read_to_string(out.join("config.toml")).unwrap_or_default();
-        anyhow::ensure!(saved == run_text, "--resume: the run file differs from the one this run started with ({})", out.join("config.toml").display());
+        anyhow::ensure!(
+            saved == run_text,
+            "--resume: the run file differs from the one this run started with ({})",
+            out.join("config.toml").display()
+        );
         learner.load(&ck_dir)?;
         let progress = out.join("progress.csv");
         anyhow::ensure!(progress.exists(), "--resume: {} is missing", progress.display());
@@ -68,11 +97,19 @@ fn open_run(out: &Path, run_text: &str, cfg: &PpoConfig, learner: &mut dyn Learn
         }
         return Ok(s);
     }
-    anyhow::ensure!(!ck_dir.exists(), "{} already holds a run; use --resume to continue it or another --out", out.display());
+    anyhow::ensure!(
+        !ck_dir.exists(),
+        "{} already holds a run; use --resume to continue it or another --out",
+        out.display()
+    );
     // logs of an attempt that crashed before its first checkpoint belong to no run: start them anew
-    for stale in [out.join("progress.csv"), out.join("sessions.csv")].into_iter().chain(super::tensorboard::event_file(out)) {
+    for stale in [out.join("progress.csv"), out.join("sessions.csv")]
+        .into_iter()
+        .chain(super::tensorboard::event_file(out))
+    {
         if stale.exists() {
-            std::fs::remove_file(&stale).with_context(|| format!("cannot remove the stale log {}", stale.display()))?;
+            std::fs::remove_file(&stale)
+                .with_context(|| format!("cannot remove the stale log {}", stale.display()))?;
         }
     }
     write_atomic(&out.join("config.toml"), run_text.as_bytes())?;
@@ -101,7 +138,14 @@ impl RolloutStats {
 /// Steps the environments `n_steps` times with sampled actions into `buf`; `obs` holds the
 /// environments' current observations before and after. Truncated episodes bootstrap: their
 /// reward gets γ·V(final observation).
-fn collect_rollout(learner: &mut dyn Learner, venv: &mut VecEnv, obs: &mut Vec<Observation>, buf: &mut RolloutBuffer, rng: &mut ChaCha8Rng, cfg: &PpoConfig) -> Result<RolloutStats> {
+fn collect_rollout(
+    learner: &mut dyn Learner,
+    venv: &mut VecEnv,
+    obs: &mut Vec<Observation>,
+    buf: &mut RolloutBuffer,
+    rng: &mut ChaCha8Rng,
+    cfg: &PpoConfig,
+) -> Result<RolloutStats> {
     let n_envs = obs.len();
     let mut st = RolloutStats::default();
     let mut flat = Vec::with_capacity(n_envs * buf.obs_dim);
@@ -143,7 +187,14 @@ fn collect_rollout(learner: &mut dyn Learner, venv: &mut VecEnv, obs: &mut Vec<O
         if !truncated.is_empty() {
             let mut fin = Vec::new();
             for &e in &truncated {
-                obs_to_f32(results[e].info.final_observation.as_ref().expect("auto-reset keeps the final observation"), &mut fin);
+                obs_to_f32(
+                    results[e]
+                        .info
+                        .final_observation
+                        .as_ref()
+                        .expect("auto-reset keeps the final observation"),
+                    &mut fin,
+                );
             }
             let v = learner.act(&fin, truncated.len(), &mut rng.clone(), true).values;
             for (k, &e) in truncated.iter().enumerate() {
@@ -156,7 +207,15 @@ fn collect_rollout(learner: &mut dyn Learner, venv: &mut VecEnv, obs: &mut Vec<O
 }
 
 /// [`train`] that also stops (with a checkpoint) once this invocation has taken `budget` steps.
-pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learner, out: &Path, resume: bool, stop: &AtomicBool, budget: Option<u64>) -> Result<TrainState> {
+pub fn train_with_budget(
+    run: &RunFile,
+    run_text: &str,
+    learner: &mut dyn Learner,
+    out: &Path,
+    resume: bool,
+    stop: &AtomicBool,
+    budget: Option<u64>,
+) -> Result<TrainState> {
     let cfg: &PpoConfig = &run.ppo;
     let mut state = open_run(out, run_text, cfg, learner, resume)?;
     let ck_dir = out.join("checkpoint");
@@ -164,18 +223,28 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
     let n_envs = run.env.instances;
     let threads = run.env.worker_threads();
     let backend = learner.backend();
-    log_session(out, &SessionRow {
-        unix_time_s: std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0),
-        global_step: state.global_step,
-        wall_s: CsvF64((state.wall_s * 10.0).round() / 10.0),
-        backend: backend.name().into(),
-        backend_threads: backend.threads(),
-        cores: available_cores(),
-        env_threads: threads,
-    })?;
+    log_session(
+        out,
+        &SessionRow {
+            unix_time_s: std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map(|d| d.as_secs())
+                .unwrap_or(0),
+            global_step: state.global_step,
+            wall_s: CsvF64((state.wall_s * 10.0).round() / 10.0),
+            backend: backend.name().into(),
+            backend_threads: backend.threads(),
+            cores: available_cores(),
+            env_threads: threads,
+        },
+    )?;
     let mut venv = VecEnv::new(shared.clone(), n_envs, threads)?;
     // each (re)start begins fresh episodes from its own seed: no step is lost or repeated
-    let mut obs: Vec<Observation> = venv.reset(state.env_seed + state.update * n_envs as u64)?.into_iter().map(|o| o.0).collect();
+    let mut obs: Vec<Observation> = venv
+        .reset(state.env_seed + state.update * n_envs as u64)?
+        .into_iter()
+        .map(|o| o.0)
+        .collect();
     let mut rng = state.rng();
     let obs_dim = super::obs_dim(run);
     let batch = cfg.n_steps * n_envs;
@@ -191,7 +260,10 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
     let mut last_test: Option<EpisodeSummary> = None;
 
     let start_step = state.global_step;
-    while state.update < num_updates && !stop.load(Ordering::SeqCst) && budget.is_none_or(|b| state.global_step - start_step < b) {
+    while state.update < num_updates
+        && !stop.load(Ordering::SeqCst)
+        && budget.is_none_or(|b| state.global_step - start_step < b)
+    {
         let t_update = Instant::now();
         let lr = cfg.learning_rate(state.global_step);
 
@@ -205,7 +277,15 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
             obs_to_f32(o, &mut flat);
         }
         let last_values = learner.act(&flat, n_envs, &mut rng.clone(), true).values;
-        let (adv, ret) = gae(&buf.rewards, &buf.values, &buf.dones, &last_values, n_envs, cfg.gamma as f32, cfg.gae_lambda as f32);
+        let (adv, ret) = gae(
+            &buf.rewards,
+            &buf.values,
+            &buf.dones,
+            &last_values,
+            n_envs,
+            cfg.gamma as f32,
+            cfg.gae_lambda as f32,
+        );
 
         // optimise: epochs of shuffled minibatches
         learner.set_phase(Phase::Learn);
@@ -218,15 +298,29 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         let t_test = Instant::now();
         if state.global_step >= state.next_test_step {
             learner.set_phase(Phase::Rollout);
-            let ep = test_episode(learner, shared.clone(), cfg.test_max_steps, &tests_dir, state.global_step, cfg.seed)?;
+            let ep = test_episode(
+                learner,
+                shared.clone(),
+                cfg.test_max_steps,
+                &tests_dir,
+                state.global_step,
+                cfg.seed,
+            )?;
             state.best_test_distance_m = state.best_test_distance_m.max(ep.distance_m);
             if ep.lap_time_s.is_some() && state.first_lap_step.is_none() {
                 state.first_lap_step = Some(state.global_step);
                 state.first_lap_wall_s = Some(wall0 + t_start.elapsed().as_secs_f64());
             }
             // the plot of the latest test lap, in the paper's layout
-            if let Ok(samples) = crate::telemetry::read_csv(&tests_dir.join(format!("test_{:010}.csv", state.global_step))) {
-                crate::plot::laps::episode(&samples, &shared.track, shared.car.tire.radius_m, &out.join("test_lap.png"))?;
+            if let Ok(samples) = crate::telemetry::read_csv(
+                &tests_dir.join(format!("test_{:010}.csv", state.global_step)),
+            ) {
+                crate::plot::laps::episode(
+                    &samples,
+                    &shared.track,
+                    shared.car.tire.radius_m,
+                    &out.join("test_lap.png"),
+                )?;
             }
             last_test = Some(ep);
             while state.next_test_step <= state.global_step {
@@ -238,7 +332,9 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
         // log
         state.wall_s = wall0 + t_start.elapsed().as_secs_f64();
         let sps = batch as f64 / t_update.elapsed().as_secs_f64();
-        let m = |f: fn(&UpdateStats) -> f64| CsvF64(stats.iter().map(f).sum::<f64>() / stats.len().max(1) as f64);
+        let m = |f: fn(&UpdateStats) -> f64| {
+            CsvF64(stats.iter().map(f).sum::<f64>() / stats.len().max(1) as f64)
+        };
         let row = ProgressRow {
             update: state.update,
             global_step: state.global_step,
@@ -256,7 +352,9 @@ pub fn train_with_budget(run: &RunFile, run_text: &str, learner: &mut dyn Learne
             clip_frac: m(|s| s.clip_frac),
             explained_variance: CsvF64(explained_variance(&ret, &buf.values)),
             test_distance_m: CsvF64(last_test.as_ref().map(|t| t.distance_m).unwrap_or(f64::NAN)),
-            test_lap_time_s: CsvF64(last_test.as_ref().and_then(|t| t.lap_time_s).unwrap_or(f64::NAN)),
+            test_lap_time_s: CsvF64(
+                last_test.as_ref().and_then(|t| t.lap_time_s).unwrap_or(f64::NAN),
+            ),
             env_s: CsvF64(roll.env_s),
             policy_s: CsvF64(roll.policy_s),
             learn_s: CsvF64(learn_s),

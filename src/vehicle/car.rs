@@ -14,8 +14,8 @@
 use super::powertrain::{FL, FR, Powertrain, RL, RR};
 use super::spec::CarSpec;
 use super::tire::TireForce;
-use crate::track::{GROUP_BARRIER, GROUP_CAR, GROUP_GROUND, TrackColliders};
 use crate::track::Material;
+use crate::track::{GROUP_BARRIER, GROUP_CAR, GROUP_GROUND, TrackColliders};
 use rapier3d::prelude::*;
 
 /// Driver controls, as in the paper: `throttle_brake` ∈ [−1, 1] (+ throttle, − brake) and
@@ -93,7 +93,6 @@ pub struct Car {
     ray_cache: [Option<(ColliderHandle, u32)>; 4],
 }
 
-
 #[inline]
 fn v3(v: Vector) -> [f64; 3] {
     [v.x as f64, v.y as f64, v.z as f64]
@@ -117,7 +116,8 @@ impl Car {
         let (a, b) = spec.axle_distances_m();
         let r = spec.tire.radius_m;
         let loads = Self::static_wheel_loads_n(spec, g);
-        let hub_z = |load: f64| r - load / spec.tire.vertical_stiffness_n_per_m - spec.body.cg_height_m;
+        let hub_z =
+            |load: f64| r - load / spec.tire.vertical_stiffness_n_per_m - spec.body.cg_height_m;
         let sf = &spec.suspension.front;
         let sr = &spec.suspension.rear;
         let anchors = [
@@ -146,20 +146,34 @@ impl Car {
         // are the suspension's travel limits). A box over the upper half of the body meets the
         // ground, so a car that rolls over lands on its side or roof rather than falling through.
         let round = 0.05f64.min(hei / 4.0);
-        let collider = ColliderBuilder::round_cuboid((len / 2.0 - round) as f32, (wid / 2.0 - round) as f32, (hei / 2.0 - round) as f32, round as f32)
-            .translation(Vector::new(0.0, 0.0, (bottom + hei / 2.0) as f32))
-            .density(0.0)
-            .friction(0.3)
-            .restitution(0.0)
-            .collision_groups(InteractionGroups::new(GROUP_CAR, GROUP_BARRIER, InteractionTestMode::And))
-            .build();
-        let roll_box = ColliderBuilder::round_cuboid((len / 2.0 - round) as f32, (wid / 2.0 - round) as f32, (hei / 4.0 - round) as f32, round as f32)
-            .translation(Vector::new(0.0, 0.0, (bottom + 0.75 * hei) as f32))
-            .density(0.0)
-            .friction(0.5)
-            .restitution(0.0)
-            .collision_groups(InteractionGroups::new(GROUP_CAR, GROUP_GROUND, InteractionTestMode::And))
-            .build();
+        let collider = ColliderBuilder::round_cuboid(
+            (len / 2.0 - round) as f32,
+            (wid / 2.0 - round) as f32,
+            (hei / 2.0 - round) as f32,
+            round as f32,
+        )
+        .translation(Vector::new(0.0, 0.0, (bottom + hei / 2.0) as f32))
+        .density(0.0)
+        .friction(0.3)
+        .restitution(0.0)
+        .collision_groups(InteractionGroups::new(
+            GROUP_CAR,
+            GROUP_BARRIER,
+            InteractionTestMode::And,
+        ))
+        .build();
+        let roll_box = ColliderBuilder::round_cuboid(
+            (len / 2.0 - round) as f32,
+            (wid / 2.0 - round) as f32,
+            (hei / 4.0 - round) as f32,
+            round as f32,
+        )
+        .translation(Vector::new(0.0, 0.0, (bottom + 0.75 * hei) as f32))
+        .density(0.0)
+        .friction(0.5)
+        .restitution(0.0)
+        .collision_groups(InteractionGroups::new(GROUP_CAR, GROUP_GROUND, InteractionTestMode::And))
+        .build();
         world.insert_collider(roll_box, Some(chassis));
         let chassis_collider = world.insert_collider(collider, Some(chassis));
         let mut hubs = [RigidBodyHandle::invalid(); 4];
@@ -172,7 +186,11 @@ impl Car {
                     .pose(hub_pose)
                     .linvel(v0)
                     .can_sleep(false)
-                    .additional_mass_properties(MassProperties::new(Vector::ZERO, m, Vector::splat(0.05 * m))),
+                    .additional_mass_properties(MassProperties::new(
+                        Vector::ZERO,
+                        m,
+                        Vector::splat(0.05 * m),
+                    )),
             );
             let w_s = loads[i] - s.unsprung_mass_kg * g;
             let joint = PrismaticJointBuilder::new(Vector::Z)
@@ -180,18 +198,22 @@ impl Car {
                 .local_anchor2(Vector::ZERO)
                 .limits([-s.rebound_travel_m as f32, s.bump_travel_m as f32])
                 .motor_model(MotorModel::ForceBased)
-                .motor_position((-w_s / s.spring_n_per_m) as f32, s.spring_n_per_m as f32, s.damper_n_s_per_m as f32);
+                .motor_position(
+                    (-w_s / s.spring_n_per_m) as f32,
+                    s.spring_n_per_m as f32,
+                    s.damper_n_s_per_m as f32,
+                );
             world.insert_multibody_joint(chassis, hub, joint);
             hubs[i] = hub;
         }
         // The multibody root ignores the builder's velocity: set the generalized velocity.
-        if let Some(link) = world.multibody_joints.rigid_body_link(chassis).copied() {
-            if let Some(mb) = world.multibody_joints.get_multibody_mut(link.multibody) {
-                let mut gv = mb.generalized_velocity_mut();
-                gv[0] = v0.x;
-                gv[1] = v0.y;
-                gv[2] = v0.z;
-            }
+        if let Some(link) = world.multibody_joints.rigid_body_link(chassis).copied()
+            && let Some(mb) = world.multibody_joints.get_multibody_mut(link.multibody)
+        {
+            let mut gv = mb.generalized_velocity_mut();
+            gv[0] = v0.x;
+            gv[1] = v0.y;
+            gv[2] = v0.z;
         }
         let omega = speed_mps / r;
         let mut wheels = [Wheel::default(); 4];
@@ -226,7 +248,13 @@ impl Car {
     }
 
     /// Applies all car forces for one substep of `dt_s` seconds.
-    pub fn apply_forces(&mut self, world: &mut PhysicsWorld, track: &TrackColliders, controls: Controls, dt_s: f64) {
+    pub fn apply_forces(
+        &mut self,
+        world: &mut PhysicsWorld,
+        track: &TrackColliders,
+        controls: Controls,
+        dt_s: f64,
+    ) {
         let spec = &self.spec;
         let c = controls.clipped();
         self.controls = c;
@@ -242,7 +270,12 @@ impl Car {
         let r = spec.tire.radius_m;
 
         // drivetrain torques from the wheel speeds at the start of the substep
-        let omegas = [self.wheels[0].omega_radps, self.wheels[1].omega_radps, self.wheels[2].omega_radps, self.wheels[3].omega_radps];
+        let omegas = [
+            self.wheels[0].omega_radps,
+            self.wheels[1].omega_radps,
+            self.wheels[2].omega_radps,
+            self.wheels[3].omega_radps,
+        ];
         // traction control cuts engine torque (as real systems do) while a driven wheel's slip from
         // the last substep exceeds the target: linearly, to zero at twice the target
         let mut torque_scale = 1.0;
@@ -256,14 +289,17 @@ impl Car {
         let drive = self.powertrain.update(spec, c.throttle(), torque_scale, omegas, dt_s);
         let b = &spec.brakes;
         let brake_total = c.brake() * b.max_torque_nm;
-        let brake_axle = [0.5 * b.front_bias * brake_total, 0.5 * (1.0 - b.front_bias) * brake_total];
+        let brake_axle =
+            [0.5 * b.front_bias * brake_total, 0.5 * (1.0 - b.front_bias) * brake_total];
 
         // ray casts first (immutable world), then forces
         let mut hits: [Option<(f64, Vector, Material)>; 4] = [None; 4];
         for i in 0..4 {
             let origin = world.bodies[self.hubs[i]].translation();
             let ray = Ray::new(origin, dir);
-            let Some((h, face, hit)) = cast_wheel_ray(&mut self.ray_cache[i], world, track, &ray, r as f32) else {
+            let Some((h, face, hit)) =
+                cast_wheel_ray(&mut self.ray_cache[i], world, track, &ray, r as f32)
+            else {
                 continue;
             };
             let mut n = hit.normal;
@@ -294,13 +330,21 @@ impl Car {
                 let mut om = w.omega_radps + wdot_free * dt_s;
                 let db = brake_nm * dt_s / inertia;
                 om = if om.abs() <= db { 0.0 } else { om - om.signum() * db };
-                *w = Wheel { omega_radps: om, travel_m: travel[i], drive_nm, brake_nm, ..Wheel::default() };
+                *w = Wheel {
+                    omega_radps: om,
+                    travel_m: travel[i],
+                    drive_nm,
+                    brake_nm,
+                    ..Wheel::default()
+                };
                 continue;
             };
             let surf = track.surface(mat);
             let compression = r - toi;
             let rate = (compression - w.compression_m) / dt_s;
-            let fz = (spec.tire.vertical_stiffness_n_per_m * compression + spec.tire.vertical_damping_n_s_per_m * rate).max(0.0);
+            let fz = (spec.tire.vertical_stiffness_n_per_m * compression
+                + spec.tire.vertical_damping_n_s_per_m * rate)
+                .max(0.0);
             let contact = hpos + dir * toi as f32;
             // wheel heading in the ground plane
             let heading = rot * headings[axle];
@@ -323,15 +367,20 @@ impl Car {
             let curves = tire.curves(fz, alpha, mu);
             let f0 = on * curves.force(kappa0).fx_n;
             let eps = 1e-3;
-            let slope = on * ((curves.force(kappa0 + eps).fx_n - curves.force(kappa0 - eps).fx_n) / (2.0 * eps)).max(0.0);
+            let slope = on
+                * ((curves.force(kappa0 + eps).fx_n - curves.force(kappa0 - eps).fx_n)
+                    / (2.0 * eps))
+                    .max(0.0);
             let k_w = slope * r / v_ref; // dFx/dω
             let i_eff = inertia + dt_s * r * k_w;
             let om_free = w.omega_radps + (drive_nm - r * f0) * dt_s / i_eff;
-            let resist = brake_nm + (spec.tire.rolling_resistance + surf.rolling_resistance) * fz * r;
+            let resist =
+                brake_nm + (spec.tire.rolling_resistance + surf.rolling_resistance) * fz * r;
             let d_res = resist * dt_s / i_eff;
             let om = if om_free.abs() <= d_res { 0.0 } else { om_free - om_free.signum() * d_res };
             let kappa = (om * r - vx) / v_ref;
-            let force = if self.planar_tire_forces { curves.force(kappa) } else { TireForce::default() };
+            let force =
+                if self.planar_tire_forces { curves.force(kappa) } else { TireForce::default() };
             let f = n * fz as f32 + f_dir * force.fx_n as f32 + l_dir * force.fy_n as f32;
             *w = Wheel {
                 omega_radps: om,
@@ -403,7 +452,11 @@ impl Car {
         let mut impact = 0.0f64;
         let com = world.bodies[self.chassis].center_of_mass();
         for pair in world.narrow_phase.contact_pairs_with(self.chassis_collider) {
-            let other = if pair.collider1 == self.chassis_collider { pair.collider2 } else { pair.collider1 };
+            let other = if pair.collider1 == self.chassis_collider {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
             if !track.is_barrier(other) {
                 continue;
             }
@@ -436,7 +489,12 @@ impl Car {
 
     /// Wheel spin speeds (FL, FR, RL, RR), rad/s.
     pub fn wheel_speeds_radps(&self) -> [f64; 4] {
-        [self.wheels[FL].omega_radps, self.wheels[FR].omega_radps, self.wheels[RL].omega_radps, self.wheels[RR].omega_radps]
+        [
+            self.wheels[FL].omega_radps,
+            self.wheels[FR].omega_radps,
+            self.wheels[RL].omega_radps,
+            self.wheels[RR].omega_radps,
+        ]
     }
 
     /// World velocity of the chassis centre of mass, m/s, and its body-frame components.
@@ -453,20 +511,25 @@ impl Car {
 /// track), so a ray that hits the wheel's triangle of the last substep (`cache`) hits nothing
 /// nearer on the ground and that triangle is the answer; otherwise (a new triangle, a barrier,
 /// the air) the world's query pipeline casts the ray against every fixed collider.
-pub fn cast_wheel_ray(cache: &mut Option<(ColliderHandle, u32)>, world: &PhysicsWorld, track: &TrackColliders, ray: &Ray, max_toi_m: f32) -> Option<(ColliderHandle, u32, RayIntersection)> {
-    if let Some((h, face)) = *cache {
-        if let Some(co) = world.colliders.get(h) {
-            if let Some(mesh) = co.shape().as_trimesh() {
-                if let Some(hit) = mesh.triangle(face).cast_ray_and_get_normal(co.position(), ray, max_toi_m, true) {
-                    return Some((h, face, hit));
-                }
-            }
-        }
+pub fn cast_wheel_ray(
+    cache: &mut Option<(ColliderHandle, u32)>,
+    world: &PhysicsWorld,
+    track: &TrackColliders,
+    ray: &Ray,
+    max_toi_m: f32,
+) -> Option<(ColliderHandle, u32, RayIntersection)> {
+    if let Some((h, face)) = *cache
+        && let Some(co) = world.colliders.get(h)
+        && let Some(mesh) = co.shape().as_trimesh()
+        && let Some(hit) =
+            mesh.triangle(face).cast_ray_and_get_normal(co.position(), ray, max_toi_m, true)
+    {
+        return Some((h, face, hit));
     }
     let qp = world.query_pipeline_with_filter(QueryFilter::only_fixed());
     let (h, hit) = qp.cast_ray_and_get_normal(ray, max_toi_m, true)?;
     // the hit triangle of a trimesh is the intersection's sub-shape
-    let face = hit.subshape as u32;
+    let face = hit.subshape;
     *cache = if track.is_barrier(h) { None } else { Some((h, face)) };
     Some((h, face, hit))
 }

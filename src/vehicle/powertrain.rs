@@ -67,7 +67,12 @@ fn split(diff: &DiffSpec, torque: f64, w_left: f64, w_right: f64) -> (f64, f64) 
 
 impl Powertrain {
     pub fn new(spec: &CarSpec) -> Self {
-        Self { gear: 1, rpm: spec.engine.idle_rpm, shift_timer_s: 0.0, since_shift_s: f64::INFINITY }
+        Self {
+            gear: 1,
+            rpm: spec.engine.idle_rpm,
+            shift_timer_s: 0.0,
+            since_shift_s: f64::INFINITY,
+        }
     }
 
     /// Overall ratio from crank to wheel in the current gear.
@@ -79,7 +84,9 @@ impl Powertrain {
     pub fn select_gear_for(&mut self, spec: &CarSpec, wheel_radps: [f64; 4]) {
         let w_in = self.input_speed(spec, wheel_radps);
         self.gear = 1;
-        while self.gear < spec.gearbox.ratios.len() && w_in * self.ratio(spec) * RPM_PER_RADPS > spec.gearbox.shift_up_rpm {
+        while self.gear < spec.gearbox.ratios.len()
+            && w_in * self.ratio(spec) * RPM_PER_RADPS > spec.gearbox.shift_up_rpm
+        {
             self.gear += 1;
         }
         self.rpm = (w_in * self.ratio(spec) * RPM_PER_RADPS).max(spec.engine.idle_rpm);
@@ -94,7 +101,14 @@ impl Powertrain {
 
     /// Advances shifting by `dt_s` and returns the wheel torques for the pedal `throttle` in [0, 1];
     /// `torque_scale` in [0, 1] scales the engine's drive torque (traction control).
-    pub fn update(&mut self, spec: &CarSpec, throttle: f64, torque_scale: f64, wheel_radps: [f64; 4], dt_s: f64) -> DriveOutput {
+    pub fn update(
+        &mut self,
+        spec: &CarSpec,
+        throttle: f64,
+        torque_scale: f64,
+        wheel_radps: [f64; 4],
+        dt_s: f64,
+    ) -> DriveOutput {
         let e = &spec.engine;
         let g = &spec.gearbox;
         let w_in = self.input_speed(spec, wheel_radps);
@@ -108,7 +122,9 @@ impl Powertrain {
                 self.gear += 1;
                 self.shift_timer_s = g.shift_time_s;
                 self.since_shift_s = 0.0;
-            } else if self.gear > 1 && rpm_wheels * g.ratios[self.gear - 2] / g.ratios[self.gear - 1] < g.shift_down_rpm {
+            } else if self.gear > 1
+                && rpm_wheels * g.ratios[self.gear - 2] / g.ratios[self.gear - 1] < g.shift_down_rpm
+            {
                 self.gear -= 1;
                 self.shift_timer_s = g.shift_time_s;
                 self.since_shift_s = 0.0;
@@ -129,7 +145,8 @@ impl Powertrain {
             -e.engine_brake_nm
         } else {
             let drag = e.engine_brake_nm * self.rpm / e.rev_limit_rpm;
-            let t = torque_scale * throttle * full_torque_nm(spec, self.rpm) - (1.0 - throttle) * drag;
+            let t =
+                torque_scale * throttle * full_torque_nm(spec, self.rpm) - (1.0 - throttle) * drag;
             if clutch_locked { t } else { t.max(0.0) }
         };
         let t_in = engine_nm * ratio * g.efficiency;

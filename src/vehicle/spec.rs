@@ -249,7 +249,15 @@ impl Validate for CarSpec {
         ck.range("tire.low_speed_mps", t.low_speed_mps, 0.05, 10.0)?;
         let p = &t.pacejka;
         ck.positive("tire.pacejka.nominal_load_n", p.nominal_load_n)?;
-        for (k, v) in [("pcx1", p.pcx1), ("pdx1", p.pdx1), ("pkx1", p.pkx1), ("pcy1", p.pcy1), ("pdy1", p.pdy1), ("pky1", p.pky1), ("pky2", p.pky2)] {
+        for (k, v) in [
+            ("pcx1", p.pcx1),
+            ("pdx1", p.pdx1),
+            ("pkx1", p.pkx1),
+            ("pcy1", p.pcy1),
+            ("pdy1", p.pdy1),
+            ("pky1", p.pky1),
+            ("pky2", p.pky2),
+        ] {
             ck.positive(&format!("tire.pacejka.{k}"), v)?;
         }
         for (k, v) in [("pdx2", p.pdx2), ("pdy2", p.pdy2)] {
@@ -263,8 +271,11 @@ impl Validate for CarSpec {
             return Err(ck.fail("engine.torque_curve", "expected at least two [rpm, N·m] points"));
         }
         for (i, w) in e.torque_curve.windows(2).enumerate() {
-            if !(w[1][0] > w[0][0]) {
-                return Err(ck.fail(&format!("engine.torque_curve[{}]", i + 1), "expected rpm strictly increasing"));
+            if w[1][0].partial_cmp(&w[0][0]) != Some(std::cmp::Ordering::Greater) {
+                return Err(ck.fail(
+                    &format!("engine.torque_curve[{}]", i + 1),
+                    "expected rpm strictly increasing",
+                ));
             }
         }
         for (i, pt) in e.torque_curve.iter().enumerate() {
@@ -295,7 +306,10 @@ impl Validate for CarSpec {
             if let DiffSpec::LimitedSlip { preload_nm, lock_ratio, viscous_nm_per_radps } = diff {
                 ck.non_negative(&format!("drivetrain.{k}.preload_nm"), preload_nm)?;
                 ck.range(&format!("drivetrain.{k}.lock_ratio"), lock_ratio, 0.0, 1.0)?;
-                ck.non_negative(&format!("drivetrain.{k}.viscous_nm_per_radps"), viscous_nm_per_radps)?;
+                ck.non_negative(
+                    &format!("drivetrain.{k}.viscous_nm_per_radps"),
+                    viscous_nm_per_radps,
+                )?;
             }
         }
         ck.positive("brakes.max_torque_nm", self.brakes.max_torque_nm)?;
@@ -325,7 +339,8 @@ impl Validate for CarSpec {
 impl CarSpec {
     /// Total mass (sprung + four unsprung), kg.
     pub fn total_mass_kg(&self) -> f64 {
-        self.body.sprung_mass_kg + 2.0 * (self.suspension.front.unsprung_mass_kg + self.suspension.rear.unsprung_mass_kg)
+        self.body.sprung_mass_kg
+            + 2.0 * (self.suspension.front.unsprung_mass_kg + self.suspension.rear.unsprung_mass_kg)
     }
 
     /// Distance from the centre of mass (sprung) to the front axle and to the rear axle, m.

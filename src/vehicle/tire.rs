@@ -116,7 +116,16 @@ impl PacejkaCoefficients {
     /// The κ-independent part of the Magic Formula for load `fz_n` (N), slip angle `alpha_rad`
     /// and surface friction scale `mu_scale`.
     pub fn curves(&self, fz_n: f64, alpha_rad: f64, mu_scale: f64) -> SlipCurves<'_> {
-        let mut c = SlipCurves { p: self, dx: 0.0, bx: 0.0, dy: 0.0, fy0: 0.0, alpha_rad, byk: 0.0, loaded: fz_n > 0.0 };
+        let mut c = SlipCurves {
+            p: self,
+            dx: 0.0,
+            bx: 0.0,
+            dy: 0.0,
+            fy0: 0.0,
+            alpha_rad,
+            byk: 0.0,
+            loaded: fz_n > 0.0,
+        };
         if !c.loaded {
             return c;
         }
@@ -137,16 +146,22 @@ impl PacejkaCoefficients {
 
     /// Peak longitudinal friction coefficient (pure slip) at load `fz_n` on a surface of scale `mu_scale`.
     pub fn peak_mu_x(&self, fz_n: f64, mu_scale: f64) -> f64 {
-        mu_scale * self.pdx1 * (1.0 + self.pdx2 * (fz_n - self.nominal_load_n) / self.nominal_load_n)
+        mu_scale
+            * self.pdx1
+            * (1.0 + self.pdx2 * (fz_n - self.nominal_load_n) / self.nominal_load_n)
     }
 
     /// Peak lateral friction coefficient (pure slip) at load `fz_n`.
     pub fn peak_mu_y(&self, fz_n: f64, mu_scale: f64) -> f64 {
-        mu_scale * self.pdy1 * (1.0 + self.pdy2 * (fz_n - self.nominal_load_n) / self.nominal_load_n)
+        mu_scale
+            * self.pdy1
+            * (1.0 + self.pdy2 * (fz_n - self.nominal_load_n) / self.nominal_load_n)
     }
 
     /// Cornering stiffness dFy/dα at zero slip, N/rad.
     pub fn cornering_stiffness(&self, fz_n: f64) -> f64 {
-        self.pky1 * self.nominal_load_n * (2.0 * (fz_n / (self.pky2 * self.nominal_load_n)).atan()).sin()
+        self.pky1
+            * self.nominal_load_n
+            * (2.0 * (fz_n / (self.pky2 * self.nominal_load_n)).atan()).sin()
     }
 }

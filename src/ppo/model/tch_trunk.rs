@@ -61,20 +61,29 @@ fn input_nhwc(obs: &[f32], n: usize, f: usize, h: usize, w: usize) -> tch::Tenso
     INPUT.with_borrow_mut(|slot| {
         let frame = [h as i64, w as i64, f as i64];
         if slot.as_ref().is_none_or(|t| t.size()[1..] != frame || t.size()[0] < n as i64) {
-            *slot = Some(tch::Tensor::empty([n as i64, frame[0], frame[1], frame[2]], (tch::Kind::Float, tch::Device::Cpu)));
+            *slot = Some(tch::Tensor::empty(
+                [n as i64, frame[0], frame[1], frame[2]],
+                (tch::Kind::Float, tch::Device::Cpu),
+            ));
         }
         let t = slot.as_ref().expect("just made").narrow(0, 0, n as i64);
         // SAFETY: `t`, the first n rows of a contiguous f32 CPU tensor, is n·h·w·f contiguous elements
         // that nothing else reads while they are filled (the previous step's graph, which held them,
         // is gone).
-        let buf = unsafe { std::slice::from_raw_parts_mut(t.data_ptr() as *mut f32, n * h * w * f) };
+        let buf =
+            unsafe { std::slice::from_raw_parts_mut(t.data_ptr() as *mut f32, n * h * w * f) };
         channels_last(obs, f, h * w, buf);
         t
     })
 }
 
 /// [`super::PolicyNet::loss_grads`] of the CNN on libtorch (see the module docs).
-pub(super) fn loss_grads(net: &CnnPolicy, mb: &Minibatch, cfg: &PpoConfig, device: &Device) -> (GradientsParams, UpdateStats) {
+pub(super) fn loss_grads(
+    net: &CnnPolicy,
+    mb: &Minibatch,
+    cfg: &PpoConfig,
+    device: &Device,
+) -> (GradientsParams, UpdateStats) {
     let [f, h, w] = net.shape;
     let n = mb.n;
     let w1 = leaf(&net.conv1.weight);
@@ -83,7 +92,14 @@ pub(super) fn loss_grads(net: &CnnPolicy, mb: &Minibatch, cfg: &PpoConfig, devic
     let b2 = net.conv2.bias.as_ref().map(leaf);
     // [n, h, w, f] in memory, seen as [n, f, h, w]: libtorch picks its channels-last kernels
     let x = input_nhwc(mb.obs, n, f, h, w).permute([0, 3, 1, 2]).to_device(w1.device());
-    let y2 = x.conv2d(&w1, b1.as_ref(), [4, 4], [0, 0], [1, 1], 1).relu().conv2d(&w2, b2.as_ref(), [2, 2], [0, 0], [1, 1], 1);
+    let y2 = x.conv2d(&w1, b1.as_ref(), [4, 4], [0, 0], [1, 1], 1).relu().conv2d(
+        &w2,
+        b2.as_ref(),
+        [2, 2],
+        [0, 0],
+        [1, 1],
+        1,
+    );
 
     let trunk_out = Tensor::<4>::from_inner(from_tch(y2.detach())).require_grad();
     let (mean, value) = net.head(trunk_out.clone());
@@ -93,8 +109,11 @@ pub(super) fn loss_grads(net: &CnnPolicy, mb: &Minibatch, cfg: &PpoConfig, devic
     let mut params = GradientsParams::from_grads(grads, net);
 
     // the vector-Jacobian product of the trunk with the leaf's gradient
-    let params_tch: Vec<&tch::Tensor> = [Some(&w1), b1.as_ref(), Some(&w2), b2.as_ref()].into_iter().flatten().collect();
-    let mut g = tch::Tensor::run_backward(&[(&y2 * &g2).sum(tch::Kind::Float)], &params_tch, false, false).into_iter();
+    let params_tch: Vec<&tch::Tensor> =
+        [Some(&w1), b1.as_ref(), Some(&w2), b2.as_ref()].into_iter().flatten().collect();
+    let mut g =
+        tch::Tensor::run_backward(&[(&y2 * &g2).sum(tch::Kind::Float)], &params_tch, false, false)
+            .into_iter();
     let mut next = || g.next().expect("one gradient per trunk parameter");
     params.register::<4>(net.conv1.weight.id, from_tch(next()));
     if let Some(b) = &net.conv1.bias {
@@ -112,9 +131,16 @@ mod tests {
     #[test]
     fn channels_last_moves_the_channel_innermost() {
         // two samples of 3 channels × 2 pixels: x[n][c][p] = 100n + 10c + p
-        let x: Vec<f32> = (0..2).flat_map(|n| (0..3).flat_map(move |c| (0..2).map(move |p| (100 * n + 10 * c + p) as f32))).collect();
+        let x: Vec<f32> = (0..2)
+            .flat_map(|n| {
+                (0..3).flat_map(move |c| (0..2).map(move |p| (100 * n + 10 * c + p) as f32))
+            })
+            .collect();
         let mut y = vec![0f32; 12];
         super::channels_last(&x, 3, 2, &mut y);
-        assert_eq!(y, vec![0.0, 10.0, 20.0, 1.0, 11.0, 21.0, 100.0, 110.0, 120.0, 101.0, 111.0, 121.0]);
+        assert_eq!(
+            y,
+            vec![0.0, 10.0, 20.0, 1.0, 11.0, 21.0, 100.0, 110.0, 120.0, 101.0, 111.0, 121.0]
+        );
     }
 }

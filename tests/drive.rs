@@ -1,0 +1,71 @@
+//! The drive loop (`griplimit drive`'s library function): laps done, and each way a drive fails.
+
+use griplimit::driver::{BaselineConfig, BaselineDriver, DriveEnd, DriveLimits, Driver, drive};
+use griplimit::sim::{Sim, SimConfig, StartState};
+use griplimit::telemetry::{Recorder, read_csv};
+use griplimit::vehicle::Controls;
+
+mod common;
+use common::{car, track};
+
+#[test]
+fn the_baseline_driver_laps_the_oval_clean_and_the_drive_is_recorded() {
+    let (t, spec) = (track("oval"), car());
+    let mut sim = Sim::new(t.clone(), &spec, SimConfig::default(), StartState::at(0.0));
+    let mut driver = BaselineDriver::new(&t, &spec, BaselineConfig::default(), 9.81);
+    let dir = std::env::temp_dir().join(format!("griplimit-drive-{}", std::process::id()));
+    let mut rec = Recorder::create(&dir.join("lap")).unwrap();
+    let limits = DriveLimits { laps: 1, max_lap_time_s: 300.0 };
+    let mut steps = 0u64;
+    let mut laps = Vec::new();
+    let s = drive(&mut sim, &mut driver, &limits, Some(&mut rec), |_, lap| {
+        steps += 1;
+        laps.extend(lap);
+    })
+    .unwrap();
+    rec.finish(&s).unwrap();
+    assert_eq!(s.end, DriveEnd::LapsDone);
+    assert!(s.clean() && s.failure(&limits).is_none(), "{s:?}");
+    assert_eq!(s.lap_times_s.len(), 1);
+    assert_eq!(laps.len(), 1);
+    assert_eq!(laps[0].lap_time_s, s.lap_times_s[0]);
+    assert_eq!(steps, s.steps);
+    // every step was recorded, and the reward column holds the progress: it sums to the distance
+    let samples = read_csv(&dir.join("lap.csv")).unwrap();
+    assert_eq!(samples.len() as u64, s.steps);
+    assert!((samples.last().unwrap().distance_m - s.distance_m).abs() < 1e-9);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("lap.json")).unwrap()).unwrap();
+    assert_eq!(json["end"], "laps_done");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Full throttle, wheel straight: the car misses the oval's first corner.
+struct Straight;
+
+impl Driver for Straight {
+    fn act(&mut self, _: &Sim) -> Controls {
+        Controls::new(1.0, 0.0)
+    }
+}
+
+#[test]
+fn a_drive_ends_when_the_car_leaves_the_track_or_runs_out_of_time() {
+    let (t, spec) = (track("oval"), car());
+    let limits = DriveLimits { laps: 1, max_lap_time_s: 60.0 };
+    let mut sim = Sim::new(t.clone(), &spec, SimConfig::default(), StartState::at(0.0));
+    let s = drive(&mut sim, &mut Straight, &limits, None, |_, _| {}).unwrap();
+    assert_ne!(s.end, DriveEnd::LapsDone, "{s:?}");
+    assert!(s.failure(&limits).is_some() && !s.clean() && s.lap_times_s.is_empty(), "{s:?}");
+    if s.end == DriveEnd::LeftTrack {
+        assert!(s.end_track_pos.abs() > griplimit::driver::LEFT_TRACK_POS);
+    }
+    // the baseline driver, given 5 s for a lap of the oval
+    let short = DriveLimits { laps: 1, max_lap_time_s: 5.0 };
+    let mut sim = Sim::new(t.clone(), &spec, SimConfig::default(), StartState::at(0.0));
+    let mut driver = BaselineDriver::new(&t, &spec, BaselineConfig::default(), 9.81);
+    let s = drive(&mut sim, &mut driver, &short, None, |_, _| {}).unwrap();
+    assert_eq!(s.end, DriveEnd::LapTimeout);
+    assert_eq!(s.failure(&short).unwrap(), "lap 1 not finished within 5 s");
+    assert!((100..=101).contains(&s.steps), "{} steps of 0.05 s", s.steps);
+}
