@@ -278,10 +278,10 @@ pub fn ppo_update(
     minibatch: usize,
     steps: usize,
 ) -> anyhow::Result<f64> {
-    use rand::{Rng, SeedableRng};
+    use rand::{RngExt, SeedableRng};
     let mut learner = crate::train::make_learner(run, backend)?;
     let obs_dim = crate::train::obs_dim(run);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let mut rng = chacha20::ChaCha8Rng::seed_from_u64(0);
     let obs: Vec<f32> = (0..minibatch * obs_dim).map(|_| rng.random::<f32>()).collect();
     let acts: Vec<[f32; 2]> = (0..minibatch)
         .map(|_| [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)])
@@ -361,12 +361,12 @@ pub fn ppo_inference(
     batch: usize,
     calls: usize,
 ) -> anyhow::Result<f64> {
-    use rand::{Rng, SeedableRng};
+    use rand::{RngExt, SeedableRng};
     let mut r = run.clone();
     r.env.observation = crate::env::ObservationKind::Pixels;
     let mut learner = crate::train::make_learner(&r, backend)?;
     let obs_dim = crate::train::obs_dim(&r);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let mut rng = chacha20::ChaCha8Rng::seed_from_u64(0);
     let obs: Vec<f32> = (0..batch * obs_dim).map(|_| rng.random::<f32>()).collect();
     learner.set_phase(crate::ppo::Phase::Rollout);
     learner.act(&obs, batch, &mut rng, false); // warm-up

@@ -2,6 +2,7 @@
 //! PPO solving a small continuous-control task within a test's time.
 
 use burn::tensor::{Tensor, TensorData};
+use chacha20::ChaCha8Rng;
 use griplimit::config::Validate;
 use griplimit::ppo::gae::gae;
 use griplimit::ppo::model::{BurnLearner, MlpPolicy, gaussian_logp, ppo_loss};
@@ -9,7 +10,6 @@ use griplimit::ppo::{BackendKind, PpoConfig};
 use griplimit::ppo::{Learner, Minibatch};
 use griplimit::train::RunFile;
 use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 
 fn cfg() -> PpoConfig {
@@ -89,20 +89,22 @@ fn checkpoint_round_trip_gives_the_same_actions(bk: BackendKind) {
     let mut c2 = c.clone();
     c2.seed = 99; // a differently initialised network
     let mut b = BurnLearner::new(&c2, bk, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d)).unwrap();
-    let mut r = ChaCha8Rng::seed_from_u64(1);
+    let rng = |seed| ChaCha8Rng::seed_from_u64(seed);
     assert_ne!(
-        a.act(&obs, 3, &mut r.clone(), true).actions,
-        b.act(&obs, 3, &mut r.clone(), true).actions
+        a.act(&obs, 3, &mut rng(1), true).actions,
+        b.act(&obs, 3, &mut rng(1), true).actions
     );
     b.load(&dir).unwrap();
-    let (x, y) = (a.act(&obs, 3, &mut r.clone(), false), b.act(&obs, 3, &mut r, false));
+    let (x, y) = (a.act(&obs, 3, &mut rng(1), false), b.act(&obs, 3, &mut rng(1), false));
     assert_eq!(x.actions, y.actions);
     assert_eq!(x.values, y.values);
     // and the optimiser state came along: one more identical step gives identical networks
     a.update(&mb, 1e-3);
     b.update(&mb, 1e-3);
-    let mut r = ChaCha8Rng::seed_from_u64(2);
-    assert_eq!(a.act(&obs, 3, &mut r.clone(), true).actions, b.act(&obs, 3, &mut r, true).actions);
+    assert_eq!(
+        a.act(&obs, 3, &mut rng(2), true).actions,
+        b.act(&obs, 3, &mut rng(2), true).actions
+    );
     // a missing checkpoint is an error naming the file
     let e = b.load(&dir.join("nothing")).unwrap_err().to_string();
     assert!(e.contains("model.bpk"), "{e}");
@@ -126,7 +128,7 @@ fn ppo_solves_a_small_continuous_control_task(bk: BackendKind) {
     let mut learner =
         BurnLearner::new(&c, bk, 2, |d| MlpPolicy::new(2, &[32, 32], -0.5, d)).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    use rand::Rng;
+    use rand::RngExt;
     let mut env = PointMass {
         x: (0..n_envs).map(|_| rng.random_range(-1.0..1.0)).collect(),
         t: vec![0; n_envs],
@@ -173,7 +175,7 @@ fn ppo_solves_a_small_continuous_control_task(bk: BackendKind) {
             b_logp.extend(a.logp);
             b_val.extend(a.values);
         }
-        let last = learner.act(&obs_of(&env), n_envs, &mut rng.clone(), true).values;
+        let last = learner.act(&obs_of(&env), n_envs, &mut rng, true).values;
         let (adv, ret) = gae(&b_rew, &b_val, &b_done, &last, n_envs, 0.99, 0.95);
         let batch = n_envs * n_steps;
         let mut idx: Vec<usize> = (0..batch).collect();
@@ -299,8 +301,8 @@ fn a_libtorch_checkpoint_loads_on_flex() {
     })
     .unwrap();
     f.load(&dir).unwrap();
-    let mut r = ChaCha8Rng::seed_from_u64(0);
-    let (x, y) = (a.act(&obs, 2, &mut r.clone(), true), f.act(&obs, 2, &mut r, true));
+    let rng = || ChaCha8Rng::seed_from_u64(0);
+    let (x, y) = (a.act(&obs, 2, &mut rng(), true), f.act(&obs, 2, &mut rng(), true));
     for (p, q) in x
         .actions
         .iter()
@@ -322,7 +324,7 @@ fn libtorch_trunk_gradients_equal_burn_autodiff() {
     use burn::module::{Module, ModuleVisitor, Param};
     use burn::optim::GradientsParams;
     use griplimit::ppo::model::CnnPolicy;
-    use rand::Rng;
+    use rand::RngExt;
     /// Every parameter's gradient, in the module's order (ids differ between two networks).
     struct Collect<'a>(&'a GradientsParams, Vec<Vec<f32>>);
     impl ModuleVisitor for Collect<'_> {
@@ -420,8 +422,8 @@ fn libtorch_trunk_gradients_equal_burn_autodiff() {
         l.update(&mb, 1e-3);
         l.update(&mb, 1e-3);
     }
-    let mut r = ChaCha8Rng::seed_from_u64(0);
-    let (x, y) = (a.act(&obs, n, &mut r.clone(), false), c.act(&obs, n, &mut r, false));
+    let rng = || ChaCha8Rng::seed_from_u64(0);
+    let (x, y) = (a.act(&obs, n, &mut rng(), false), c.act(&obs, n, &mut rng(), false));
     assert_eq!((x.actions, x.values), (y.actions, y.values));
     std::fs::remove_dir_all(&dir).ok();
 }

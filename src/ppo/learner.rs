@@ -3,7 +3,7 @@
 
 use super::backend::BackendKind;
 use anyhow::Result;
-use rand_chacha::ChaCha8Rng;
+use chacha20::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -47,7 +47,8 @@ pub enum Phase {
 
 /// The network and its optimiser, as the trainer needs them.
 pub trait Learner {
-    /// Actions for `n` observations (flattened, f32); sampled with `rng` unless `deterministic`.
+    /// Actions for `n` observations (flattened, f32); sampled with `rng` unless `deterministic`
+    /// (the mean actions: nothing is drawn from `rng`).
     fn act(&mut self, obs: &[f32], n: usize, rng: &mut ChaCha8Rng, deterministic: bool) -> ActOut;
     /// One gradient step on the PPO loss.
     fn update(&mut self, mb: &Minibatch, lr: f64) -> UpdateStats;

@@ -18,8 +18,8 @@ use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::{Initializer, Linear, LinearConfig};
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor, TensorData};
-use rand::Rng;
-use rand_chacha::ChaCha8Rng;
+use chacha20::ChaCha8Rng;
+use rand::RngExt;
 use std::path::Path;
 
 /// A network from flattened observations [B, obs_dim] to (mean [B, 2], value [B, 1]).
@@ -340,13 +340,9 @@ pub fn gaussian_logp(a: [f32; 2], mean: [f32; 2], log_std: [f32; 2]) -> f32 {
         .sum()
 }
 
-/// A standard normal draw (Box–Muller). Kept by hand: `rand_distr` for this crate's rand 0.9
-/// would sit beside burn's `rand_distr` 0.6 (for rand 0.10) as a second version, and moving to
-/// rand 0.10 must first be shown to leave the track's seeded bump fields bit-identical.
+/// A standard normal draw (rand_distr's ziggurat sampler).
 fn normal(rng: &mut ChaCha8Rng) -> f32 {
-    let u1: f64 = rng.random::<f64>().max(1e-300);
-    let u2: f64 = rng.random::<f64>();
-    ((-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()) as f32
+    rng.sample(rand_distr::StandardNormal)
 }
 
 impl<M: PolicyNet> Learner for BurnLearner<M> {

@@ -5,8 +5,8 @@
 use super::PpoConfig;
 use super::buffer::{MinibatchColumns, RolloutBuffer};
 use super::learner::{Learner, UpdateStats};
+use chacha20::ChaCha8Rng;
 use rand::seq::SliceRandom;
-use rand_chacha::ChaCha8Rng;
 
 /// Runs the gradient steps of one update at learning rate `lr`; returns each step's diagnostics.
 pub fn optimise(

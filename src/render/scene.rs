@@ -5,8 +5,8 @@
 
 use crate::track::{Material, SegmentKind, Track};
 use bytemuck::{Pod, Zeroable};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use chacha20::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
 
 /// Material code of roadside objects (coloured by their vertex colour).
 pub const OBJECT: f32 = 4.0;

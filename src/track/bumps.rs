@@ -7,8 +7,8 @@
 //! `rms_height_m`. All random numbers come from ChaCha8 seeded by the track's `bump_seed` and the
 //! segment index, so a track file always produces the same surface.
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use chacha20::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
 
 /// Number of plane waves per segment.
 pub const WAVES: usize = 6;

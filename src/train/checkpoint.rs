@@ -4,8 +4,8 @@
 use crate::files::write_atomic;
 use crate::ppo::Learner;
 use anyhow::{Context, Result};
+use chacha20::ChaCha8Rng;
 use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

@@ -14,8 +14,8 @@ use crate::ppo::{Learner, Phase, PpoConfig, UpdateStats};
 use crate::progress::Progress;
 use crate::telemetry::CsvF64;
 use anyhow::{Context, Result};
+use chacha20::ChaCha8Rng;
 use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -196,7 +196,7 @@ fn collect_rollout(
                     &mut fin,
                 );
             }
-            let v = learner.act(&fin, truncated.len(), &mut rng.clone(), true).values;
+            let v = learner.act(&fin, truncated.len(), rng, true).values;
             for (k, &e) in truncated.iter().enumerate() {
                 buf.rewards[t * n_envs + e] += cfg.gamma as f32 * v[k];
             }
@@ -276,7 +276,7 @@ pub fn train_with_budget(
         for o in &obs {
             obs_to_f32(o, &mut flat);
         }
-        let last_values = learner.act(&flat, n_envs, &mut rng.clone(), true).values;
+        let last_values = learner.act(&flat, n_envs, &mut rng, true).values;
         let (adv, ret) = gae(
             &buf.rewards,
             &buf.values,
