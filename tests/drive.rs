@@ -1,6 +1,9 @@
 //! The drive loop (`griplimit drive`'s library function): laps done, and each way a drive fails.
 
-use griplimit::driver::{BaselineConfig, BaselineDriver, DriveEnd, DriveLimits, Driver, drive};
+use griplimit::driver::{
+    BaselineConfig, BaselineDriver, DriveEnd, DriveLimits, Driver, DriverKind, RacingConfig,
+    RacingDriver, drive,
+};
 use griplimit::sim::{Sim, SimConfig, StartState};
 use griplimit::telemetry::{Recorder, read_csv};
 use griplimit::vehicle::Controls;
@@ -68,4 +71,27 @@ fn a_drive_ends_when_the_car_leaves_the_track_or_runs_out_of_time() {
     assert_eq!(s.end, DriveEnd::LapTimeout);
     assert_eq!(s.failure(&short).unwrap(), "lap 1 not finished within 5 s");
     assert!((100..=101).contains(&s.steps), "{} steps of 0.05 s", s.steps);
+}
+
+#[test]
+fn the_racing_driver_laps_the_oval_clean_and_faster_than_the_baseline() {
+    let (t, spec) = (track("oval"), car());
+    let limits = DriveLimits { laps: 2, max_lap_time_s: 120.0 };
+    let mut laps = Vec::new();
+    for kind in [DriverKind::Baseline, DriverKind::Racing] {
+        let mut sim = Sim::new(t.clone(), &spec, SimConfig::default(), StartState::at(0.0));
+        let mut d = kind.make(&t, &spec, None, 9.81);
+        let s = drive(&mut sim, d.as_mut(), &limits, None, |_, _| {}).unwrap();
+        assert!(s.end == DriveEnd::LapsDone && s.clean(), "{kind:?}: {s:?}");
+        laps.push(s.lap_times_s[1]);
+    }
+    // the racing driver's line and speed plan: the flying lap within 10 % of its own QSS plan
+    let racing = RacingDriver::new(&t, &spec, RacingConfig::default(), 9.81);
+    assert!(laps[1] < laps[0], "racing {} s against baseline {} s", laps[1], laps[0]);
+    assert!(
+        laps[1] < 1.10 * racing.plan.lap_time_s,
+        "racing {} s against its plan {} s",
+        laps[1],
+        racing.plan.lap_time_s
+    );
 }

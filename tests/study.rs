@@ -3,9 +3,10 @@
 
 use griplimit::sim::{Sim, SimConfig, StartState};
 use griplimit::study::manoeuvres::{launch, skidpad, step_steer, stop};
-use griplimit::study::qss::{self, Envelope};
 use griplimit::track::Track;
+use griplimit::track::path;
 use griplimit::vehicle::Controls;
+use griplimit::vehicle::qss::{self, Envelope};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -65,7 +66,7 @@ fn braking_deceleration_agrees_with_the_tire_layer() {
 fn qss_cornering_speed_is_the_analytic_one() {
     let c = car();
     let env = Envelope { car: &c, road_friction: 1.1, g: 9.81 };
-    let path = qss::centreline(&track("skidpad"), 2.5);
+    let path = path::centreline(&track("skidpad"), 2.5);
     let res = qss::solve(&path, &env, 100.0);
     // on a constant radius of 100 m the QSS speed is where v²/R = μy(Fz(v))·(g + c·v²/m)
     let m = c.total_mass_kg();
@@ -91,8 +92,8 @@ fn racing_line_is_faster_and_stays_on_the_road() {
     let c = car();
     let env = Envelope { car: &c, road_friction: 1.1, g: 9.81 };
     let vcap = qss::top_speed(&env);
-    let cl = qss::solve(&qss::centreline(&t, 2.5), &env, vcap);
-    let line = qss::min_curvature_line(&t, 5.0, 1.25, 20_000);
+    let cl = qss::solve(&path::centreline(&t, 2.5), &env, vcap);
+    let line = path::min_curvature_line(&t, 5.0, 1.25, 20_000);
     let rl = qss::solve(&line, &env, vcap);
     assert!(
         rl.lap_time_s < 0.95 * cl.lap_time_s,

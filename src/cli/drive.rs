@@ -2,8 +2,8 @@
 
 use super::Files;
 use anyhow::{Context, Result, bail};
-use clap::{Args, ValueEnum};
-use griplimit::driver::{BaselineConfig, BaselineDriver, DriveLimits, drive};
+use clap::Args;
+use griplimit::driver::{DriveLimits, DriverKind, drive};
 use griplimit::progress::Progress;
 use griplimit::sim::{Sim, StartState};
 use griplimit::telemetry::Recorder;
@@ -15,6 +15,10 @@ pub struct DriveArgs {
     files: Files,
     #[arg(long, value_enum, default_value_t = DriverKind::Baseline)]
     driver: DriverKind,
+    /// The driver's grip margin: the fraction of the tire's peak friction (baseline, default 0.8)
+    /// or of the road friction (racing, default 0.8) its speed profile is planned with.
+    #[arg(long)]
+    grip_fraction: Option<f64>,
     #[arg(long, default_value_t = 1)]
     laps: usize,
     /// Telemetry CSV to write (one row per control step), with a JSON summary beside it.
@@ -25,22 +29,17 @@ pub struct DriveArgs {
     max_lap_time_s: f64,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum DriverKind {
-    /// Pure pursuit on the centreline with a grip-limited speed profile.
-    Baseline,
-}
-
 pub fn run(a: DriveArgs) -> Result<()> {
     let (track, car, sim_cfg) = a.files.load()?;
     if a.laps == 0 {
         bail!("--laps: expected at least 1");
     }
-    let mut driver = match a.driver {
-        DriverKind::Baseline => {
-            BaselineDriver::new(&track, &car, BaselineConfig::default(), sim_cfg.gravity_mps2)
-        }
-    };
+    if let Some(f) = a.grip_fraction
+        && !(f > 0.0 && f <= 1.5)
+    {
+        bail!("--grip-fraction: expected a fraction in (0, 1.5], got {f}");
+    }
+    let mut driver = a.driver.make(&track, &car, a.grip_fraction, sim_cfg.gravity_mps2);
     let mut sim = Sim::new(track.clone(), &car, sim_cfg, StartState::at(0.0));
     let mut recorder = match &a.telemetry {
         Some(p) => Some(
@@ -52,7 +51,7 @@ pub fn run(a: DriveArgs) -> Result<()> {
     let limits = DriveLimits { laps: a.laps, max_lap_time_s: a.max_lap_time_s };
     let total_m = track.length_m * a.laps as f64;
     let mut progress = Progress::new("drive", total_m as u64, "m");
-    let summary = drive(&mut sim, &mut driver, &limits, recorder.as_mut(), |s, lap| {
+    let summary = drive(&mut sim, driver.as_mut(), &limits, recorder.as_mut(), |s, lap| {
         progress.set_message(format!("{:5.1} km/h  gear {}", s.speed_mps * 3.6, s.gear));
         progress.set_position(s.distance_m.clamp(0.0, total_m) as u64);
         if let Some(l) = lap {

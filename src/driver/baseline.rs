@@ -140,6 +140,11 @@ impl Driver for BaselineDriver {
 /// frame, `lock_rad` the steering lock.
 pub fn pure_pursuit(sim: &Sim, look_m: f64, wheelbase_m: f64, lock_rad: f64) -> f64 {
     let p = sim.track.frame(sim.s_m + look_m).pos_m;
+    steer_towards(sim, [p[0], p[1]], wheelbase_m, lock_rad)
+}
+
+/// The pure-pursuit steering input in [−1, 1] towards the point `p` (m, world plane).
+pub fn steer_towards(sim: &Sim, p: [f64; 2], wheelbase_m: f64, lock_rad: f64) -> f64 {
     let pos = sim.position();
     let (sy, cy) = sim.yaw_rad().sin_cos();
     let (dx, dy) = (p[0] - pos[0], p[1] - pos[1]);

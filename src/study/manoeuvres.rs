@@ -1,16 +1,17 @@
 //! The driven studies: skidpad, braking, acceleration, step steer, bumps, QSS and the lap.
 
-use super::qss::{self, Envelope};
 use super::rows::{
     AccelerationRow, BrakingRow, BumpsRow, QssCentrelineRow, QssRacingLineRow, SkidpadRow,
     StepSteerRow,
 };
 use super::{Report, StudyKind, fit_line};
-use crate::driver::{BaselineConfig, BaselineDriver, Driver, pure_pursuit};
+use crate::driver::{BaselineConfig, BaselineDriver, DriverKind, pure_pursuit};
 use crate::plot::{Panel, Series, save};
 use crate::sim::{Sample, Sim, SimConfig, StartState};
 use crate::telemetry::CsvF64 as F;
-use crate::track::Track;
+use crate::track::path;
+use crate::track::{Track, TrackPath};
+use crate::vehicle::qss::{self, Envelope};
 use crate::vehicle::{CarSpec, Controls};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -774,9 +775,9 @@ fn bumps_report(
 
 // ---------------------------------------------------------------- QSS and lap
 
-fn qss_paths(track: &Track, car: &CarSpec) -> (qss::Path2, qss::Path2) {
+fn qss_paths(track: &Track, car: &CarSpec) -> (TrackPath, TrackPath) {
     let margin = 0.5 * car.body.size_m[1] + 0.3;
-    (qss::centreline(track, 2.5), qss::min_curvature_line(track, 5.0, margin, 20_000))
+    (path::centreline(track, 2.5), path::min_curvature_line(track, 5.0, margin, 20_000))
 }
 
 fn qss_report(
@@ -784,7 +785,7 @@ fn qss_report(
     car: &CarSpec,
     sim_cfg: &SimConfig,
     out: &Path,
-    baseline_lap: Option<f64>,
+    laps: &[FlyingLap],
 ) -> Result<PathBuf> {
     let env =
         Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
@@ -792,8 +793,8 @@ fn qss_report(
     let (cl, rl) = qss_paths(&track, car);
     let a = qss::solve(&cl, &env, vcap);
     let b = qss::solve(&rl, &env, vcap);
-    let title = if baseline_lap.is_some() {
-        "Baseline lap against the QSS limit"
+    let title = if !laps.is_empty() {
+        "Classical drivers' laps against the QSS limit"
     } else {
         "Quasi-steady-state lap time"
     };
@@ -845,21 +846,25 @@ fn qss_report(
             format!("{:.1} m", rl.length_m),
         ],
     ];
-    if let Some(t) = baseline_lap {
-        let (trace, _) = baseline_trace(track.clone(), car, sim_cfg)?;
+    for (k, lap) in laps.iter().enumerate() {
+        let t = lap.lap_time_s;
         speed.series.push(Series::line(
-            format!("baseline driver {t:.2} s"),
-            2,
-            trace.iter().map(|s| (s.s_m, s.speed_mps * 3.6)).collect(),
+            format!("{} driver {t:.2} s", lap.driver.name()),
+            2 + k,
+            lap.trace.iter().map(|s| (s.s_m, s.speed_mps * 3.6)).collect(),
         ));
         rows.push(vec![
-            "baseline driver, second (flying) lap".into(),
+            format!("{} driver, second (flying) lap", lap.driver.name()),
             format!(
-                "{t:.2} s ({:.0} % of the centreline limit's speed, {:.0} % of the line's)",
-                100.0 * a.lap_time_s / t,
-                100.0 * b.lap_time_s / t
+                "{t:.2} s ({:.3} × the centreline limit, {:.3} × the line's; {})",
+                t / a.lap_time_s,
+                t / b.lap_time_s,
+                if lap.clean { "clean" } else { "not clean" }
             ),
-            "centreline".into(),
+            match lap.driver {
+                DriverKind::Baseline => "centreline".into(),
+                DriverKind::Racing => "minimum-curvature line".into(),
+            },
         ]);
     }
     let mut map = Panel::new("Minimum-curvature line", "x (m)", "y (m)");
@@ -895,14 +900,25 @@ fn qss_report(
     Ok(rep.finish()?)
 }
 
-/// The baseline driver's second lap (a flying lap): its samples and its time.
-pub fn baseline_trace(
+/// A classical driver's second lap (a flying lap from a standing start at s = 0).
+pub struct FlyingLap {
+    pub driver: DriverKind,
+    /// Every control step of the lap.
+    pub trace: Vec<Sample>,
+    pub lap_time_s: f64,
+    /// |track_pos| ≤ 1 throughout the lap and no damage.
+    pub clean: bool,
+}
+
+/// Drives two laps with `driver`; the second one.
+pub fn flying_lap(
     track: Arc<Track>,
     car: &CarSpec,
     sim_cfg: &SimConfig,
-) -> Result<(Vec<Sample>, f64)> {
+    driver: DriverKind,
+) -> Result<FlyingLap> {
     let mut sim = Sim::new(track.clone(), car, sim_cfg.clone(), StartState::at(0.0));
-    let mut d = BaselineDriver::new(&track, car, BaselineConfig::default(), sim_cfg.gravity_mps2);
+    let mut d = driver.make(&track, car, None, sim_cfg.gravity_mps2);
     let mut trace = Vec::new();
     while sim.laps.len() < 2 {
         let c = d.act(&sim);
@@ -912,10 +928,13 @@ pub fn baseline_trace(
         }
         anyhow::ensure!(
             sim.time_s < 600.0 && sim.coord().track_pos.abs() < 3.0,
-            "the baseline driver did not complete two laps"
+            "the {} driver did not complete two laps (stopped at s = {:.0} m)",
+            driver.name(),
+            sim.s_m
         );
     }
-    Ok((trace, sim.laps[1]))
+    let clean = trace.iter().all(|s| s.track_pos.abs() <= 1.0) && sim.car.damage == 0.0;
+    Ok(FlyingLap { driver, trace, lap_time_s: sim.laps[1], clean })
 }
 
 /// Runs the named study; returns the path of its summary.
@@ -951,12 +970,15 @@ pub fn run(
         }
         StudyKind::Bumps => bumps_report(need(track, "tracks/brondehach.toml")?, car, sim_cfg, out),
         StudyKind::Qss => {
-            qss_report(need(track, "tracks/brondehach.toml")?, car, sim_cfg, out, None)
+            qss_report(need(track, "tracks/brondehach.toml")?, car, sim_cfg, out, &[])
         }
         StudyKind::Lap => {
             let t = need(track, "tracks/brondehach.toml")?;
-            let (_, lap) = baseline_trace(t.clone(), car, sim_cfg)?;
-            qss_report(t, car, sim_cfg, out, Some(lap))
+            let laps = [DriverKind::Baseline, DriverKind::Racing]
+                .map(|d| flying_lap(t.clone(), car, sim_cfg, d))
+                .into_iter()
+                .collect::<Result<Vec<_>>>()?;
+            qss_report(t, car, sim_cfg, out, &laps)
         }
     }
 }

@@ -7,10 +7,9 @@
 //! - `step-steer`: yaw-rate and lateral-acceleration response to a steering step at 100 km/h.
 //! - `bumps`: a constant-speed pass over Brondehach's bumpy section against the same pass smooth.
 //! - `qss`: the quasi-steady-state minimum lap time on the centreline and on a minimum-curvature line.
-//! - `lap`: the baseline driver's flying lap as a fraction of the QSS limit.
+//! - `lap`: the baseline and racing drivers' flying laps as ratios to both QSS laps.
 
 pub mod manoeuvres;
-pub mod qss;
 pub mod rows;
 pub mod tire;
 

@@ -8,11 +8,13 @@ pub mod bumps;
 pub mod centreline;
 pub mod colliders;
 pub mod mesh;
+pub mod path;
 pub mod spec;
 
 use crate::config::{Check, ConfigError, load_toml, parse_toml};
 pub use colliders::{GROUP_BARRIER, GROUP_CAR, GROUP_GROUND, TrackColliders};
 pub use mesh::{Material, MeshChunk};
+pub use path::TrackPath;
 pub use spec::{KerbSides, SegmentKind, SurfaceSpec, TrackSpec};
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};

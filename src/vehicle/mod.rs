@@ -2,6 +2,7 @@
 
 pub mod car;
 pub mod powertrain;
+pub mod qss;
 pub mod spec;
 pub mod tire;
 

@@ -1,0 +1,184 @@
+//! The racing driver: the minimum-curvature line at its quasi-steady-state speed profile.
+//!
+//! Plan (once per track and car): the minimum-curvature line ([`crate::track::path`]) keeping
+//! `edge_margin_m` beyond the car's half width from the road edges, and the QSS speed profile on
+//! it ([`crate::vehicle::qss`]: the car's own tire layer on the friction ellipse, the engine's best
+//! gear, drag and grade) with the road friction scaled by `grip_fraction`, the driver's margin.
+//! Control each step:
+//! - longitudinal: the pedal the plan's acceleration needs at the car's speed (feed-forward: the
+//!   force m·a plus drag, rolling resistance and grade, over the engine's best-gear force or the
+//!   brakes' full-pedal force), plus `speed_gain` per m/s of speed error against the profile
+//!   `preview_s` ahead; so the car only uses the longitudinal grip the friction ellipse leaves;
+//! - lateral: pure pursuit (Coulter 1992) on the line's point `lookahead_s`·v (at least
+//!   `min_lookahead_m`) ahead;
+//! - stability: beyond `max_slip_angle_rad` of body slip the pedal is scaled back by
+//!   `slip_pedal_scale` and the steering turns into the slide by `countersteer` per rad of slip.
+
+use super::Driver;
+use super::baseline::steer_towards;
+use crate::sim::Sim;
+use crate::track::{Track, TrackPath, path};
+use crate::vehicle::qss::{self, Envelope, QssResult};
+use crate::vehicle::{CarSpec, Controls};
+
+/// Tuning of the racing driver (dimensionless unless the name says).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RacingConfig {
+    /// Fraction of the road friction the speed profile is planned with (1 = the QSS limit).
+    pub grip_fraction: f64,
+    /// Distance kept between the car's side and the road edge, m.
+    pub edge_margin_m: f64,
+    /// Spacing of the line's points, m.
+    pub line_step_m: f64,
+    /// Gradient-descent iterations of the minimum-curvature line.
+    pub line_iterations: usize,
+    /// Speed-profile preview, s.
+    pub preview_s: f64,
+    /// Throttle (or brake) per m/s of speed error.
+    pub speed_gain: f64,
+    /// Pure-pursuit look-ahead time, s, and its minimum distance, m.
+    pub lookahead_s: f64,
+    pub min_lookahead_m: f64,
+    /// Body slip angle atan(v_y / v_x) beyond which the driver catches a slide, rad.
+    pub max_slip_angle_rad: f64,
+    /// Pedal scale while sliding.
+    pub slip_pedal_scale: f64,
+    /// Steering input towards the slide per rad of excess slip.
+    pub countersteer: f64,
+}
+
+impl Default for RacingConfig {
+    fn default() -> Self {
+        Self {
+            grip_fraction: 0.80,
+            edge_margin_m: 0.3,
+            line_step_m: 5.0,
+            line_iterations: 20_000,
+            preview_s: 0.2,
+            speed_gain: 1.0,
+            lookahead_s: 0.4,
+            min_lookahead_m: 8.0,
+            max_slip_angle_rad: 0.08,
+            slip_pedal_scale: 0.3,
+            countersteer: 1.0,
+        }
+    }
+}
+
+/// The racing driver with its line and speed profile.
+#[derive(Debug, Clone)]
+pub struct RacingDriver {
+    pub config: RacingConfig,
+    /// The line it follows, sampled evenly in lap distance (`track_s_m`).
+    pub line: TrackPath,
+    /// The QSS solution on the line at `grip_fraction` of the road friction.
+    pub plan: QssResult,
+    /// The plan's longitudinal acceleration at each point of the line, m/s².
+    pub plan_accel_mps2: Vec<f64>,
+    mass_kg: f64,
+    /// Brake force at full pedal, N.
+    brake_force_n: f64,
+    /// Lap distance between the line's points, m.
+    step_m: f64,
+    wheelbase_m: f64,
+    lock_rad: f64,
+    /// Road friction the plan was made with.
+    envelope_friction: f64,
+}
+
+impl RacingDriver {
+    pub fn new(track: &Track, car: &CarSpec, config: RacingConfig, g: f64) -> Self {
+        let margin = 0.5 * car.body.size_m[1] + config.edge_margin_m;
+        let line =
+            path::min_curvature_line(track, config.line_step_m, margin, config.line_iterations);
+        let env = Envelope {
+            car,
+            road_friction: track.spec.surfaces.road.friction * config.grip_fraction,
+            g,
+        };
+        let plan = qss::solve(&line, &env, qss::top_speed(&env));
+        let n = line.s_m.len();
+        let plan_accel_mps2 = (0..n)
+            .map(|i| {
+                let (v0, v1) = (plan.v_mps[i], plan.v_mps[(i + 1) % n]);
+                let ds = (line.s_m[(i + 1) % n] - line.s_m[i]).rem_euclid(line.length_m).max(1e-3);
+                (v1 * v1 - v0 * v0) / (2.0 * ds)
+            })
+            .collect();
+        let step_m = track.length_m / n as f64;
+        Self {
+            config,
+            plan_accel_mps2,
+            mass_kg: car.total_mass_kg(),
+            brake_force_n: car.brakes.max_torque_nm / car.tire.radius_m,
+            envelope_friction: env.road_friction,
+            line,
+            plan,
+            step_m,
+            wheelbase_m: car.body.wheelbase_m,
+            lock_rad: car.steering.lock_deg.to_radians(),
+        }
+    }
+
+    /// The line's index and interpolation weight at lap distance `s`.
+    fn locate(&self, s: f64) -> (usize, usize, f64) {
+        let n = self.line.s_m.len();
+        let u = (s / self.step_m).rem_euclid(n as f64);
+        let i = (u.floor() as usize).min(n - 1);
+        (i, (i + 1) % n, u - i as f64)
+    }
+
+    /// Planned speed at lap distance `s`, m/s.
+    pub fn target_speed(&self, s: f64) -> f64 {
+        let (i, j, t) = self.locate(s);
+        self.plan.v_mps[i] + (self.plan.v_mps[j] - self.plan.v_mps[i]) * t
+    }
+
+    /// The line's point at lap distance `s`, m.
+    pub fn line_point(&self, s: f64) -> [f64; 2] {
+        let (i, j, t) = self.locate(s);
+        let (a, b) = (self.line.xy_m[i], self.line.xy_m[j]);
+        [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
+    }
+}
+
+impl RacingDriver {
+    /// The feed-forward pedal for the plan's acceleration at lap distance `s` and speed `v`.
+    fn pedal_feed_forward(&self, sim: &Sim, s: f64, v: f64) -> f64 {
+        let (i, _, _) = self.locate(s);
+        let env = Envelope {
+            car: &sim.car.spec,
+            road_friction: self.envelope_friction,
+            g: sim.config.gravity_mps2,
+        };
+        let slope = self.line.slope[i];
+        let force =
+            self.mass_kg * (self.plan_accel_mps2[i] + env.g * slope) + env.resistance_n(v, slope);
+        if force >= 0.0 {
+            (force / env.engine_force_n(v).max(1.0)).min(1.0)
+        } else {
+            (force / self.brake_force_n).max(-1.0)
+        }
+    }
+}
+
+impl Driver for RacingDriver {
+    fn act(&mut self, sim: &Sim) -> Controls {
+        let c = &self.config;
+        let smp = sim.sample();
+        let v = smp.speed_mps;
+        let target = self.target_speed(sim.s_m + v * c.preview_s);
+        let mut pedal = (self.pedal_feed_forward(sim, sim.s_m, v) + c.speed_gain * (target - v))
+            .clamp(-1.0, 1.0);
+        let look = (c.lookahead_s * v).max(c.min_lookahead_m);
+        let mut steer =
+            steer_towards(sim, self.line_point(sim.s_m + look), self.wheelbase_m, self.lock_rad);
+        let slip = if smp.vx_mps > 5.0 { smp.vy_mps.atan2(smp.vx_mps) } else { 0.0 };
+        let excess = slip.abs() - c.max_slip_angle_rad;
+        if excess > 0.0 {
+            pedal *= c.slip_pedal_scale;
+            steer = (steer + c.countersteer * excess * slip.signum()).clamp(-1.0, 1.0);
+        }
+        Controls::new(pedal, steer)
+    }
+}

@@ -1,0 +1,104 @@
+//! Closed paths on a track in the plane: the centreline or a minimum-curvature line, with their
+//! curvature and grade, for the quasi-steady-state lap-time model (`vehicle::qss`) and the racing
+//! driver.
+//!
+//! The minimum-curvature line: projected gradient descent on Σ |p_{i−1} − 2·p_i + p_{i+1}|² over the
+//! lateral offsets, bounded by the road width less a margin (Braghin et al. 2008; Heilmeier et al. 2019).
+
+use super::Track;
+
+/// A closed path in the plane with its curvature and grade.
+#[derive(Debug, Clone)]
+pub struct TrackPath {
+    /// Arc length along the path from its start, m.
+    pub s_m: Vec<f64>,
+    /// Lap distance of the matching centreline point, m.
+    pub track_s_m: Vec<f64>,
+    pub xy_m: Vec<[f64; 2]>,
+    /// Lateral offset from the centreline, m (+ left).
+    pub offset_m: Vec<f64>,
+    pub curvature_1pm: Vec<f64>,
+    pub slope: Vec<f64>,
+    pub length_m: f64,
+}
+
+fn build_path(track: &Track, n: usize, offsets: &[f64]) -> TrackPath {
+    let ds = track.length_m / n as f64;
+    let xy: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let f = track.frame(i as f64 * ds);
+            let (sp, cp) = f.heading_rad.sin_cos();
+            [f.pos_m[0] - sp * offsets[i], f.pos_m[1] + cp * offsets[i]]
+        })
+        .collect();
+    let seg = |i: usize| {
+        let (a, b) = (xy[i], xy[(i + 1) % n]);
+        ((b[0] - a[0]).hypot(b[1] - a[1]), (b[1] - a[1]).atan2(b[0] - a[0]))
+    };
+    let mut s = vec![0.0; n];
+    for i in 1..n {
+        s[i] = s[i - 1] + seg(i - 1).0;
+    }
+    let length = s[n - 1] + seg(n - 1).0;
+    let curvature: Vec<f64> = (0..n)
+        .map(|i| {
+            let (l0, h0) = seg((i + n - 1) % n);
+            let (l1, h1) = seg(i);
+            super::wrap_angle(h1 - h0) / (0.5 * (l0 + l1)).max(1e-6)
+        })
+        .collect();
+    let slope = (0..n)
+        .map(|i| {
+            track.samples[((i as f64 * ds / track.ds_m).round() as usize) % track.samples.len()]
+                .slope
+        })
+        .collect();
+    TrackPath {
+        s_m: s,
+        track_s_m: (0..n).map(|i| i as f64 * ds).collect(),
+        xy_m: xy,
+        offset_m: offsets.to_vec(),
+        curvature_1pm: curvature,
+        slope,
+        length_m: length,
+    }
+}
+
+/// The centreline sampled about every `step_m`.
+pub fn centreline(track: &Track, step_m: f64) -> TrackPath {
+    let n = (track.length_m / step_m).round().max(8.0) as usize;
+    build_path(track, n, &vec![0.0; n])
+}
+
+/// A minimum-curvature line sampled about every `step_m`, keeping `margin_m` from the road edges.
+pub fn min_curvature_line(
+    track: &Track,
+    step_m: f64,
+    margin_m: f64,
+    iterations: usize,
+) -> TrackPath {
+    let n = (track.length_m / step_m).round().max(8.0) as usize;
+    let ds = track.length_m / n as f64;
+    let frames: Vec<_> = (0..n).map(|i| track.frame(i as f64 * ds)).collect();
+    let c: Vec<[f64; 2]> = frames.iter().map(|f| [f.pos_m[0], f.pos_m[1]]).collect();
+    let nrm: Vec<[f64; 2]> =
+        frames.iter().map(|f| [-f.heading_rad.sin(), f.heading_rad.cos()]).collect();
+    let lim: Vec<f64> = frames.iter().map(|f| (f.half_width_m - margin_m).max(0.0)).collect();
+    let mut d = vec![0.0f64; n];
+    let p = |d: &[f64], i: usize| [c[i][0] + d[i] * nrm[i][0], c[i][1] + d[i] * nrm[i][1]];
+    let alpha = 0.03;
+    let mut e = vec![[0.0f64; 2]; n];
+    for _ in 0..iterations {
+        for i in 0..n {
+            let (a, b, q) = (p(&d, (i + n - 1) % n), p(&d, i), p(&d, (i + 1) % n));
+            e[i] = [a[0] - 2.0 * b[0] + q[0], a[1] - 2.0 * b[1] + q[1]];
+        }
+        for i in 0..n {
+            let (em, ei, ep) = (e[(i + n - 1) % n], e[i], e[(i + 1) % n]);
+            let g = [em[0] - 2.0 * ei[0] + ep[0], em[1] - 2.0 * ei[1] + ep[1]];
+            let gn = g[0] * nrm[i][0] + g[1] * nrm[i][1];
+            d[i] = (d[i] - alpha * gn).clamp(-lim[i], lim[i]);
+        }
+    }
+    build_path(track, n, &d)
+}
