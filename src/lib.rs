@@ -6,12 +6,13 @@
 //!   [`files`]: atomic writes; [`progress`]: a bar on a terminal, plain lines in a log.
 //! - [`track`]: TORCS-style tracks, geometry queries, the triangle mesh and its Rapier colliders.
 //! - [`vehicle`]: the car: Rapier multibody chassis and suspension, ray-cast wheels, Pacejka tires,
-//!   engine, gearbox, differentials, brakes, aero.
+//!   engine, gearbox, differentials, brakes, aero; the quasi-steady-state lap-time model.
 //! - [`sim`]: a track and a car in one Rapier world, stepped at a fixed rate; its per-step state.
 //! - [`telemetry`]: the per-step CSV and the episode recorder.
-//! - [`driver`]: the classical baseline driver and the drive loop.
+//! - [`driver`]: the classical baseline and racing drivers and the drive loop.
 //! - [`render`]: the offscreen wgpu camera.
-//! - [`env`]: the RL environment (Gymnasium's API), its reward and the vectorised version.
+//! - [`env`]: the RL environment (Gymnasium's API), its reward and the vectorised version;
+//!   [`scr`]: the SCR protocol server for TORCS clients.
 //! - [`ppo`]: the PPO algorithm in burn: config, GAE, networks, loss, update, backends.
 //! - [`train`]: run files, the training loop, test episodes, checkpoints and logs.
 //! - [`plot`], [`study`], [`bench`]: lap and learning plots, physics-fidelity studies, benchmarks.
@@ -25,6 +26,7 @@ pub mod plot;
 pub mod ppo;
 pub mod progress;
 pub mod render;
+pub mod scr;
 pub mod sim;
 pub mod study;
 pub mod telemetry;

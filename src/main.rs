@@ -37,6 +37,9 @@ enum Command {
     /// Run test episodes with the mean action of a checkpoint; prints distance and lap times and
     /// records telemetry next to the checkpoint (eval/episode_NNNNN.csv/json).
     Eval(cli::train::EvalArgs),
+    /// Serve the SCR protocol (TORCS's scr_server) over UDP: gym_torcs and the championship's
+    /// clients drive the cars.
+    ServeScr(cli::serve_scr::ServeScrArgs),
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -54,6 +57,7 @@ fn main() {
         Command::Plot { what } => cli::plot::run(what),
         Command::Train(a) => cli::train::train(a),
         Command::Eval(a) => cli::train::eval(a),
+        Command::ServeScr(a) => cli::serve_scr::run(a),
         Command::Bench { what } => cli::bench::run(what),
     };
     if let Err(e) = result {

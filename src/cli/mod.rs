@@ -5,6 +5,7 @@ pub mod bench;
 pub mod drive;
 pub mod plot;
 pub mod render;
+pub mod serve_scr;
 pub mod study;
 pub mod track;
 pub mod train;

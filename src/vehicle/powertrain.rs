@@ -27,6 +27,9 @@ pub struct Powertrain {
     pub shift_timer_s: f64,
     /// Time since the last shift, s.
     pub since_shift_s: f64,
+    /// A gear chosen by the driver (1-based), or `None` for the automatic gearbox. A request
+    /// shifts straight to that gear with the gearbox's torque interruption.
+    pub requested_gear: Option<usize>,
 }
 
 /// What the drivetrain hands to the wheels for one substep.
@@ -72,6 +75,7 @@ impl Powertrain {
             rpm: spec.engine.idle_rpm,
             shift_timer_s: 0.0,
             since_shift_s: f64::INFINITY,
+            requested_gear: None,
         }
     }
 
@@ -115,9 +119,18 @@ impl Powertrain {
         let mut ratio = self.ratio(spec);
         let mut rpm_wheels = w_in * ratio * RPM_PER_RADPS;
 
-        // automatic shifting
         self.since_shift_s += dt_s;
-        if self.shift_timer_s <= 0.0 && self.since_shift_s >= g.min_shift_interval_s {
+        if let Some(want) = self.requested_gear.map(|n| n.clamp(1, g.ratios.len())) {
+            // the driver's gear
+            if want != self.gear && self.shift_timer_s <= 0.0 {
+                self.gear = want;
+                self.shift_timer_s = g.shift_time_s;
+                self.since_shift_s = 0.0;
+                ratio = self.ratio(spec);
+                rpm_wheels = w_in * ratio * RPM_PER_RADPS;
+            }
+        } else if self.shift_timer_s <= 0.0 && self.since_shift_s >= g.min_shift_interval_s {
+            // automatic shifting
             if rpm_wheels > g.shift_up_rpm && self.gear < g.ratios.len() {
                 self.gear += 1;
                 self.shift_timer_s = g.shift_time_s;
