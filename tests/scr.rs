@@ -154,6 +154,11 @@ fn a_client_laps_the_oval_over_udp_and_the_race_ends_with_shutdown() {
     while !s.contains_key("***shutdown***") {
         c.send(&controls(&s, 70.0));
         s = c.sensors();
+        if ticks == 0 {
+            // the client looks straight ahead: the middle focus ray is the middle range finder
+            let (f, t) = (&s["focus"], &s["track"]);
+            assert!((f[2] - t[9]).abs() < 1.0 && f[0] > 0.0, "{f:?} {t:?}");
+        }
         if let Some(tp) = s.get("trackPos") {
             max_track_pos = max_track_pos.max(tp[0].abs());
             gears.insert(s["gear"][0] as i64);

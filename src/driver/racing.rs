@@ -3,7 +3,8 @@
 //! Plan (once per track and car): the minimum-curvature line ([`crate::track::path`]) keeping
 //! `edge_margin_m` beyond the car's half width from the road edges, and the QSS speed profile on
 //! it ([`crate::vehicle::qss`]: the car's own tire layer on the friction ellipse, the engine's best
-//! gear, drag and grade) with the road friction scaled by `grip_fraction`, the driver's margin.
+//! gear, drag and grade) with the tire's lateral and longitudinal peak friction scaled by the
+//! driver's margins `grip_fraction` and `longitudinal_grip_fraction`.
 //! Control each step:
 //! - longitudinal: the pedal the plan's acceleration needs at the car's speed (feed-forward: the
 //!   force m·a plus drag, rolling resistance and grade, over the engine's best-gear force or the
@@ -24,8 +25,11 @@ use crate::vehicle::{CarSpec, Controls};
 /// Tuning of the racing driver (dimensionless unless the name says).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RacingConfig {
-    /// Fraction of the road friction the speed profile is planned with (1 = the QSS limit).
+    /// Fraction of the tire's lateral friction the speed profile is planned with (1 = the QSS
+    /// limit): the cornering margin.
     pub grip_fraction: f64,
+    /// Fraction of the tire's longitudinal friction the plan brakes and accelerates with.
+    pub longitudinal_grip_fraction: f64,
     /// Distance kept between the car's side and the road edge, m.
     pub edge_margin_m: f64,
     /// Spacing of the line's points, m.
@@ -50,7 +54,8 @@ pub struct RacingConfig {
 impl Default for RacingConfig {
     fn default() -> Self {
         Self {
-            grip_fraction: 0.80,
+            grip_fraction: 0.85,
+            longitudinal_grip_fraction: 0.70,
             edge_margin_m: 0.3,
             line_step_m: 5.0,
             line_iterations: 20_000,
@@ -82,8 +87,7 @@ pub struct RacingDriver {
     step_m: f64,
     wheelbase_m: f64,
     lock_rad: f64,
-    /// Road friction the plan was made with.
-    envelope_friction: f64,
+    road_friction: f64,
 }
 
 impl RacingDriver {
@@ -91,11 +95,11 @@ impl RacingDriver {
         let margin = 0.5 * car.body.size_m[1] + config.edge_margin_m;
         let line =
             path::min_curvature_line(track, config.line_step_m, margin, config.line_iterations);
-        let env = Envelope {
-            car,
-            road_friction: track.spec.surfaces.road.friction * config.grip_fraction,
-            g,
-        };
+        // the plan's car: the tire's peak friction scaled by the driver's margins
+        let mut planned = car.clone();
+        planned.tire.pacejka.pdy1 *= config.grip_fraction;
+        planned.tire.pacejka.pdx1 *= config.longitudinal_grip_fraction;
+        let env = Envelope { car: &planned, road_friction: track.spec.surfaces.road.friction, g };
         let plan = qss::solve(&line, &env, qss::top_speed(&env));
         let n = line.s_m.len();
         let plan_accel_mps2 = (0..n)
@@ -111,7 +115,7 @@ impl RacingDriver {
             plan_accel_mps2,
             mass_kg: car.total_mass_kg(),
             brake_force_n: car.brakes.max_torque_nm / car.tire.radius_m,
-            envelope_friction: env.road_friction,
+            road_friction: env.road_friction,
             line,
             plan,
             step_m,
@@ -148,7 +152,7 @@ impl RacingDriver {
         let (i, _, _) = self.locate(s);
         let env = Envelope {
             car: &sim.car.spec,
-            road_friction: self.envelope_friction,
+            road_friction: self.road_friction,
             g: sim.config.gravity_mps2,
         };
         let slope = self.line.slope[i];

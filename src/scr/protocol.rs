@@ -128,7 +128,8 @@ pub struct ClientControls {
     pub gear: Option<i32>,
     /// Steering, [−1, 1] of the steering lock, positive to the left.
     pub steer: f64,
-    /// Focus direction, degrees (the focus sensors are answered with −1).
+    /// Focus direction, degrees from the car's axis, positive clockwise (the five focus sensors
+    /// look at `focus_deg` −2° … +2°; beyond ±90° they read −1).
     pub focus_deg: f64,
     /// `meta 1`: the client asks for a restart.
     pub restart: bool,
@@ -218,7 +219,7 @@ pub struct SensorMessage {
     pub wheel_spin_radps: [f64; 4],
     /// Height of the car's centre of mass above the track surface, m.
     pub z_m: f64,
-    /// The focus sensors, m (−1: not simulated).
+    /// The focus sensors, m (−1 when the focus is beyond ±90° or the car off the road).
     pub focus_m: [f64; 5],
     /// The camera image (the `-vision` option): 64x64 RGB, row-major from the top-left.
     pub image_rgb: Option<Vec<u8>>,

@@ -48,13 +48,15 @@ pub fn range_to_edge(sim: &Sim, bearing_rad: f64) -> f64 {
 }
 
 /// The sensors of car `me` among `cars` (the others are its opponents), for range finders at
-/// `angles_deg`; `progress_m` is each car's distance in the race (ahead of the start line), m,
-/// which orders the race positions.
+/// `angles_deg` and the focus sensors around `focus_deg` (both positive clockwise from the car's
+/// axis); `progress_m` is each car's distance in the race (ahead of the start line), m, which
+/// orders the race positions.
 pub fn read(
     cars: &[&Sim],
     progress_m: &[f64],
     me: usize,
     angles_deg: &[f64; RANGE_FINDERS],
+    focus_deg: f64,
 ) -> SensorMessage {
     let sim = cars[me];
     let smp = sim.sample();
@@ -101,7 +103,14 @@ pub fn read(
         track_pos: coord.track_pos,
         wheel_spin_radps: smp.wheel_radps,
         z_m: p[2] - ground[2],
-        focus_m: [-1.0; 5],
+        // the stock server's five focus rays 1° apart, answered only within ±90° and on the road
+        focus_m: std::array::from_fn(|k| {
+            if on_road && focus_deg.abs() <= 90.0 {
+                range_to_edge(sim, yaw - (focus_deg + k as f64 - 2.0).to_radians())
+            } else {
+                -1.0
+            }
+        }),
         image_rgb: None,
     }
 }

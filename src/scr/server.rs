@@ -355,7 +355,11 @@ impl ScrServer {
             .slots
             .iter()
             .enumerate()
-            .map(|(i, s)| s.client.map(|_| sensors::read(&sims, &progress, i, &s.angles_deg)))
+            .map(|(i, s)| {
+                s.client.map(|_| {
+                    sensors::read(&sims, &progress, i, &s.angles_deg, s.controls.focus_deg)
+                })
+            })
             .collect();
         let mut messages = messages;
         if let Some(r) = self.renderer.as_mut() {
