@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job: build; drive the baseline driver around Brondehach with telemetry, plot the lap in
-# the paper's layout, render the camera views and the lap, run the physics-fidelity studies; a short
+# The main job: build; drive the baseline and racing drivers around Brondehach with telemetry, plot
+# the baseline lap in the paper's layout and both laps overlaid, render the camera views and the
+# lap, run the physics-fidelity studies; a short
 # PPO training run on Brondehach (state vectors) with its learning and test-lap plots; then the
 # benchmarks. Output under runs/main/.
 set -euo pipefail
@@ -12,6 +13,10 @@ mkdir -p runs/main
 $g track --track tracks/brondehach.toml
 $g drive --track tracks/brondehach.toml --car configs/cars/155-dtm.toml \
   --driver baseline --laps 1 --telemetry runs/main/brondehach_baseline.csv
+$g drive --track tracks/brondehach.toml --car configs/cars/155-dtm.toml \
+  --driver racing --laps 1 --telemetry runs/main/brondehach_racing.csv
+$g plot compare --telemetry runs/main/brondehach_baseline.csv --telemetry runs/main/brondehach_racing.csv \
+  --out runs/main/baseline_vs_racing.png
 $g render --track tracks/brondehach.toml --at 20 --at 600 --at 1200 --at 2000 --out runs/main/frames
 $g render --track tracks/brondehach.toml --episode runs/main/brondehach_baseline.csv --every 10 --out runs/main/frames
 $g plot episode --telemetry runs/main/brondehach_baseline.csv --track tracks/brondehach.toml --out runs/main/brondehach_baseline.png
@@ -26,4 +31,4 @@ $g bench physics --steps 1000
 $g bench render --views 640
 $g bench env --steps 100
 $g bench ppo --steps 3 --updates 1
-echo "main job done: runs/main/ (training run with learning.png and test_lap.png, baseline telemetry and lap plot, camera frames, studies/*/summary.md)"
+echo "main job done: runs/main/ (training run with learning.png and test_lap.png, baseline and racing telemetry, lap plots, camera frames, studies/*/summary.md)"
