@@ -95,3 +95,65 @@ fn the_racing_driver_laps_the_oval_clean_and_faster_than_the_baseline() {
         racing.plan.lap_time_s
     );
 }
+
+#[test]
+fn driving_metrics_of_a_scripted_lap_match_the_hand_computed_ones() {
+    use griplimit::sim::Sample;
+    use griplimit::telemetry::driving_metrics;
+    let spec = car();
+    let (road, g, v) = (1.1, 9.81, 30.0);
+    // the tire-implied bounds at 30 m/s on the flat, from the car file's numbers
+    let m = spec.total_mass_kg();
+    let c_down = 0.5
+        * spec.aero.air_density_kg_m3
+        * (spec.aero.downforce_area_front_m2 + spec.aero.downforce_area_rear_m2);
+    let n = m * g + c_down * v * v;
+    let ax_max = spec.tire.pacejka.peak_mu_x(n / 4.0, road) * n / m;
+    let ay_max = spec.tire.pacejka.peak_mu_y(n / 4.0, road) * n / m;
+    let r = spec.tire.radius_m;
+    let roll = v / r;
+    // 10 steps of 0.05 s: 4 at full throttle (one with a wheel spinning at slip 0.3), 2 braking
+    // at 0.9·ax_max (one wheel locked at slip −0.5), 4 cornering at 0.5·ay_max at part throttle
+    let mut samples =
+        vec![Sample { speed_mps: v, vx_mps: v, wheel_radps: [roll; 4], ..Default::default() }];
+    for k in 1..=10 {
+        let mut s = Sample {
+            time_s: 0.05 * k as f64,
+            speed_mps: v,
+            vx_mps: v,
+            wheel_radps: [roll; 4],
+            ..Default::default()
+        };
+        match k {
+            1..=4 => {
+                s.throttle = 1.0;
+                s.ax_mps2 = 3.0;
+                if k == 2 {
+                    s.wheel_radps[2] = 1.3 * roll;
+                }
+            }
+            5..=6 => {
+                s.brake = 0.8;
+                s.ax_mps2 = -0.9 * ax_max;
+                if k == 5 {
+                    s.wheel_radps[0] = 0.5 * roll;
+                }
+            }
+            _ => {
+                s.throttle = 0.5;
+                s.ay_mps2 = -0.5 * ay_max;
+            }
+        }
+        samples.push(s);
+    }
+    let d = driving_metrics(&samples, &spec, road, g);
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+    assert!(close(d.time_s, 0.5), "{d:?}");
+    assert!(close(d.full_throttle_share, 0.4) && close(d.braking_share, 0.2), "{d:?}");
+    assert!(close(d.peak_braking_mps2, 0.9 * ax_max) && close(d.mean_braking_mps2, 0.9 * ax_max));
+    assert!(close(d.peak_braking_of_bound, 0.9), "{d:?}");
+    // only the braking steps use ≥ 80 % of the ellipse (3/ax_max and 0.5 are below it)
+    assert!(close(d.at_limit_share, 0.2), "{d:?}");
+    assert!(close(d.peak_lateral_mps2, 0.5 * ay_max), "{d:?}");
+    assert!(close(d.wheel_lock_s, 0.05) && close(d.wheel_spin_s, 0.05), "{d:?}");
+}

@@ -6,7 +6,7 @@ use clap::Args;
 use griplimit::driver::{DriveLimits, DriverKind, drive};
 use griplimit::progress::Progress;
 use griplimit::sim::{Sim, StartState};
-use griplimit::telemetry::Recorder;
+use griplimit::telemetry::{Recorder, driving_metrics};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -51,11 +51,30 @@ pub fn run(a: DriveArgs) -> Result<()> {
     let limits = DriveLimits { laps: a.laps, max_lap_time_s: a.max_lap_time_s };
     let total_m = track.length_m * a.laps as f64;
     let mut progress = Progress::new("drive", total_m as u64, "m");
+    let road = track.spec.surfaces.road.friction;
+    let g = sim.config.gravity_mps2;
+    let mut lap_samples = vec![sim.sample()];
     let summary = drive(&mut sim, driver.as_mut(), &limits, recorder.as_mut(), |s, lap| {
         progress.set_message(format!("{:5.1} km/h  gear {}", s.speed_mps * 3.6, s.gear));
         progress.set_position(s.distance_m.clamp(0.0, total_m) as u64);
+        lap_samples.push(*s);
         if let Some(l) = lap {
-            progress.println(&format!("lap {} {:.3} s", l.lap, l.lap_time_s));
+            let m = driving_metrics(&lap_samples, &car, road, g);
+            progress.println(&format!(
+                "lap {} {:.3} s: full throttle {:.0} %, braking {:.0} % (peak {:.1} m/s², {:.2} of the tire's bound; mean {:.1}), at ≥ 80 % of the friction ellipse {:.0} %, peak lateral {:.1} m/s², a wheel locked {:.2} s, spinning {:.2} s",
+                l.lap,
+                l.lap_time_s,
+                100.0 * m.full_throttle_share,
+                100.0 * m.braking_share,
+                m.peak_braking_mps2,
+                m.peak_braking_of_bound,
+                m.mean_braking_mps2,
+                100.0 * m.at_limit_share,
+                m.peak_lateral_mps2,
+                m.wheel_lock_s,
+                m.wheel_spin_s
+            ));
+            lap_samples = vec![*s];
         }
     })?;
     progress.finish();

@@ -9,6 +9,7 @@ use crate::driver::{BaselineConfig, BaselineDriver, DriverKind, pure_pursuit};
 use crate::plot::{Panel, Series, save};
 use crate::sim::{Sample, Sim, SimConfig, StartState};
 use crate::telemetry::CsvF64 as F;
+use crate::telemetry::driving_metrics;
 use crate::track::path;
 use crate::track::{Track, TrackPath};
 use crate::vehicle::qss::{self, Envelope};
@@ -897,6 +898,43 @@ fn qss_report(
     ));
     rep.line("");
     rep.table(&["lap", "time", "path length"], &rows);
+    if !laps.is_empty() {
+        let road = track.spec.surfaces.road.friction;
+        let rows: Vec<Vec<String>> = laps
+            .iter()
+            .map(|l| {
+                let m = driving_metrics(&l.trace, car, road, sim_cfg.gravity_mps2);
+                vec![
+                    l.driver.name().into(),
+                    format!("{:.0} %", 100.0 * m.full_throttle_share),
+                    format!("{:.0} %", 100.0 * m.braking_share),
+                    format!(
+                        "{:.1} m/s² ({:.2} of the bound)",
+                        m.peak_braking_mps2, m.peak_braking_of_bound
+                    ),
+                    format!("{:.1} m/s²", m.mean_braking_mps2),
+                    format!("{:.0} %", 100.0 * m.at_limit_share),
+                    format!("{:.1} m/s²", m.peak_lateral_mps2),
+                    format!("{:.2} s / {:.2} s", m.wheel_lock_s, m.wheel_spin_s),
+                ]
+            })
+            .collect();
+        rep.line("How each flying lap was driven (the bounds: the tire layer's peak friction at that speed, as in the QSS model):");
+        rep.line("");
+        rep.table(
+            &[
+                "driver",
+                "full throttle",
+                "braking",
+                "peak braking",
+                "mean braking",
+                "≥ 80 % of the friction ellipse",
+                "peak lateral",
+                "wheel locked / spinning",
+            ],
+            &rows,
+        );
+    }
     Ok(rep.finish()?)
 }
 

@@ -2,7 +2,10 @@
 //! the reward), its reader, and the episode recorder that writes it with a JSON summary.
 //!
 //! Files are written to a temporary file and renamed on finish, so a telemetry file on disk is
-//! always complete.
+//! always complete. [`metrics`]: how a lap was driven against the car's limits.
+
+pub mod metrics;
+pub use metrics::{DrivingMetrics, driving_metrics};
 
 use crate::config::ConfigError;
 use crate::files::{temp_beside, write_atomic};
