@@ -35,7 +35,7 @@ impl DriverKind {
     }
 
     /// The driver with its default tuning, or with `grip_fraction` (of the tire's peak friction
-    /// for the baseline, of the road friction for the racing driver) when given.
+    /// for the baseline, of its lateral peak friction for the racing driver) when given.
     pub fn make(
         self,
         track: &crate::track::Track,

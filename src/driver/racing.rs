@@ -76,7 +76,7 @@ pub struct RacingDriver {
     pub config: RacingConfig,
     /// The line it follows, sampled evenly in lap distance (`track_s_m`).
     pub line: TrackPath,
-    /// The QSS solution on the line at `grip_fraction` of the road friction.
+    /// The QSS solution on the line with the tire's friction scaled by the two grip fractions.
     pub plan: QssResult,
     /// The plan's longitudinal acceleration at each point of the line, m/s².
     pub plan_accel_mps2: Vec<f64>,
@@ -144,9 +144,7 @@ impl RacingDriver {
         let (a, b) = (self.line.xy_m[i], self.line.xy_m[j]);
         [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
     }
-}
 
-impl RacingDriver {
     /// The feed-forward pedal for the plan's acceleration at lap distance `s` and speed `v`.
     fn pedal_feed_forward(&self, sim: &Sim, s: f64, v: f64) -> f64 {
         let (i, _, _) = self.locate(s);

@@ -18,6 +18,13 @@ pub const RESTART: &str = "***restart***";
 /// Number of range finders.
 pub const RANGE_FINDERS: usize = 19;
 
+/// A message as a datagram: its text NUL-terminated, as the stock server sends it.
+pub fn nul_terminated(text: impl Into<String>) -> Vec<u8> {
+    let mut bytes = text.into().into_bytes();
+    bytes.push(0);
+    bytes
+}
+
 /// The stock server's range-finder angles when the client sends none or malformed ones: −90° to
 /// +90° in 10° steps, degrees (positive clockwise, to the right of the car's axis).
 pub fn default_angles_deg() -> [f64; RANGE_FINDERS] {
@@ -199,7 +206,7 @@ pub struct SensorMessage {
     pub dist_from_start_m: f64,
     /// Distance driven since the start, m.
     pub dist_raced_m: f64,
-    /// Fuel, l (the sim does not burn fuel: constant).
+    /// Fuel, l (the sim has no fuel model: 0).
     pub fuel_l: f64,
     /// Gear, 1–6 (0 neutral, −1 reverse).
     pub gear: i32,
@@ -221,7 +228,8 @@ pub struct SensorMessage {
     pub z_m: f64,
     /// The focus sensors, m (−1 when the focus is beyond ±90° or the car off the road).
     pub focus_m: [f64; 5],
-    /// The camera image (the `-vision` option): 64x64 RGB, row-major from the top-left.
+    /// The camera image (the `-vision` option): 64x64 RGB, interleaved, the bottom row first (the
+    /// order of vtorcs's glReadPixels output).
     pub image_rgb: Option<Vec<u8>>,
 }
 
@@ -266,9 +274,7 @@ impl SensorMessage {
             }
             s.push(')');
         }
-        let mut bytes = s.into_bytes();
-        bytes.push(0);
-        bytes
+        nul_terminated(s)
     }
 }
 

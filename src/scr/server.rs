@@ -6,7 +6,7 @@
 
 use super::protocol::{
     self, Anomalies, ClientControls, IDENTIFIED, MAX_DATAGRAM_BYTES, RANGE_FINDERS, RESTART,
-    SHUTDOWN,
+    SHUTDOWN, nul_terminated,
 };
 use super::sensors;
 use crate::render::{ImageFormat, RenderConfig, Renderer, camera_pose};
@@ -287,7 +287,7 @@ impl ScrServer {
             self.send_sensors()?;
             self.collect_replies(tick_start, log);
             self.drop_silent_clients(log);
-            self.apply_and_step(log)?;
+            self.apply_and_step(log);
             if self.config.pacing == Pacing::RealTime {
                 let spent = tick_start.elapsed();
                 if spent < period {
@@ -334,7 +334,7 @@ impl ScrServer {
     fn finish(&mut self, end: &str, log: &mut dyn FnMut(String)) -> RaceSummary {
         for (i, s) in self.slots.iter_mut().enumerate() {
             if let Some(c) = s.client.take() {
-                let _ = self.sockets[i].send_to(&datagram(SHUTDOWN), c);
+                let _ = self.sockets[i].send_to(&nul_terminated(SHUTDOWN), c);
             }
         }
         log(format!("serve-scr: race over ({end})"));
@@ -351,7 +351,7 @@ impl ScrServer {
     fn send_sensors(&mut self) -> io::Result<()> {
         let sims: Vec<&Sim> = self.slots.iter().map(|s| &s.sim).collect();
         let progress: Vec<f64> = self.slots.iter().map(|s| s.progress_m()).collect();
-        let messages: Vec<Option<protocol::SensorMessage>> = self
+        let mut messages: Vec<Option<protocol::SensorMessage>> = self
             .slots
             .iter()
             .enumerate()
@@ -361,18 +361,21 @@ impl ScrServer {
                 })
             })
             .collect();
-        let mut messages = messages;
-        if let Some(r) = self.renderer.as_mut() {
-            let cams: Vec<_> =
-                self.slots.iter().map(|s| camera_pose(&s.sim, &s.sim.car.spec.camera)).collect();
+        // the camera of each car that has a client, in one batch
+        let viewers: Vec<usize> = (0..messages.len()).filter(|&i| messages[i].is_some()).collect();
+        if let Some(r) = self.renderer.as_mut()
+            && !viewers.is_empty()
+        {
+            let cams: Vec<_> = viewers
+                .iter()
+                .map(|&i| camera_pose(&self.slots[i].sim, &self.slots[i].sim.car.spec.camera))
+                .collect();
             let frames = r.render(&cams).map_err(|e| io::Error::other(format!("vision: {e}")))?;
             let row = 3 * VISION_SIZE as usize;
-            let size = row * VISION_SIZE as usize;
-            for (i, m) in messages.iter_mut().enumerate() {
-                if let Some(m) = m {
-                    // vtorcs sends glReadPixels' order: the bottom row first
-                    let f = &frames[i * size..(i + 1) * size];
-                    let img: Vec<u8> = f.chunks(row).rev().flatten().copied().collect();
+            for (&i, f) in viewers.iter().zip(frames.chunks(row * VISION_SIZE as usize)) {
+                // vtorcs sends glReadPixels' order: the bottom row first
+                let img: Vec<u8> = f.chunks(row).rev().flatten().copied().collect();
+                if let Some(m) = messages[i].as_mut() {
                     m.image_rgb = Some(img);
                 }
             }
@@ -433,13 +436,13 @@ impl ScrServer {
         }
     }
 
-    fn apply_and_step(&mut self, log: &mut dyn FnMut(String)) -> io::Result<()> {
+    fn apply_and_step(&mut self, log: &mut dyn FnMut(String)) {
         for (i, s) in self.slots.iter_mut().enumerate() {
             if s.controls.restart {
                 s.sim.reset(s.start);
                 s.controls = ClientControls::default();
                 if let Some(c) = s.client.take() {
-                    let _ = self.sockets[i].send_to(&datagram(RESTART), c);
+                    let _ = self.sockets[i].send_to(&nul_terminated(RESTART), c);
                 }
                 self.stats.restarts += 1;
                 log(format!("serve-scr: car {i} restarted; its port waits for an identification"));
@@ -457,7 +460,6 @@ impl ScrServer {
             s.sim.step(Controls::new(c.accel - c.brake, c.steer));
         }
         self.stats.ticks += 1;
-        Ok(())
     }
 
     /// One datagram for car `m.car`.
@@ -480,7 +482,7 @@ impl ScrServer {
                 slot.last_heard = Instant::now();
                 slot.replied = true;
                 self.stats.identifications += 1;
-                let _ = self.sockets[m.car].send_to(&datagram(IDENTIFIED), m.from);
+                let _ = self.sockets[m.car].send_to(&nul_terminated(IDENTIFIED), m.from);
                 log(format!(
                     "serve-scr: car {}: client {} identified as {:?}{}",
                     m.car,
@@ -512,12 +514,6 @@ impl Drop for ScrServer {
             let _ = h.join();
         }
     }
-}
-
-fn datagram(text: &str) -> Vec<u8> {
-    let mut b = text.as_bytes().to_vec();
-    b.push(0);
-    b
 }
 
 /// Reads one socket until `stop`, forwarding every datagram (an oversized one keeps one byte

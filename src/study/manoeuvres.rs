@@ -5,7 +5,7 @@ use super::rows::{
     StepSteerRow,
 };
 use super::{Report, StudyKind, fit_line};
-use crate::driver::{BaselineConfig, BaselineDriver, DriverKind, pure_pursuit};
+use crate::driver::{BaselineConfig, BaselineDriver, DriveLimits, DriverKind, drive, pure_pursuit};
 use crate::plot::{Panel, Series, save};
 use crate::sim::{Sample, Sim, SimConfig, StartState};
 use crate::telemetry::CsvF64 as F;
@@ -957,22 +957,18 @@ pub fn flying_lap(
 ) -> Result<FlyingLap> {
     let mut sim = Sim::new(track.clone(), car, sim_cfg.clone(), StartState::at(0.0));
     let mut d = driver.make(&track, car, None, sim_cfg.gravity_mps2);
+    let limits = DriveLimits { laps: 2, max_lap_time_s: 300.0 };
     let mut trace = Vec::new();
-    while sim.laps.len() < 2 {
-        let c = d.act(&sim);
-        sim.step(c);
-        if sim.laps.len() == 1 {
-            trace.push(sim.sample());
+    let summary = drive(&mut sim, d.as_mut(), &limits, None, |s, _| {
+        if s.lap == 2 {
+            trace.push(*s);
         }
-        anyhow::ensure!(
-            sim.time_s < 600.0 && sim.coord().track_pos.abs() < 3.0,
-            "the {} driver did not complete two laps (stopped at s = {:.0} m)",
-            driver.name(),
-            sim.s_m
-        );
+    })?;
+    if let Some(why) = summary.failure(&limits) {
+        anyhow::bail!("the {} driver did not complete two laps: {why}", driver.name());
     }
-    let clean = trace.iter().all(|s| s.track_pos.abs() <= 1.0) && sim.car.damage == 0.0;
-    Ok(FlyingLap { driver, trace, lap_time_s: sim.laps[1], clean })
+    let clean = trace.iter().all(|s| s.track_pos.abs() <= 1.0) && summary.damage == 0.0;
+    Ok(FlyingLap { driver, trace, lap_time_s: summary.lap_times_s[1], clean })
 }
 
 /// Runs the named study; returns the path of its summary.
