@@ -63,6 +63,75 @@ pub trait Validate: DeserializeOwned {
         v.validate(file)?;
         Ok(v)
     }
+
+    /// Parses TOML text, sets the dotted `overrides` in it (see [`set_keys`]), then validates.
+    fn from_toml_str_with(
+        text: &str,
+        file: &Path,
+        overrides: &[(String, toml::Value)],
+    ) -> Result<Self, ConfigError> {
+        let mut doc: toml::Table = parse_toml(text, file)?;
+        set_keys(&mut doc, overrides, file)?;
+        let v: Self = from_table(doc, file)?;
+        v.validate(file)?;
+        Ok(v)
+    }
+}
+
+/// A parsed TOML table into `T`; the error names `file` and the field's dotted path.
+pub fn from_table<T: DeserializeOwned>(table: toml::Table, file: &Path) -> Result<T, ConfigError> {
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let path = e.path().to_string();
+        let field = if path == "." { String::new() } else { path };
+        ConfigError::new(file, field, e.into_inner().message().trim().to_string())
+    })
+}
+
+/// Sets dotted keys (`tire.pacejka.pdy1`) of a parsed file to new values. Each key must already
+/// be in the file (a misspelt key is an error that names it, never a new field) and the new value
+/// must have the old one's TOML type (an integer is taken for a float).
+pub fn set_keys(
+    doc: &mut toml::Table,
+    overrides: &[(String, toml::Value)],
+    file: &Path,
+) -> Result<(), ConfigError> {
+    for (key, value) in overrides {
+        let mut table = &mut *doc;
+        let parts: Vec<&str> = key.split('.').collect();
+        let (last, path) = parts.split_last().expect("split yields at least one part");
+        for (i, part) in path.iter().enumerate() {
+            table = match table.get_mut(*part) {
+                Some(toml::Value::Table(t)) => t,
+                _ => {
+                    return Err(ConfigError::new(
+                        file,
+                        key,
+                        format!("`{}` is not a table of this file", parts[..=i].join(".")),
+                    ));
+                }
+            };
+        }
+        let Some(old) = table.get_mut(*last) else {
+            let known: Vec<&str> = table.keys().map(String::as_str).collect();
+            return Err(ConfigError::new(
+                file,
+                key,
+                format!("no such key; expected one of: {}", known.join(", ")),
+            ));
+        };
+        *old = match (&*old, value) {
+            (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(*i as f64),
+            (o, v) if o.same_type(v) => v.clone(),
+            (o, v) => {
+                return Err(ConfigError::new(
+                    file,
+                    key,
+                    format!("expected a {}, got a {}", o.type_str(), v.type_str()),
+                ));
+            }
+        };
+    }
+    Ok(())
 }
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {

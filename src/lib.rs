@@ -16,13 +16,18 @@
 //! - [`ppo`]: the PPO algorithm in burn: config, GAE, networks, loss, update, backends.
 //! - [`train`]: run files, the training loop, test episodes, checkpoints and logs.
 //! - [`plot`], [`study`], [`bench`]: lap and learning plots, physics-fidelity studies, benchmarks.
+//!
+//! [`ppo`], [`train`] and [`bench`] need the `learner` feature (on by default): without it the
+//! library has no burn, and is what the Python package (python/) links.
 
+#[cfg(feature = "learner")]
 pub mod bench;
 pub mod config;
 pub mod driver;
 pub mod env;
 pub mod files;
 pub mod plot;
+#[cfg(feature = "learner")]
 pub mod ppo;
 pub mod progress;
 pub mod render;
@@ -31,5 +36,6 @@ pub mod sim;
 pub mod study;
 pub mod telemetry;
 pub mod track;
+#[cfg(feature = "learner")]
 pub mod train;
 pub mod vehicle;

@@ -2,7 +2,7 @@
 
 use griplimit::config::Validate;
 use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
-use griplimit::env::{Env, Observation, Shared, Termination, VecEnv};
+use griplimit::env::{AutoReset, Env, Observation, Shared, Termination, VecEnv};
 use griplimit::train::RunFile;
 use std::path::Path;
 use std::sync::Arc;
@@ -242,6 +242,34 @@ fn vec_env_auto_resets_and_keeps_the_final_observation() {
     // the next step belongs to the new episode
     let r = v.step(&[[0.0, 0.0]; 3]).unwrap();
     assert!(r.iter().all(|x| !x.truncated && x.info.final_observation.is_none()));
+}
+
+#[test]
+fn next_step_autoreset_resets_in_the_step_after_the_end() {
+    // pixels: the reset step renders the new episode's first frame into a fresh stack
+    let sh = shared(|t| t.replace("max_steps = 6000", "max_steps = 5"));
+    let mut v = VecEnv::new(sh.clone(), 2, 2).unwrap();
+    v.set_autoreset(AutoReset::NextStep);
+    let first = v.reset(1).unwrap();
+    let mut last = None;
+    for _ in 0..5 {
+        last = Some(v.step(&[[1.0, 0.0]; 2]).unwrap());
+    }
+    for r in last.unwrap() {
+        assert!(r.truncated && r.info.episode.is_some());
+        assert!(r.info.final_observation.is_none() && r.info.reset_sample.is_none());
+        assert!(r.info.sample.distance_m > 0.1, "the ending step returns the episode's last state");
+    }
+    // the next step ignores the action and returns the new episode's first observation
+    let r = v.step(&[[1.0, 1.0]; 2]).unwrap();
+    for (k, x) in r.iter().enumerate() {
+        assert!(!x.terminated && !x.truncated && x.reward == 0.0);
+        assert_eq!(x.info.sample.distance_m, 0.0);
+        assert_eq!(x.observation, first[k].0, "a line start: the reset's first observation");
+    }
+    // and the step after that moves the car again
+    let r = v.step(&[[1.0, 0.0]; 2]).unwrap();
+    assert!(r.iter().all(|x| x.info.sample.distance_m > 0.0 && x.info.progress_m > 0.0));
 }
 
 #[test]

@@ -40,6 +40,8 @@ pub struct Info {
     /// With auto-reset (VecEnv): the last observation of the episode that just ended; the step's
     /// observation is then the first one of the next episode.
     pub final_observation: Option<Observation>,
+    /// With auto-reset (VecEnv): the first state of the next episode (the reset's own info).
+    pub reset_sample: Option<Sample>,
 }
 
 impl Info {
@@ -52,6 +54,7 @@ impl Info {
             termination: None,
             episode: None,
             final_observation: None,
+            reset_sample: None,
         }
     }
 }
@@ -298,6 +301,7 @@ impl EnvCore {
             termination: term,
             episode,
             final_observation: None,
+            reset_sample: None,
         };
         Ok((reward, terminated, truncated, info))
     }

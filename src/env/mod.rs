@@ -16,4 +16,4 @@ pub use env::{Env, EnvCore, Info, Observation, Shared, StepResult};
 pub use episode::EpisodeSummary;
 pub use observation::{BoxSpace, STATE_LEN};
 pub use reward::Termination;
-pub use vec_env::VecEnv;
+pub use vec_env::{AutoReset, VecEnv};

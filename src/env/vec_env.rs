@@ -22,9 +22,10 @@ use super::env::{EnvCore, Info, Observation, Shared, StepResult};
 use super::observation::BoxSpace;
 use super::workers::{SpinBarrier, Workers, lock};
 use crate::render::{CameraPose, Renderer};
+use crate::sim::Sample;
 use anyhow::Result;
 use std::collections::VecDeque;
-use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 /// What the physics phase leaves for the camera phase, per instance.
@@ -39,6 +40,8 @@ struct Slot {
     /// For an episode that ended: its frame stack (pixels) or its last observation (state).
     ended_frames: Option<VecDeque<Vec<u8>>>,
     final_state: Option<Observation>,
+    /// For an episode that ended: the next episode's first state.
+    reset_sample: Option<Sample>,
 }
 
 /// The worker of each instance when the instances with `weights` (views each) are dealt out as
@@ -68,9 +71,25 @@ fn owners(weights: &[u8], shares: &[f64]) -> Vec<usize> {
         .collect()
 }
 
+/// When an instance whose episode ended starts its next one (Gymnasium's autoreset modes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AutoReset {
+    /// In the step that ends it: that step returns the next episode's first observation, and the
+    /// ended one's last in `info.final_observation` (Stable-Baselines3, the trainer).
+    #[default]
+    SameStep,
+    /// In the step after: the step that ends the episode returns its last observation; the next
+    /// step ignores the instance's action and returns the new episode's first observation with
+    /// reward 0 (Gymnasium's default, RLlib).
+    NextStep,
+}
+
 /// A vector of environments with auto-reset.
 pub struct VecEnv {
     pub shared: Arc<Shared>,
+    autoreset: AutoReset,
+    /// Per instance, with [`AutoReset::NextStep`]: its episode ended in the last step.
+    awaiting_reset: Vec<AtomicBool>,
     instances: Vec<Mutex<EnvCore>>,
     slots: Vec<Mutex<Slot>>,
     /// Views of each instance in this step's camera phase (1, or 2 when its episode restarts).
@@ -109,6 +128,8 @@ impl VecEnv {
         })?;
         Ok(Self {
             shared,
+            autoreset: AutoReset::SameStep,
+            awaiting_reset: (0..n).map(|_| AtomicBool::new(false)).collect(),
             slots: (0..n).map(|_| Mutex::new(Slot::default())).collect(),
             weights: (0..n).map(|_| AtomicU8::new(1)).collect(),
             instances,
@@ -120,6 +141,15 @@ impl VecEnv {
 
     pub fn len(&self) -> usize {
         self.instances.len()
+    }
+
+    /// The autoreset mode from now on (the default is [`AutoReset::SameStep`]).
+    pub fn set_autoreset(&mut self, mode: AutoReset) {
+        self.autoreset = mode;
+    }
+
+    pub fn autoreset(&self) -> AutoReset {
+        self.autoreset
     }
 
     pub fn is_empty(&self) -> bool {
@@ -135,6 +165,9 @@ impl VecEnv {
     pub fn reset(&mut self, seed: u64) -> Result<Vec<(Observation, Info)>> {
         let n = self.instances.len();
         let owner = owners(&vec![1u8; n], &vec![1.0; self.workers()]);
+        for a in &self.awaiting_reset {
+            a.store(false, Ordering::Relaxed);
+        }
         let instances = &self.instances;
         let parts = on_workers(
             &mut self.workers,
@@ -173,6 +206,7 @@ impl VecEnv {
         let shares: Vec<f64> = self.view_cost_s.iter().map(|c| 1.0 / *lock(c)).collect();
         let (instances, slots, weights, view_cost_s) =
             (&self.instances, &self.slots, &self.weights, &self.view_cost_s);
+        let (mode, awaiting) = (self.autoreset, &self.awaiting_reset);
         let parts = on_workers(
             &mut self.workers,
             &self.renderers,
@@ -186,7 +220,7 @@ impl VecEnv {
                         }
                         let mut core = lock(&instances[k]);
                         let mut slot = lock(&slots[k]);
-                        physics_phase(&mut core, &mut slot, actions[k]);
+                        physics_phase(&mut core, &mut slot, actions[k], mode, &awaiting[k]);
                         weights[k].store(
                             if slot.restart_pose.is_some() { 2 } else { 1 },
                             Ordering::Relaxed,
@@ -235,6 +269,7 @@ impl VecEnv {
                         let (reward, terminated, truncated, mut info) =
                             s.result.expect("every instance was stepped")?;
                         info.final_observation = s.final_state;
+                        info.reset_sample = s.reset_sample;
                         Ok((
                             k,
                             StepResult {
@@ -285,17 +320,35 @@ fn on_workers<T: Send>(
 }
 
 /// One instance's physics phase: the step, its camera pose, and for an episode that ended, the
-/// start of the next one.
-fn physics_phase(core: &mut EnvCore, slot: &mut Slot, action: [f64; 2]) {
+/// start of the next one (in this step, or with [`AutoReset::NextStep`] instead of the next step).
+fn physics_phase(
+    core: &mut EnvCore,
+    slot: &mut Slot,
+    action: [f64; 2],
+    mode: AutoReset,
+    awaiting: &AtomicBool,
+) {
     *slot = Slot::default();
+    let pixels = core.needs_pixels();
+    if awaiting.swap(false, Ordering::Relaxed) {
+        slot.result = Some(
+            core.begin_episode(None)
+                .map(|()| (0.0, false, false, Info::at_start(core.sim.sample()))),
+        );
+        slot.pose = pixels.then(|| core.camera_pose());
+        return;
+    }
     let r = core.physics_step(action);
     let done = matches!(&r, Ok((_, terminated, truncated, _)) if *terminated || *truncated);
-    let pixels = core.needs_pixels();
     if pixels {
         slot.pose = Some(core.camera_pose());
     }
     slot.result = Some(r);
     if !done {
+        return;
+    }
+    if mode == AutoReset::NextStep {
+        awaiting.store(true, Ordering::Relaxed);
         return;
     }
     if pixels {
@@ -304,7 +357,10 @@ fn physics_phase(core: &mut EnvCore, slot: &mut Slot, action: [f64; 2]) {
         slot.final_state = Some(core.observation());
     }
     match core.begin_episode(None) {
-        Ok(()) => slot.restart_pose = pixels.then(|| core.camera_pose()),
+        Ok(()) => {
+            slot.restart_pose = pixels.then(|| core.camera_pose());
+            slot.reset_sample = Some(core.sim.sample());
+        }
         Err(e) => {
             slot.result = Some(Err(e));
             slot.ended_frames = None;

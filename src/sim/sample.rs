@@ -3,7 +3,7 @@
 
 /// The car's state after a control step, as telemetry records it (SI units; the unit is in each
 /// name).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct Sample {
     pub time_s: f64,
     /// 1-based lap being driven.

@@ -776,7 +776,9 @@ fn bumps_report(
 
 // ---------------------------------------------------------------- QSS and lap
 
-fn qss_paths(track: &Track, car: &CarSpec) -> (TrackPath, TrackPath) {
+/// The two paths of the QSS study: the centreline and the minimum-curvature line (kept a body
+/// half-width plus 0.3 m inside the edges).
+pub fn qss_paths(track: &Track, car: &CarSpec) -> (TrackPath, TrackPath) {
     let margin = 0.5 * car.body.size_m[1] + 0.3;
     (path::centreline(track, 2.5), path::min_curvature_line(track, 5.0, margin, 20_000))
 }
