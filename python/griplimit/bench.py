@@ -71,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
         rust = rust_row(a.griplimit, a.config, a.instances, threads, a.steps)
         py = python_row(a.config, a.instances, threads, a.steps)
         ratios.append(py / rust)
-        print(f"{r + 1:>5} {rust:>13.0} {py:>15.0} {py / rust:>12.3}", flush=True)
+        print(f"{r + 1:>5} {rust:>13.0f} {py:>15.0f} {py / rust:>12.3}", flush=True)
     print(f"median python/rust: {statistics.median(ratios):.3f} "
           f"(range {min(ratios):.3f} to {max(ratios):.3f})")
     return 0

@@ -46,8 +46,12 @@ def plot(rows: list[dict[str, Any]], key: str, path: str) -> None:
     ax.plot(xs, [r["summary"]["qss_centreline_s"] for r in rows], "o-", label="QSS, centreline")
     ax.plot(xs, [r["summary"]["qss_line_s"] for r in rows], "o-", label="QSS, min-curvature line")
     for d in rows[0]["summary"]["drivers"]:
-        ax.plot(xs, [r["summary"]["drivers"][d]["lap_time_s"] for r in rows], "s-",
-                label=f"{d} driver, flying lap")
+        laps = [r["summary"]["drivers"][d] for r in rows]
+        line, = ax.plot(xs, [lap["lap_time_s"] for lap in laps], "s-", label=f"{d} driver, flying lap")
+        dirty = [(x, lap["lap_time_s"]) for x, lap in zip(xs, laps) if not lap["clean"]]
+        if dirty:
+            ax.plot(*zip(*dirty), "s", ms=11, mfc="white", mec=line.get_color(),
+                    label=f"{d} driver: not clean (|track_pos| > 1 or damage)")
     s = rows[0]["summary"]
     ax.set(xlabel=key, ylabel="lap time (s)", title=f"{s['car']} on {s['track']}: lap time against {key}")
     ax.grid(alpha=0.3)
