@@ -129,6 +129,8 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
         "steps_per_s",
         "learning_rate",
         "test_distance_m",
+        "test_full_throttle_share",
+        "test_at_limit_share",
         "grad_steps",
         "ends_off_track",
     ] {
@@ -144,6 +146,13 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
             + row.ends_low_progress
             + row.ends_truncated;
         assert_eq!(ends, row.episodes, "episodes vs their ends: {row:?}");
+        // each test episode's driving measures are shares of its time, and a test ran every 64 steps
+        for share in
+            [row.test_full_throttle_share.0, row.test_at_limit_share.0, row.test_braking_share.0]
+        {
+            assert!((0.0..=1.0).contains(&share), "{row:?}");
+        }
+        assert!(row.test_peak_lateral_mps2.0 >= 0.0 && row.test_peak_braking_of_bound.0 >= 0.0);
     }
     let state: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/state.json")).unwrap())
@@ -194,7 +203,9 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("episode 0: distance"));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("episode 0: distance"), "{text}");
+    assert!(text.contains("full throttle") && text.contains("of the friction ellipse"), "{text}");
 
     // the same seed and config give the same training: two uninterrupted runs agree bit for bit,
     // and agree with the interrupted one up to the interruption (after it, the episodes that were in

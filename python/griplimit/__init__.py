@@ -29,7 +29,7 @@ __all__ = ["GriplimitEnv", "GriplimitVectorEnv", "build_shared", "ENV_IDS", "bun
 ENV_IDS = {
     "griplimit/Brondehach-v0": {"track": "brondehach"},
     "griplimit/Oval-v0": {"track": "oval"},
-    "griplimit/Track-v0": {},
+    "griplimit/Track-v0": {"require_track": True},
 }
 
 for _id, _kwargs in ENV_IDS.items():

@@ -111,6 +111,13 @@ def build_shared(
     )
 
 
+def _checked(kwargs: dict[str, Any]) -> dict[str, Any]:
+    """`griplimit/Track-v0` names its track (or a run file that does)."""
+    if kwargs.pop("require_track", False) and kwargs.get("track") is None and kwargs.get("run_file") is None:
+        raise ValueError("griplimit/Track-v0: give track='tracks/NAME.toml' (or a bundled name) or run_file=...")
+    return kwargs
+
+
 def _observation_space(shared: _griplimit.Shared) -> spaces.Box:
     low, high = shared.observation_bounds
     dtype = np.dtype(shared.observation_dtype)
@@ -140,7 +147,7 @@ class GriplimitEnv(gymnasium.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r}: expected None or 'rgb_array'")
         self.render_mode = render_mode
-        self.shared = build_shared(**kwargs)
+        self.shared = build_shared(**_checked(kwargs))
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self.shared.control_dt_s))
         self.observation_space = _observation_space(self.shared)
         self.action_space = ACTION_SPACE
@@ -217,7 +224,7 @@ class GriplimitVectorEnv(VectorEnv):
         if kwargs.pop("render_mode", None) is not None:
             raise ValueError("render_mode: the vector environment does not render; use GriplimitEnv")
         kwargs.pop("max_episode_steps", None)
-        self.shared = build_shared(**kwargs)
+        self.shared = build_shared(**_checked(kwargs))
         n = self.shared.instances if num_envs is None else num_envs
         if not isinstance(n, int) or n < 1:
             raise ValueError(f"num_envs={num_envs!r}: expected an integer >= 1")

@@ -84,6 +84,8 @@ def test_off_track_terminates_with_its_reason():
 def test_bad_arguments_raise_with_the_rust_message(tmp_path):
     with pytest.raises(ValueError, match="no such file"):
         gymnasium.make("griplimit/Track-v0", track="tracks/nowhere.toml")
+    with pytest.raises(ValueError, match="Track-v0: give track="):
+        gymnasium.make("griplimit/Track-v0")
     with pytest.raises(ValueError, match="observation"):
         gymnasium.make("griplimit/Oval-v0", observation="lidar")
     with pytest.raises(ValueError, match="unknown field `max_stepz`"):

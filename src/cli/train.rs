@@ -74,7 +74,7 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     let shared = run.shared()?;
     let dir = run_dir.join("eval");
     for k in 0..a.episodes {
-        let ep = test_episode(
+        let test = test_episode(
             learner.as_mut(),
             shared.clone(),
             run.ppo.test_max_steps,
@@ -82,12 +82,25 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             k as u64,
             run.ppo.seed + k as u64,
         )?;
+        let (ep, m) = (&test.summary, &test.metrics);
         println!(
             "episode {k}: distance {:.1} m, {}, {} steps, termination {}",
             ep.distance_m,
             ep.lap_time_s.map(|t| format!("lap time {t:.2} s")).unwrap_or_else(|| "no lap".into()),
             ep.steps,
             ep.end_name()
+        );
+        println!(
+            "  full throttle {:.0} %, braking {:.0} % (peak {:.1} m/s², {:.2} of the tire's bound; mean {:.1}), at >= 80 % of the friction ellipse {:.0} %, peak lateral {:.1} m/s², a wheel locked {:.2} s, spinning {:.2} s",
+            100.0 * m.full_throttle_share,
+            100.0 * m.braking_share,
+            m.peak_braking_mps2,
+            m.peak_braking_of_bound,
+            m.mean_braking_mps2,
+            100.0 * m.at_limit_share,
+            m.peak_lateral_mps2,
+            m.wheel_lock_s,
+            m.wheel_spin_s
         );
     }
     println!("telemetry in {}", dir.display());

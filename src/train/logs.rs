@@ -51,6 +51,14 @@ pub struct ProgressRow {
     pub explained_variance: CsvF64,
     pub test_distance_m: CsvF64,
     pub test_lap_time_s: CsvF64,
+    /// The latest test episode's driving measures (telemetry/metrics.rs): shares of its time at
+    /// full throttle and braking, its peak braking over the tire-implied bound, its share at
+    /// ≥ 80 % of the friction ellipse, its peak lateral acceleration (m/s²).
+    pub test_full_throttle_share: CsvF64,
+    pub test_braking_share: CsvF64,
+    pub test_peak_braking_of_bound: CsvF64,
+    pub test_at_limit_share: CsvF64,
+    pub test_peak_lateral_mps2: CsvF64,
     pub env_s: CsvF64,
     pub policy_s: CsvF64,
     pub learn_s: CsvF64,
@@ -95,6 +103,11 @@ impl ProgressRow {
             ("losses/explained_variance", self.explained_variance.0),
             ("test/distance_m", self.test_distance_m.0),
             ("test/lap_time_s", self.test_lap_time_s.0),
+            ("test/full_throttle_share", self.test_full_throttle_share.0),
+            ("test/braking_share", self.test_braking_share.0),
+            ("test/peak_braking_of_bound", self.test_peak_braking_of_bound.0),
+            ("test/at_limit_share", self.test_at_limit_share.0),
+            ("test/peak_lateral_mps2", self.test_peak_lateral_mps2.0),
             ("episodes/ends_finished", self.ends_finished as f64),
             ("episodes/ends_off_track", self.ends_off_track as f64),
             ("episodes/ends_turned_back", self.ends_turned_back as f64),

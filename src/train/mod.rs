@@ -10,7 +10,7 @@ pub mod trainer;
 
 pub use checkpoint::TrainState;
 pub use run_file::RunFile;
-pub use trainer::{test_episode, train, train_with_budget};
+pub use trainer::{TestEpisode, test_episode, train, train_with_budget};
 
 use crate::env::{Observation, ObservationKind, STATE_LEN};
 use crate::ppo::buffer::pixel_to_f32;

@@ -12,7 +12,7 @@ use crate::ppo::gae::gae;
 use crate::ppo::update::{explained_variance, optimise};
 use crate::ppo::{Learner, Phase, PpoConfig, UpdateStats};
 use crate::progress::Progress;
-use crate::telemetry::CsvF64;
+use crate::telemetry::{CsvF64, DrivingMetrics, driving_metrics};
 use anyhow::{Context, Result};
 use chacha20::ChaCha8Rng;
 use rand::SeedableRng;
@@ -20,6 +20,13 @@ use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+
+/// A test episode: its summary and the driving measures of its control steps (the whole lap when
+/// it finished one).
+pub struct TestEpisode {
+    pub summary: EpisodeSummary,
+    pub metrics: DrivingMetrics,
+}
 
 /// Runs a test episode with the mean action; records it to `dir/test_<step>.{csv,json}`.
 pub fn test_episode(
@@ -29,17 +36,19 @@ pub fn test_episode(
     dir: &Path,
     step: u64,
     seed: u64,
-) -> Result<EpisodeSummary> {
-    let mut env = Env::new(shared, seed)?;
+) -> Result<TestEpisode> {
+    let mut env = Env::new(shared.clone(), seed)?;
     env.core.record_to(Some(dir.to_path_buf()));
     let (mut obs, _) = env.reset(Some(seed))?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut buf = Vec::new();
+    let mut samples = Vec::new();
     for _ in 0..max_steps {
         buf.clear();
         obs_to_f32(&obs, &mut buf);
         let a = learner.act(&buf, 1, &mut rng, true).actions[0];
         let r = env.step([a[0] as f64, a[1] as f64])?;
+        samples.push(r.info.sample);
         if let Some(ep) = r.info.episode {
             let from = dir.join("episode_00000");
             for ext in ["csv", "json"] {
@@ -48,7 +57,9 @@ pub fn test_episode(
                     dir.join(format!("test_{step:010}.{ext}")),
                 )?;
             }
-            return Ok(ep);
+            let road = shared.track.spec.surfaces.road.friction;
+            let metrics = driving_metrics(&samples, &shared.car, road, shared.sim.gravity_mps2);
+            return Ok(TestEpisode { summary: ep, metrics });
         }
         obs = r.observation;
     }
@@ -257,7 +268,7 @@ pub fn train_with_budget(
     let t_start = Instant::now();
     let wall0 = state.wall_s;
     let mut buf = RolloutBuffer::new(matches!(obs[0], Observation::Pixels(_)), batch, obs_dim);
-    let mut last_test: Option<EpisodeSummary> = None;
+    let mut last_test: Option<TestEpisode> = None;
 
     let start_step = state.global_step;
     while state.update < num_updates
@@ -298,7 +309,7 @@ pub fn train_with_budget(
         let t_test = Instant::now();
         if state.global_step >= state.next_test_step {
             learner.set_phase(Phase::Rollout);
-            let ep = test_episode(
+            let test = test_episode(
                 learner,
                 shared.clone(),
                 cfg.test_max_steps,
@@ -306,6 +317,7 @@ pub fn train_with_budget(
                 state.global_step,
                 cfg.seed,
             )?;
+            let ep = &test.summary;
             state.best_test_distance_m = state.best_test_distance_m.max(ep.distance_m);
             if ep.lap_time_s.is_some() && state.first_lap_step.is_none() {
                 state.first_lap_step = Some(state.global_step);
@@ -322,7 +334,7 @@ pub fn train_with_budget(
                     &out.join("test_lap.png"),
                 )?;
             }
-            last_test = Some(ep);
+            last_test = Some(test);
             while state.next_test_step <= state.global_step {
                 state.next_test_step += cfg.test_every_steps;
             }
@@ -335,6 +347,8 @@ pub fn train_with_budget(
         let m = |f: fn(&UpdateStats) -> f64| {
             CsvF64(stats.iter().map(f).sum::<f64>() / stats.len().max(1) as f64)
         };
+        let test_value =
+            |f: fn(&TestEpisode) -> f64| CsvF64(last_test.as_ref().map(f).unwrap_or(f64::NAN));
         let row = ProgressRow {
             update: state.update,
             global_step: state.global_step,
@@ -351,10 +365,13 @@ pub fn train_with_budget(
             approx_kl: m(|s| s.approx_kl),
             clip_frac: m(|s| s.clip_frac),
             explained_variance: CsvF64(explained_variance(&ret, &buf.values)),
-            test_distance_m: CsvF64(last_test.as_ref().map(|t| t.distance_m).unwrap_or(f64::NAN)),
-            test_lap_time_s: CsvF64(
-                last_test.as_ref().and_then(|t| t.lap_time_s).unwrap_or(f64::NAN),
-            ),
+            test_distance_m: test_value(|t| t.summary.distance_m),
+            test_lap_time_s: test_value(|t| t.summary.lap_time_s.unwrap_or(f64::NAN)),
+            test_full_throttle_share: test_value(|t| t.metrics.full_throttle_share),
+            test_braking_share: test_value(|t| t.metrics.braking_share),
+            test_peak_braking_of_bound: test_value(|t| t.metrics.peak_braking_of_bound),
+            test_at_limit_share: test_value(|t| t.metrics.at_limit_share),
+            test_peak_lateral_mps2: test_value(|t| t.metrics.peak_lateral_mps2),
             env_s: CsvF64(roll.env_s),
             policy_s: CsvF64(roll.policy_s),
             learn_s: CsvF64(learn_s),
