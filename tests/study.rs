@@ -231,3 +231,53 @@ fn study_command_writes_csv_png_and_summary() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn lap_study_on_the_oval_laps_clean_and_its_corner_losses_add_up_to_the_lap() {
+    let dir = std::env::temp_dir().join(format!("griplimit-lap-{}", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_griplimit"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["study", "lap", "--track", "tracks/oval.toml", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    // "| racing driver, second (flying) lap | 17.45 s (... clean) |"
+    let lap = |driver: &str| -> (f64, bool) {
+        let line = summary
+            .lines()
+            .find(|l| l.starts_with(&format!("| {driver} driver, second (flying) lap |")))
+            .unwrap_or_else(|| panic!("no {driver} lap in\n{summary}"));
+        let cell = line.split('|').nth(2).unwrap().trim();
+        let t: f64 = cell.split(' ').next().unwrap().parse().unwrap();
+        (t, cell.contains("; clean)"))
+    };
+    let mut rd = csv::Reader::from_path(dir.join("corner_losses.csv")).unwrap();
+    let rows: Vec<(String, String, f64, f64, f64)> = rd
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            let f = |i: usize| r[i].parse::<f64>().unwrap();
+            (r[0].to_string(), r[1].to_string(), f(4), f(5), f(6))
+        })
+        .collect();
+    assert_eq!(rows.len(), 4, "two corners for each of two drivers: {rows:?}");
+    let sum = |d: &str, i: usize| -> f64 {
+        rows.iter().filter(|r| r.0 == d).map(|r| [r.2, r.3, r.4][i]).sum()
+    };
+    for d in ["baseline", "racing"] {
+        let (t, _) = lap(d);
+        assert!(
+            (sum(d, 0) - t).abs() < 0.1,
+            "{d}: sectors {} s against the lap's {t} s",
+            sum(d, 0)
+        );
+        assert!((sum(d, 2) - (sum(d, 0) - sum(d, 1))).abs() < 1e-9);
+        assert!(sum(d, 2) > 0.0, "{d} is slower than the QSS limit");
+    }
+    assert!((sum("baseline", 1) - sum("racing", 1)).abs() < 1e-9, "one reference");
+    assert!(sum("racing", 2) < sum("baseline", 2), "the racing driver loses less");
+    assert!(lap("racing").1 && lap("baseline").1, "both laps of the oval are clean");
+    std::fs::remove_dir_all(&dir).ok();
+}

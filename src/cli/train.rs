@@ -3,7 +3,10 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use griplimit::ppo::BackendKind;
+use griplimit::study::manoeuvres::qss_paths;
+use griplimit::telemetry::corner_losses;
 use griplimit::train::{RunFile, make_learner, test_episode, train_with_budget};
+use griplimit::vehicle::qss::{self, Envelope};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -73,6 +76,15 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     learner.load(&a.checkpoint)?;
     let shared = run.shared()?;
     let dir = run_dir.join("eval");
+    // the reference of the time lost per corner: the QSS lap on the minimum-curvature line
+    let envelope = Envelope {
+        car: &shared.car,
+        road_friction: shared.track.spec.surfaces.road.friction,
+        g: shared.sim.gravity_mps2,
+    };
+    let (_, line) = qss_paths(&shared.track, &shared.car);
+    let qss_lap = qss::solve(&line, &envelope, qss::top_speed(&envelope));
+    let reference = qss::lap_trace(&line, &qss_lap, shared.track.length_m);
     for k in 0..a.episodes {
         let test = test_episode(
             learner.as_mut(),
@@ -102,6 +114,16 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             m.wheel_lock_s,
             m.wheel_spin_s
         );
+        if ep.lap_time_s.is_some() {
+            let losses = corner_losses(&test.samples, &shared.track, &reference);
+            let cells: Vec<String> =
+                losses.iter().map(|c| format!("{} {:+.2} s", c.corner, c.loss_s)).collect();
+            println!(
+                "  time lost per corner against the QSS lap on the line ({:.2} s, flying; this lap starts standing): {}",
+                qss_lap.lap_time_s,
+                cells.join(", ")
+            );
+        }
     }
     println!("telemetry in {}", dir.display());
     Ok(())

@@ -1,15 +1,15 @@
 //! The driven studies: skidpad, braking, acceleration, step steer, bumps, QSS and the lap.
 
 use super::rows::{
-    AccelerationRow, BrakingRow, BumpsRow, QssCentrelineRow, QssRacingLineRow, SkidpadRow,
-    StepSteerRow,
+    AccelerationRow, BrakingRow, BumpsRow, CornerLossRow, QssCentrelineRow, QssRacingLineRow,
+    SkidpadRow, StepSteerRow,
 };
 use super::{Report, StudyKind, fit_line};
 use crate::driver::{BaselineConfig, BaselineDriver, DriveLimits, DriverKind, drive, pure_pursuit};
 use crate::plot::{Panel, Series, save};
 use crate::sim::{Sample, Sim, SimConfig, StartState};
 use crate::telemetry::CsvF64 as F;
-use crate::telemetry::driving_metrics;
+use crate::telemetry::{CornerLoss, corner_losses, driving_metrics};
 use crate::track::path;
 use crate::track::{Track, TrackPath};
 use crate::vehicle::qss::{self, Envelope};
@@ -936,6 +936,49 @@ fn qss_report(
             ],
             &rows,
         );
+        // time lost per corner against the QSS lap on the line
+        let reference = qss::lap_trace(&rl, &b, track.length_m);
+        let losses: Vec<Vec<CornerLoss>> =
+            laps.iter().map(|l| corner_losses(&l.trace, &track, &reference)).collect();
+        let csv: Vec<CornerLossRow> = laps
+            .iter()
+            .zip(&losses)
+            .flat_map(|(l, ls)| {
+                ls.iter().map(|c| CornerLossRow {
+                    driver: l.driver.name(),
+                    corner: c.corner.clone(),
+                    start_m: F(c.start_m),
+                    end_m: F(c.end_m),
+                    time_s: F(c.time_s),
+                    qss_s: F(c.reference_s),
+                    loss_s: F(c.loss_s),
+                })
+            })
+            .collect();
+        rep.csv("corner_losses.csv", &csv)?;
+        let mut header = vec!["corner (sector from mid-straight to mid-straight)", "QSS line"];
+        header.extend(laps.iter().map(|l| l.driver.name()));
+        let mut rows: Vec<Vec<String>> = (0..losses[0].len())
+            .map(|k| {
+                let c = &losses[0][k];
+                let mut row = vec![
+                    format!("{} ({:.0}–{:.0} m)", c.corner, c.start_m, c.end_m),
+                    format!("{:.2} s", c.reference_s),
+                ];
+                row.extend(losses.iter().map(|ls| format!("{:+.2} s", ls[k].loss_s)));
+                row
+            })
+            .collect();
+        let mut total = vec!["whole lap".to_string(), format!("{:.2} s", b.lap_time_s)];
+        total.extend(
+            losses.iter().map(|ls| format!("{:+.2} s", ls.iter().map(|c| c.loss_s).sum::<f64>())),
+        );
+        rows.push(total);
+        rep.line("");
+        rep.line("Time lost per corner against the QSS lap on the minimum-curvature line (each sector runs from the middle of the straight before the corner to the middle of the one after it, so it holds the braking zone and the exit):");
+        rep.line("");
+        let header: Vec<&str> = header.iter().map(|h| h.as_ref()).collect();
+        rep.table(&header, &rows);
     }
     Ok(rep.finish()?)
 }

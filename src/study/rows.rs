@@ -108,3 +108,16 @@ pub struct QssRacingLineRow {
     pub v_mps: CsvF64,
     pub v_corner_mps: CsvF64,
 }
+
+/// `corner_losses.csv`: each driver's flying lap against the QSS lap on the minimum-curvature line,
+/// per corner sector (lap distances in m).
+#[derive(Serialize)]
+pub struct CornerLossRow {
+    pub driver: &'static str,
+    pub corner: String,
+    pub start_m: CsvF64,
+    pub end_m: CsvF64,
+    pub time_s: CsvF64,
+    pub qss_s: CsvF64,
+    pub loss_s: CsvF64,
+}

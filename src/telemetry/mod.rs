@@ -2,9 +2,12 @@
 //! the reward), its reader, and the episode recorder that writes it with a JSON summary.
 //!
 //! Files are written to a temporary file and renamed on finish, so a telemetry file on disk is
-//! always complete. [`metrics`]: how a lap was driven against the car's limits.
+//! always complete. [`metrics`]: how a lap was driven against the car's limits; [`corners`]: the
+//! time it lost per corner against a reference lap.
 
+pub mod corners;
 pub mod metrics;
+pub use corners::{CornerLoss, corner_losses, corner_sectors};
 pub use metrics::{DrivingMetrics, driving_metrics};
 
 use crate::config::ConfigError;

@@ -12,6 +12,7 @@ use crate::ppo::gae::gae;
 use crate::ppo::update::{explained_variance, optimise};
 use crate::ppo::{Learner, Phase, PpoConfig, UpdateStats};
 use crate::progress::Progress;
+use crate::sim::Sample;
 use crate::telemetry::{CsvF64, DrivingMetrics, driving_metrics};
 use anyhow::{Context, Result};
 use chacha20::ChaCha8Rng;
@@ -26,6 +27,8 @@ use std::time::Instant;
 pub struct TestEpisode {
     pub summary: EpisodeSummary,
     pub metrics: DrivingMetrics,
+    /// Every control step of the episode.
+    pub samples: Vec<Sample>,
 }
 
 /// Runs a test episode with the mean action; records it to `dir/test_<step>.{csv,json}`.
@@ -59,7 +62,7 @@ pub fn test_episode(
             }
             let road = shared.track.spec.surfaces.road.friction;
             let metrics = driving_metrics(&samples, &shared.car, road, shared.sim.gravity_mps2);
-            return Ok(TestEpisode { summary: ep, metrics });
+            return Ok(TestEpisode { summary: ep, metrics, samples });
         }
         obs = r.observation;
     }

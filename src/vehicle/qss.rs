@@ -136,6 +136,22 @@ pub fn solve(path: &TrackPath, env: &Envelope, v_cap: f64) -> QssResult {
     QssResult { v_mps: v, v_corner_mps: vc, lap_time_s: lap }
 }
 
+/// The QSS lap as (lap distance of the track, time) pairs from the path's first point (time 0) to
+/// a full lap (the pair `(track length, lap time)`), for time comparisons against a driven lap.
+pub fn lap_trace(path: &TrackPath, result: &QssResult, track_length_m: f64) -> Vec<(f64, f64)> {
+    let n = path.s_m.len();
+    let mut out = Vec::with_capacity(n + 1);
+    let mut t = 0.0;
+    for i in 0..n {
+        out.push((path.track_s_m[i], t));
+        let ds =
+            if i + 1 < n { path.s_m[i + 1] - path.s_m[i] } else { path.length_m - path.s_m[i] };
+        t += ds / (0.5 * (result.v_mps[i] + result.v_mps[(i + 1) % n])).max(0.1);
+    }
+    out.push((track_length_m, t));
+    out
+}
+
 /// The speed at which drive force equals resistance on the flat (top speed), m/s.
 pub fn top_speed(env: &Envelope) -> f64 {
     let mut v = 1.0;

@@ -1,0 +1,213 @@
+//! Time lost per corner: a lap cut into one sector per corner (from the middle of the straight
+//! before it to the middle of the straight after it, so each sector holds the braking zone, the
+//! corner and its exit), and the lap's time in each sector against a reference lap's (the QSS
+//! speed profile). The sectors tile the lap, so the losses add up to the whole lap's.
+
+use crate::sim::Sample;
+use crate::track::{SegmentKind, Track};
+use serde::Serialize;
+
+/// One corner's sector of the lap, lap distances in m (`start_m > end_m` when it spans the start
+/// line).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sector {
+    /// The names of the corner's curve segments (`first` or `first–last`).
+    pub name: String,
+    pub start_m: f64,
+    pub end_m: f64,
+}
+
+/// The time of a lap in one sector against the reference's.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CornerLoss {
+    pub corner: String,
+    pub start_m: f64,
+    pub end_m: f64,
+    pub time_s: f64,
+    pub reference_s: f64,
+    /// `time_s − reference_s`: positive where the lap is slower.
+    pub loss_s: f64,
+}
+
+/// The track's corners (runs of consecutive curve segments) and their sectors, which run between
+/// the middles of the straights (runs of consecutive straight segments) around them; a track
+/// without a straight is one sector.
+pub fn corner_sectors(track: &Track) -> Vec<Sector> {
+    // runs of segments of one kind (straight or curve), starting at a straight
+    let segs = &track.segments;
+    let straight = |k: usize| segs[k].kind == SegmentKind::Straight;
+    let n = segs.len();
+    let Some(s0) = (0..n).find(|&k| straight(k) && !straight((k + n - 1) % n)) else {
+        return vec![Sector { name: "lap".into(), start_m: 0.0, end_m: track.length_m }];
+    };
+    // (straight, start along the walk from s0, length, names)
+    let mut runs: Vec<(bool, f64, f64, Vec<&str>)> = Vec::new();
+    let mut along = 0.0;
+    for j in 0..n {
+        let k = (s0 + j) % n;
+        match runs.last_mut() {
+            Some(r) if r.0 == straight(k) => {
+                r.2 += segs[k].length_m;
+                r.3.push(&segs[k].name);
+            }
+            _ => runs.push((straight(k), along, segs[k].length_m, vec![&segs[k].name])),
+        }
+        along += segs[k].length_m;
+    }
+    let base = segs[s0].s_start_m;
+    let at = |x: f64| (base + x).rem_euclid(track.length_m);
+    // the straights' middles, the first one again after the last
+    let mids: Vec<f64> = runs.iter().filter(|r| r.0).map(|r| r.1 + 0.5 * r.2).collect();
+    let corners: Vec<&(bool, f64, f64, Vec<&str>)> = runs.iter().filter(|r| !r.0).collect();
+    corners
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let name = match c.3.as_slice() {
+                [one] => one.to_string(),
+                [a, .., b] => format!("{a}–{b}"),
+                [] => unreachable!("a run has a segment"),
+            };
+            let end = mids.get(i + 1).copied().unwrap_or(mids[0] + along);
+            Sector { name, start_m: at(mids[i]), end_m: at(end) }
+        })
+        .collect()
+}
+
+/// Time at lap distance `x` (m) on a lap given as (lap distance, time) pairs in driving order:
+/// linear between the first pair at or beyond `x` and the one before it.
+fn time_at(trace: &[(f64, f64)], x: f64) -> f64 {
+    let i = trace.partition_point(|p| p.0 < x);
+    if i == 0 {
+        return trace[0].1;
+    }
+    if i >= trace.len() {
+        return trace[trace.len() - 1].1;
+    }
+    let (a, b) = (trace[i - 1], trace[i]);
+    if b.0 > a.0 { a.1 + (x - a.0) / (b.0 - a.0) * (b.1 - a.1) } else { b.1 }
+}
+
+/// Time in a sector of a lap given as (lap distance, time) pairs from 0 to `length_m`.
+fn sector_time(trace: &[(f64, f64)], s: &Sector, length_m: f64) -> f64 {
+    if s.start_m <= s.end_m {
+        time_at(trace, s.end_m) - time_at(trace, s.start_m)
+    } else {
+        // across the start line: the end of the lap, then its beginning
+        time_at(trace, length_m) - time_at(trace, s.start_m) + time_at(trace, s.end_m)
+            - time_at(trace, 0.0)
+    }
+}
+
+/// The losses per corner of one lap (`samples`: its control steps, lap distance rising from the
+/// start line to the lap's end) against `reference` ((lap distance, time) pairs of the reference
+/// lap from 0 to `length_m`, the time at `length_m` its lap time).
+pub fn corner_losses(
+    samples: &[Sample],
+    track: &Track,
+    reference: &[(f64, f64)],
+) -> Vec<CornerLoss> {
+    if samples.len() < 2 || reference.len() < 2 {
+        return Vec::new();
+    }
+    // the lap runs 0 … length: the times it crossed the line, from its first and last samples at
+    // their speeds
+    let (first, last) = (&samples[0], &samples[samples.len() - 1]);
+    let t0 = first.time_s - first.s_m / first.speed_mps.max(1.0);
+    let t_end = last.time_s + (track.length_m - last.s_m).max(0.0) / last.speed_mps.max(1.0);
+    let mut lap: Vec<(f64, f64)> = Vec::with_capacity(samples.len() + 2);
+    lap.push((0.0, 0.0));
+    let mut far = 0.0_f64;
+    for s in samples {
+        // keep the distance monotone (a car that rolls back a little re-crosses nothing)
+        if s.s_m > far && s.s_m < track.length_m {
+            far = s.s_m;
+            lap.push((s.s_m, s.time_s - t0));
+        }
+    }
+    lap.push((track.length_m, t_end - t0));
+    corner_sectors(track)
+        .into_iter()
+        .map(|s| {
+            let time_s = sector_time(&lap, &s, track.length_m);
+            let reference_s = sector_time(reference, &s, track.length_m);
+            CornerLoss {
+                corner: s.name,
+                start_m: s.start_m,
+                end_m: s.end_m,
+                time_s,
+                reference_s,
+                loss_s: time_s - reference_s,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn oval() -> Track {
+        Track::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tracks/oval.toml"))).unwrap()
+    }
+
+    #[test]
+    fn sectors_run_from_mid_straight_to_mid_straight_and_tile_the_lap() {
+        let t = oval();
+        let s = corner_sectors(&t);
+        assert_eq!(s.len(), 2, "{s:?}");
+        assert_eq!(s[0].name, "turn1");
+        // the main straight (150 m) starts at 0: its middle at 75 m; the back straight's at 75 m
+        // past the end of the first turn
+        assert!((s[0].start_m - 75.0).abs() < 1e-9, "{s:?}");
+        assert!(
+            (s[0].end_m - s[1].start_m).abs() < 1e-9 && (s[1].end_m - s[0].start_m).abs() < 1e-9
+        );
+        let len = |x: &Sector| (x.end_m - x.start_m).rem_euclid(t.length_m);
+        assert!((len(&s[0]) + len(&s[1]) - t.length_m).abs() < 1e-6);
+    }
+
+    #[test]
+    fn sectors_tile_brondehach_whose_straights_come_in_runs() {
+        let t =
+            Track::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tracks/brondehach.toml")))
+                .unwrap();
+        let s = corner_sectors(&t);
+        assert!(s.len() > 10, "{s:?}");
+        let covered: f64 = s.iter().map(|x| (x.end_m - x.start_m).rem_euclid(t.length_m)).sum();
+        assert!((covered - t.length_m).abs() < 1e-6, "{covered} of {} m", t.length_m);
+        for w in s.windows(2) {
+            assert!((w[0].end_m - w[1].start_m).abs() < 1e-9, "{w:?}");
+        }
+    }
+
+    #[test]
+    fn losses_against_a_constant_speed_reference_are_the_hand_computed_ones() {
+        let t = oval();
+        // a lap at 20 m/s sampled every 0.05 s (its first sample 0.6 m past the line) against a
+        // reference at 25 m/s: each sector of length d loses d/20 - d/25 = d/100 s, and the
+        // losses add up to the lap's
+        let samples: Vec<Sample> = (0..)
+            .map(|k| k as f64 * 0.05)
+            .take_while(|&time_s| 20.0 * time_s < t.length_m)
+            .map(|time_s| Sample {
+                time_s: time_s + 0.03,
+                s_m: 20.0 * time_s + 0.6,
+                speed_mps: 20.0,
+                ..Default::default()
+            })
+            .collect();
+        let reference: Vec<(f64, f64)> =
+            (0..=100).map(|i| i as f64 * t.length_m / 100.0).map(|x| (x, x / 25.0)).collect();
+        let l = corner_losses(&samples, &t, &reference);
+        assert_eq!(l.len(), 2);
+        for c in &l {
+            let d = (c.end_m - c.start_m).rem_euclid(t.length_m);
+            assert!((c.loss_s - d / 100.0).abs() < 1e-6, "{c:?} (sector {d} m)");
+            assert!((c.reference_s - d / 25.0).abs() < 1e-6, "{c:?}");
+        }
+        let total: f64 = l.iter().map(|c| c.loss_s).sum();
+        assert!((total - (t.length_m / 20.0 - t.length_m / 25.0)).abs() < 1e-6);
+    }
+}
