@@ -16,7 +16,7 @@ $g drive --track tracks/brondehach.toml --car configs/cars/155-dtm.toml \
 $g drive --track tracks/brondehach.toml --car configs/cars/155-dtm.toml \
   --driver racing --laps 1 --telemetry runs/main/brondehach_racing.csv
 $g plot compare --telemetry runs/main/brondehach_baseline.csv --telemetry runs/main/brondehach_racing.csv \
-  --out runs/main/baseline_vs_racing.png
+  --name baseline --name racing --qss --track tracks/brondehach.toml --out runs/main/baseline_vs_racing.png
 $g render --track tracks/brondehach.toml --at 20 --at 600 --at 1200 --at 2000 --out runs/main/frames
 $g render --track tracks/brondehach.toml --episode runs/main/brondehach_baseline.csv --every 10 --out runs/main/frames
 $g plot episode --telemetry runs/main/brondehach_baseline.csv --track tracks/brondehach.toml --out runs/main/brondehach_baseline.png

@@ -236,6 +236,20 @@ fn plot_episode_and_compare_from_recorded_drives() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&cmp).unwrap();
     assert!(text.contains("Time difference to one lap") && text.contains("two laps − one lap"));
+    assert!(text.contains("g-g diagram") && !text.contains("QSS"));
+    // with the QSS lap of the oval's minimum-curvature line beside them
+    let out = bin()
+        .args(["plot", "compare", "--qss", "--track", "tracks/oval.toml", "--telemetry"])
+        .arg(&a)
+        .arg("--telemetry")
+        .arg(&b)
+        .arg("--out")
+        .arg(&cmp)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&cmp).unwrap();
+    assert!(text.contains("QSS, min-curvature line ("), "the reference lap is in the legend");
     // bad input: missing columns and an empty file name the problem
     let bad = dir.join("bad.csv");
     std::fs::write(&bad, "time_s,speed_mps\n0,1\n").unwrap();

@@ -1,12 +1,15 @@
 //! `griplimit plot episode | learning | compare`.
 
+use super::Files;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use griplimit::config::Validate;
-use griplimit::plot::laps;
+use griplimit::plot::laps::{self, ReferenceLap};
+use griplimit::study::manoeuvres::qss_paths;
 use griplimit::telemetry::read_csv;
 use griplimit::track::Track;
 use griplimit::vehicle::CarSpec;
+use griplimit::vehicle::qss::{self, Envelope};
 use std::path::PathBuf;
 
 #[derive(Subcommand)]
@@ -39,9 +42,44 @@ pub enum PlotKind {
         /// Names for the legend, in the same order (default: the file names).
         #[arg(long)]
         name: Vec<String>,
+        /// Also draw the QSS lap on the minimum-curvature line of --track with --car (its speed
+        /// profile and g-g points).
+        #[arg(long)]
+        qss: bool,
+        #[command(flatten)]
+        files: Files,
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+/// The QSS lap on the minimum-curvature line as a reference lap for `plot compare`.
+fn qss_reference(files: &Files) -> Result<ReferenceLap> {
+    let (track, car, sim) = files.load()?;
+    let env = Envelope {
+        car: &car,
+        road_friction: track.spec.surfaces.road.friction,
+        g: sim.gravity_mps2,
+    };
+    let (_, line) = qss_paths(&track, &car);
+    let lap = qss::solve(&line, &env, qss::top_speed(&env));
+    let n = line.s_m.len();
+    let g = sim.gravity_mps2;
+    let gg_g = (0..n)
+        .map(|i| {
+            let k = (i + 1) % n;
+            let ds = (line.s_m.get(k).copied().unwrap_or(line.length_m) - line.s_m[i])
+                .rem_euclid(line.length_m);
+            let (v, w) = (lap.v_mps[i], lap.v_mps[k]);
+            let ax = (w * w - v * v) / (2.0 * ds.max(1e-3));
+            (v * v * line.curvature_1pm[i] / g, ax / g)
+        })
+        .collect();
+    Ok(ReferenceLap {
+        name: format!("QSS, min-curvature line ({:.2} s)", lap.lap_time_s),
+        speed_kmh: (0..n).map(|i| (line.track_s_m[i], lap.v_mps[i] * 3.6)).collect(),
+        gg_g,
+    })
 }
 
 pub fn run(what: PlotKind) -> Result<()> {
@@ -58,7 +96,7 @@ pub fn run(what: PlotKind) -> Result<()> {
             laps::learning(&run, &out)?;
             out
         }
-        PlotKind::Compare { telemetry, name, out } => {
+        PlotKind::Compare { telemetry, name, qss, files, out } => {
             if telemetry.len() < 2 {
                 bail!(
                     "--telemetry: expected at least two files to compare, got {}",
@@ -79,7 +117,8 @@ pub fn run(what: PlotKind) -> Result<()> {
                 });
                 runs.push((n, read_csv(t)?));
             }
-            laps::compare(&runs, &out)
+            let reference = if qss { Some(qss_reference(&files)?) } else { None };
+            laps::compare(&runs, reference.as_ref(), &out)
                 .with_context(|| format!("cannot write {}", out.display()))?;
             out
         }

@@ -91,7 +91,21 @@ fn time_at(samples: &[Sample], x: f64) -> Option<f64> {
 }
 
 /// Two or more laps overlaid against distance, with the time difference to the first.
-pub fn compare(laps: &[(String, Vec<Sample>)], path: &Path) -> std::io::Result<()> {
+/// A reference lap drawn beside driven ones (the QSS speed profile): speed against lap distance
+/// (km/h) and its g-g points (lateral, longitudinal, g).
+pub struct ReferenceLap {
+    pub name: String,
+    pub speed_kmh: Vec<(f64, f64)>,
+    pub gg_g: Vec<(f64, f64)>,
+}
+
+/// Laps overlaid: speed, time difference to the first, throttle/brake, track position against
+/// distance, and the g-g diagram; with `reference`, its speed profile and g-g points too.
+pub fn compare(
+    laps: &[(String, Vec<Sample>)],
+    reference: Option<&ReferenceLap>,
+    path: &Path,
+) -> std::io::Result<()> {
     let mut speed = Panel::new("Speed", "distance (m)", "speed (km/h)");
     let mut pedals = Panel {
         y_range: Some((-1.1, 1.1)),
@@ -103,6 +117,9 @@ pub fn compare(laps: &[(String, Vec<Sample>)], path: &Path) -> std::io::Result<(
     };
     let mut delta =
         Panel::new(format!("Time difference to {}", laps[0].0), "distance (m)", "Δt (s, + slower)");
+    let mut gg =
+        Panel::new("g-g diagram", "lateral acceleration (g)", "longitudinal acceleration (g)");
+    gg.equal_aspect = true;
     let (name0, ref0) = (&laps[0].0, &laps[0].1);
     let end = laps
         .iter()
@@ -115,6 +132,11 @@ pub fn compare(laps: &[(String, Vec<Sample>)], path: &Path) -> std::io::Result<(
         speed.series.push(Series::line(name.clone(), c, xy(&|q| q.speed_mps * 3.6)));
         pedals.series.push(Series::line(name.clone(), c, xy(&|q| q.throttle - q.brake)));
         tp.series.push(Series::line(name.clone(), c, xy(&|q| q.track_pos)));
+        gg.series.push(Series::points(
+            name.clone(),
+            c,
+            s.iter().map(|q| (q.ay_mps2 / 9.81, q.ax_mps2 / 9.81)).collect(),
+        ));
         if c > 0 {
             let pts: Vec<(f64, f64)> = (0..(end / 2.0) as usize)
                 .filter_map(|k| {
@@ -125,7 +147,12 @@ pub fn compare(laps: &[(String, Vec<Sample>)], path: &Path) -> std::io::Result<(
             delta.series.push(Series::line(format!("{name} − {name0}"), c, pts));
         }
     }
-    save(path, 1600, 1200, 2, 2, &[speed, delta, pedals, tp])
+    if let Some(r) = reference {
+        let c = laps.len();
+        speed.series.push(Series::line(r.name.clone(), c, r.speed_kmh.clone()));
+        gg.series.push(Series::points(r.name.clone(), c, r.gg_g.clone()));
+    }
+    save(path, 1600, 1800, 3, 2, &[speed, delta, pedals, tp, gg])
 }
 
 /// Why a plot could not be drawn.
