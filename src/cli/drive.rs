@@ -60,20 +60,7 @@ pub fn run(a: DriveArgs) -> Result<()> {
         lap_samples.push(*s);
         if let Some(l) = lap {
             let m = driving_metrics(&lap_samples, &car, road, g);
-            progress.println(&format!(
-                "lap {} {:.3} s: full throttle {:.0} %, braking {:.0} % (peak {:.1} m/s², {:.2} of the tire's bound; mean {:.1}), at ≥ 80 % of the friction ellipse {:.0} %, peak lateral {:.1} m/s², a wheel locked {:.2} s, spinning {:.2} s",
-                l.lap,
-                l.lap_time_s,
-                100.0 * m.full_throttle_share,
-                100.0 * m.braking_share,
-                m.peak_braking_mps2,
-                m.peak_braking_of_bound,
-                m.mean_braking_mps2,
-                100.0 * m.at_limit_share,
-                m.peak_lateral_mps2,
-                m.wheel_lock_s,
-                m.wheel_spin_s
-            ));
+            progress.println(&format!("lap {} {:.3} s: {m}", l.lap, l.lap_time_s));
             lap_samples = vec![*s];
         }
     })?;

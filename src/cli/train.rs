@@ -102,18 +102,7 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             ep.steps,
             ep.end_name()
         );
-        println!(
-            "  full throttle {:.0} %, braking {:.0} % (peak {:.1} m/s², {:.2} of the tire's bound; mean {:.1}), at >= 80 % of the friction ellipse {:.0} %, peak lateral {:.1} m/s², a wheel locked {:.2} s, spinning {:.2} s",
-            100.0 * m.full_throttle_share,
-            100.0 * m.braking_share,
-            m.peak_braking_mps2,
-            m.peak_braking_of_bound,
-            m.mean_braking_mps2,
-            100.0 * m.at_limit_share,
-            m.peak_lateral_mps2,
-            m.wheel_lock_s,
-            m.wheel_spin_s
-        );
+        println!("  {m}");
         if ep.lap_time_s.is_some() {
             let losses = corner_losses(&test.samples, &shared.track, &reference);
             let cells: Vec<String> =

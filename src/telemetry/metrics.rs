@@ -46,6 +46,25 @@ pub struct DrivingMetrics {
     pub wheel_spin_s: f64,
 }
 
+/// One line: "full throttle 72 %, braking 19 % (peak …), at ≥ 80 % of the friction ellipse 17 %, …".
+impl std::fmt::Display for DrivingMetrics {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "full throttle {:.0} %, braking {:.0} % (peak {:.1} m/s², {:.2} of the tire's bound; mean {:.1}), at ≥ 80 % of the friction ellipse {:.0} %, peak lateral {:.1} m/s², a wheel locked {:.2} s, spinning {:.2} s",
+            100.0 * self.full_throttle_share,
+            100.0 * self.braking_share,
+            self.peak_braking_mps2,
+            self.peak_braking_of_bound,
+            self.mean_braking_mps2,
+            100.0 * self.at_limit_share,
+            self.peak_lateral_mps2,
+            self.wheel_lock_s,
+            self.wheel_spin_s
+        )
+    }
+}
+
 /// The measures of `samples` (consecutive control steps) for the car `car` on a road of friction
 /// `road_friction`; each sample stands for the time since the one before it.
 pub fn driving_metrics(
