@@ -35,16 +35,21 @@ pub fn observations<'py>(
     let per: usize = shape.iter().product();
     let mut dims = vec![n];
     dims.extend_from_slice(shape);
+    // the batch's buffer is sized once, for the kind the observations are
     let mut bytes: Vec<u8> = Vec::new();
     let mut reals: Vec<f32> = Vec::new();
     for o in obs {
         match o {
             Observation::Pixels(v) => {
-                bytes.reserve(n * per);
+                if bytes.capacity() == 0 {
+                    bytes.reserve_exact(n * per);
+                }
                 bytes.extend_from_slice(&v)
             }
             Observation::State(v) => {
-                reals.reserve(n * per);
+                if reals.capacity() == 0 {
+                    reals.reserve_exact(n * per);
+                }
                 reals.extend_from_slice(&v)
             }
         }

@@ -6,9 +6,8 @@ use crate::envs::overrides;
 use crate::spec::{load_car, load_sim, load_track};
 use clap::ValueEnum;
 use griplimit::driver::DriverKind;
-use griplimit::study::manoeuvres::{flying_lap, qss_paths};
+use griplimit::study::manoeuvres::{flying_lap, qss_laps};
 use griplimit::telemetry::driving_metrics;
-use griplimit::vehicle::qss::{self, Envelope};
 use pyo3::prelude::*;
 use serde_json::json;
 use std::sync::Arc;
@@ -39,11 +38,8 @@ pub fn study_lap<'py>(
     let summary = py
         .detach(|| -> anyhow::Result<serde_json::Value> {
             let road = track.spec.surfaces.road.friction;
-            let env = Envelope { car: &car, road_friction: road, g: sim.gravity_mps2 };
-            let vcap = qss::top_speed(&env);
-            let (cl, rl) = qss_paths(&track, &car);
-            let qss_cl = qss::solve(&cl, &env, vcap).lap_time_s;
-            let qss_rl = qss::solve(&rl, &env, vcap).lap_time_s;
+            let qss = qss_laps(&track, &car, sim.gravity_mps2);
+            let (qss_cl, qss_rl) = (qss.centreline_lap.lap_time_s, qss.line_lap.lap_time_s);
             let mut laps = serde_json::Map::new();
             for kind in kinds {
                 let lap = flying_lap(track.clone(), &car, &sim, kind)?;

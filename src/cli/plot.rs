@@ -5,11 +5,10 @@ use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use griplimit::config::Validate;
 use griplimit::plot::laps::{self, ReferenceLap};
-use griplimit::study::manoeuvres::qss_paths;
+use griplimit::study::manoeuvres::{QssLaps, qss_laps};
 use griplimit::telemetry::read_csv;
 use griplimit::track::Track;
 use griplimit::vehicle::CarSpec;
-use griplimit::vehicle::qss::{self, Envelope};
 use std::path::PathBuf;
 
 #[derive(Subcommand)]
@@ -56,22 +55,13 @@ pub enum PlotKind {
 /// The QSS lap on the minimum-curvature line as a reference lap for `plot compare`.
 fn qss_reference(files: &Files) -> Result<ReferenceLap> {
     let (track, car, sim) = files.load()?;
-    let env = Envelope {
-        car: &car,
-        road_friction: track.spec.surfaces.road.friction,
-        g: sim.gravity_mps2,
-    };
-    let (_, line) = qss_paths(&track, &car);
-    let lap = qss::solve(&line, &env, qss::top_speed(&env));
-    let n = line.s_m.len();
     let g = sim.gravity_mps2;
+    let QssLaps { line, line_lap: lap, .. } = qss_laps(&track, &car, g);
+    let n = line.s_m.len();
     let gg_g = (0..n)
         .map(|i| {
-            let k = (i + 1) % n;
-            let ds = (line.s_m.get(k).copied().unwrap_or(line.length_m) - line.s_m[i])
-                .rem_euclid(line.length_m);
-            let (v, w) = (lap.v_mps[i], lap.v_mps[k]);
-            let ax = (w * w - v * v) / (2.0 * ds.max(1e-3));
+            let (v, w) = (lap.v_mps[i], lap.v_mps[(i + 1) % n]);
+            let ax = (w * w - v * v) / (2.0 * line.step_m(i).max(1e-3));
             (v * v * line.curvature_1pm[i] / g, ax / g)
         })
         .collect();

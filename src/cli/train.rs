@@ -3,10 +3,9 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use griplimit::ppo::BackendKind;
-use griplimit::study::manoeuvres::qss_paths;
+use griplimit::study::manoeuvres::qss_laps;
 use griplimit::telemetry::corner_losses;
 use griplimit::train::{RunFile, make_learner, test_episode, train_with_budget};
-use griplimit::vehicle::qss::{self, Envelope};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -77,14 +76,8 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     let shared = run.shared()?;
     let dir = run_dir.join("eval");
     // the reference of the time lost per corner: the QSS lap on the minimum-curvature line
-    let envelope = Envelope {
-        car: &shared.car,
-        road_friction: shared.track.spec.surfaces.road.friction,
-        g: shared.sim.gravity_mps2,
-    };
-    let (_, line) = qss_paths(&shared.track, &shared.car);
-    let qss_lap = qss::solve(&line, &envelope, qss::top_speed(&envelope));
-    let reference = qss::lap_trace(&line, &qss_lap, shared.track.length_m);
+    let qss = qss_laps(&shared.track, &shared.car, shared.sim.gravity_mps2);
+    let reference = qss.line_trace(&shared.track);
     for k in 0..a.episodes {
         let test = test_episode(
             learner.as_mut(),
@@ -109,7 +102,7 @@ pub fn eval(a: EvalArgs) -> Result<()> {
                 losses.iter().map(|c| format!("{} {:+.2} s", c.corner, c.loss_s)).collect();
             println!(
                 "  time lost per corner against the QSS lap on the line ({:.2} s, flying; this lap starts standing): {}",
-                qss_lap.lap_time_s,
+                qss.line_lap.lap_time_s,
                 cells.join(", ")
             );
         }

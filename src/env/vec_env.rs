@@ -148,10 +148,6 @@ impl VecEnv {
         self.autoreset = mode;
     }
 
-    pub fn autoreset(&self) -> AutoReset {
-        self.autoreset
-    }
-
     pub fn is_empty(&self) -> bool {
         self.instances.is_empty()
     }

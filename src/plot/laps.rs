@@ -90,7 +90,6 @@ fn time_at(samples: &[Sample], x: f64) -> Option<f64> {
     Some(a.time_s + f * (b.time_s - a.time_s) - t0)
 }
 
-/// Two or more laps overlaid against distance, with the time difference to the first.
 /// A reference lap drawn beside driven ones (the QSS speed profile): speed against lap distance
 /// (km/h) and its g-g points (lateral, longitudinal, g).
 pub struct ReferenceLap {

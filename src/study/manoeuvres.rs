@@ -12,7 +12,7 @@ use crate::telemetry::CsvF64 as F;
 use crate::telemetry::{CornerLoss, corner_losses, driving_metrics};
 use crate::track::path;
 use crate::track::{Track, TrackPath};
-use crate::vehicle::qss::{self, Envelope};
+use crate::vehicle::qss::{self, Envelope, QssResult};
 use crate::vehicle::{CarSpec, Controls};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -776,11 +776,32 @@ fn bumps_report(
 
 // ---------------------------------------------------------------- QSS and lap
 
-/// The two paths of the QSS study: the centreline and the minimum-curvature line (kept a body
-/// half-width plus 0.3 m inside the edges).
-pub fn qss_paths(track: &Track, car: &CarSpec) -> (TrackPath, TrackPath) {
+/// The QSS study's two laps: on the centreline and on the minimum-curvature line (kept a body
+/// half-width plus 0.3 m inside the edges), each path with its speed profile.
+pub struct QssLaps {
+    pub centreline: TrackPath,
+    pub centreline_lap: QssResult,
+    pub line: TrackPath,
+    pub line_lap: QssResult,
+}
+
+impl QssLaps {
+    /// The line's QSS lap as (lap distance, time) pairs: the reference of the time lost per corner.
+    pub fn line_trace(&self, track: &Track) -> Vec<(f64, f64)> {
+        qss::lap_trace(&self.line, &self.line_lap, track.length_m)
+    }
+}
+
+/// Solves both QSS laps of `car` on `track` (gravity `g`, m/s²).
+pub fn qss_laps(track: &Track, car: &CarSpec, g: f64) -> QssLaps {
+    let env = Envelope { car, road_friction: track.spec.surfaces.road.friction, g };
+    let vcap = qss::top_speed(&env);
     let margin = 0.5 * car.body.size_m[1] + 0.3;
-    (path::centreline(track, 2.5), path::min_curvature_line(track, 5.0, margin, 20_000))
+    let centreline = path::centreline(track, 2.5);
+    let line = path::min_curvature_line(track, 5.0, margin, 20_000);
+    let centreline_lap = qss::solve(&centreline, &env, vcap);
+    let line_lap = qss::solve(&line, &env, vcap);
+    QssLaps { centreline, centreline_lap, line, line_lap }
 }
 
 fn qss_report(
@@ -793,9 +814,8 @@ fn qss_report(
     let env =
         Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
     let vcap = qss::top_speed(&env);
-    let (cl, rl) = qss_paths(&track, car);
-    let a = qss::solve(&cl, &env, vcap);
-    let b = qss::solve(&rl, &env, vcap);
+    let QssLaps { centreline: cl, centreline_lap: a, line: rl, line_lap: b } =
+        qss_laps(&track, car, sim_cfg.gravity_mps2);
     let title = if !laps.is_empty() {
         "Classical drivers' laps against the QSS limit"
     } else {

@@ -22,6 +22,16 @@ pub struct TrackPath {
     pub length_m: f64,
 }
 
+impl TrackPath {
+    /// Length of the step from point `i` to the next one (the last closes the loop), m.
+    pub fn step_m(&self, i: usize) -> f64 {
+        match self.s_m.get(i + 1) {
+            Some(next) => next - self.s_m[i],
+            None => self.length_m - self.s_m[i],
+        }
+    }
+}
+
 fn build_path(track: &Track, n: usize, offsets: &[f64]) -> TrackPath {
     let ds = track.length_m / n as f64;
     let xy: Vec<[f64; 2]> = (0..n)

@@ -96,9 +96,7 @@ impl Envelope<'_> {
 pub fn solve(path: &TrackPath, env: &Envelope, v_cap: f64) -> QssResult {
     let n = path.s_m.len();
     let m = env.car.total_mass_kg();
-    let ds = |i: usize| {
-        if i + 1 < n { path.s_m[i + 1] - path.s_m[i] } else { path.length_m - path.s_m[n - 1] }
-    };
+    let ds = |i: usize| path.step_m(i);
     let vc: Vec<f64> =
         (0..n).map(|i| env.corner_speed(path.curvature_1pm[i], path.slope[i], v_cap)).collect();
     let mut v = vc.clone();
