@@ -57,7 +57,7 @@ pub fn physics(
                         let c = d.act(s);
                         s.step(c);
                         if s.coord().track_pos.abs() > 1.5 {
-                            let start = StartState::at(s.s_m);
+                            let start = StartState::at(s.odometer.s_m);
                             s.reset(start);
                         }
                     }

@@ -59,7 +59,7 @@ fn reward_is_centreline_progress_on_a_scripted_drive() {
         );
         total += r.reward;
     }
-    assert!((total - env.core.sim.distance_m).abs() < 1e-9);
+    assert!((total - env.core.sim.odometer.distance_m).abs() < 1e-9);
     assert!(total > 100.0, "drove only {total} m");
 }
 

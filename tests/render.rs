@@ -18,7 +18,7 @@ fn setup() -> (Arc<Track>, CarSpec) {
 
 fn pose(track: &Arc<Track>, car: &CarSpec, start: StartState) -> CameraPose {
     let sim = Sim::new(track.clone(), car, SimConfig::default(), start);
-    camera_pose(&sim, &car.camera)
+    camera_pose(sim.view(), &car.camera)
 }
 
 /// Column centroid and coverage of the asphalt pixels (luma 0.2..0.3) in rows 36..46 (just below the horizon, where the road edges are in the frame) of an 84x84 frame.

@@ -147,9 +147,11 @@ fn a_client_laps_the_oval_over_udp_and_the_race_ends_with_shutdown() {
     assert!(t[9] > 50.0, "{t:?}");
     assert!(first["opponents"].iter().all(|&d| d == 200.0));
     assert_eq!(first["racePos"][0], 1.0);
+    assert_eq!(first["fuel"][0], 100.0);
     let mut s = first;
     let mut ticks = 0;
     let mut max_track_pos = 0.0f64;
+    let mut fuel_l = 100.0;
     let mut gears = std::collections::BTreeSet::new();
     while !s.contains_key("***shutdown***") {
         c.send(&controls(&s, 70.0));
@@ -162,6 +164,8 @@ fn a_client_laps_the_oval_over_udp_and_the_race_ends_with_shutdown() {
         if let Some(tp) = s.get("trackPos") {
             max_track_pos = max_track_pos.max(tp[0].abs());
             gears.insert(s["gear"][0] as i64);
+            assert!(s["fuel"][0] <= fuel_l, "fuel rose: {} after {fuel_l}", s["fuel"][0]);
+            fuel_l = s["fuel"][0];
         }
         ticks += 1;
         assert!(ticks < 8000, "no shutdown after {ticks} ticks");
@@ -169,6 +173,8 @@ fn a_client_laps_the_oval_over_udp_and_the_race_ends_with_shutdown() {
     let summary = server.join().unwrap();
     assert_eq!(summary.lap_times_s[0].len(), 1, "{summary:?}");
     assert!(max_track_pos < 1.0, "the simple driver left the road: {max_track_pos}");
+    // a lap of the oval at 70 km/h burns a fraction of a litre
+    assert!((99.0..100.0).contains(&fuel_l), "{fuel_l} l left");
     // the client's gears were used (it never asks for more than 3)
     assert!(gears.contains(&2) && !gears.contains(&4), "{gears:?}");
     assert_eq!(summary.stats.anomalies.total(), 0, "{:?}", summary.stats);

@@ -153,7 +153,7 @@ fn coasting_down_a_grade_gains_the_energy_of_the_drop() {
     let (v0, z0) = (sim.sample().speed_mps, sim.position()[2]);
     for _ in 0..200 {
         sim.step(Controls::default());
-        if sim.s_m > 140.0 {
+        if sim.odometer.s_m > 140.0 {
             break; // stay on the straight: without tire forces nothing steers
         }
     }

@@ -1,9 +1,9 @@
-//! The car: static loads, rest, braking and wheel lock, ABS, damage, determinism, the baseline lap,
-//! malformed car files.
+//! The car: static loads, rest, braking and wheel lock, ABS, damage, fuel, cars in one race,
+//! determinism, the baseline lap, malformed car files.
 
 use griplimit::config::Validate;
 use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
-use griplimit::sim::{Sim, SimConfig, StartState};
+use griplimit::sim::{Race, Sim, SimConfig, StartState};
 use griplimit::vehicle::{CarSpec, Controls};
 use std::path::Path;
 
@@ -70,7 +70,7 @@ fn brake_test(spec: &CarSpec, v0: f64) -> (bool, f64) {
         StartState { speed_mps: v0, ..StartState::at(0.0) },
     );
     sim.step(Controls::default());
-    let d0 = sim.distance_m;
+    let d0 = sim.odometer.distance_m;
     let mut locked = false;
     for _ in 0..200 {
         sim.step(Controls::new(-1.0, 0.0));
@@ -82,7 +82,7 @@ fn brake_test(spec: &CarSpec, v0: f64) -> (bool, f64) {
             break;
         }
     }
-    (locked, sim.distance_m - d0)
+    (locked, sim.odometer.distance_m - d0)
 }
 
 #[test]
@@ -156,7 +156,7 @@ fn drive_baseline(track_name: &str, steps: usize) -> (Vec<griplimit::sim::Sample
             break;
         }
     }
-    (out, sim.laps.clone())
+    (out, sim.odometer.laps.clone())
 }
 
 #[test]
@@ -411,4 +411,98 @@ fn the_multibody_mass_matrix_equals_the_dense_sum_over_links() {
         (6..10).all(|h| (0..6).any(|r| m[(r, h)].abs() > 1e-3)),
         "chassis-hub coupling missing"
     );
+}
+
+#[test]
+fn fuel_burns_as_the_crank_work_says_and_an_empty_tank_gives_no_drive() {
+    let spec = car();
+    let mut sim = Sim::new(track("oval"), &spec, SimConfig::default(), StartState::at(0.0));
+    assert_eq!(sim.car.fuel_l, spec.fuel.initial_l);
+    // full throttle down the straight: the engine gives its full-load torque at the sampled speed
+    // (the first gear's launch included), less the shifts' torque cuts
+    let dt = sim.config.control_dt_s();
+    let mut work_j = 0.0;
+    for _ in 0..100 {
+        sim.step(Controls::new(1.0, 0.0));
+        let rpm = sim.car.powertrain.rpm;
+        work_j += griplimit::vehicle::powertrain::full_torque_nm(&spec, rpm)
+            * rpm
+            * std::f64::consts::TAU
+            / 60.0
+            * dt;
+    }
+    let burnt = spec.fuel.initial_l - sim.car.fuel_l;
+    let expected = work_j * 1e-6 * spec.fuel.consumption_l_per_mj;
+    assert!(sim.sample().speed_mps > 20.0);
+    assert!(
+        (burnt - expected).abs() < 0.1 * expected,
+        "burnt {burnt} l, crank work says {expected}"
+    );
+    // an empty tank: the engine is off and full throttle does not move the car
+    let mut dry = spec.clone();
+    dry.fuel.initial_l = 0.0;
+    let mut sim = Sim::new(track("oval"), &dry, SimConfig::default(), StartState::at(0.0));
+    for _ in 0..40 {
+        sim.step(Controls::new(1.0, 0.0));
+    }
+    assert!(sim.sample().speed_mps < 0.05, "{}", sim.sample().speed_mps);
+    assert_eq!(sim.car.powertrain.rpm, 0.0);
+    assert_eq!(sim.car.fuel_l, 0.0);
+}
+
+#[test]
+fn one_car_in_a_race_drives_exactly_as_in_its_own_sim() {
+    let spec = car();
+    let start = StartState { speed_mps: 20.0, ..StartState::at(10.0) };
+    let mut sim = Sim::new(track("oval"), &spec, SimConfig::default(), start);
+    let mut race = Race::new(track("oval"), &spec, SimConfig::default(), &[start]);
+    for k in 0..200 {
+        let c = Controls::new(if k < 100 { 1.0 } else { -0.5 }, 0.1 * (k as f64 * 0.05).sin());
+        let a = sim.step(c);
+        let b = race.step(&[c]);
+        assert_eq!(a, b[0]);
+        assert_eq!(sim.sample(), race.view(0).sample(), "step {k}");
+    }
+}
+
+#[test]
+fn cars_in_one_race_collide_and_share_the_impact() {
+    let spec = car();
+    let starts = [StartState::at(30.0), StartState::at(0.0)];
+    let mut race = Race::new(track("oval"), &spec, SimConfig::default(), &starts);
+    // car 0 stands braking; car 1 drives into it down the straight
+    let mut before_mps = 0.0;
+    let mut hit = None;
+    for k in 0..200 {
+        race.step(&[Controls::new(-1.0, 0.0), Controls::new(1.0, 0.0)]);
+        if race.cars[1].car_contacts > 0 {
+            hit = Some(k);
+            break;
+        }
+        before_mps = race.view(1).sample().vx_mps;
+    }
+    let k = hit.expect("car 1 never reached car 0");
+    assert!(before_mps > 10.0, "{before_mps}");
+    let (d0, d1) = (race.cars[0].car.damage, race.cars[1].car.damage);
+    // equal cars: each takes a wall hit at half the closing speed
+    let expected = spec.damage.barrier_per_mps2 * (0.5 * before_mps).powi(2);
+    assert_eq!(d0, d1);
+    assert!((d0 - expected).abs() < 0.2 * expected, "damage {d0}, {expected} expected, step {k}");
+    assert_eq!(race.cars[0].car_contacts, 1);
+    assert_eq!(race.cars[0].car.impacts + race.cars[1].car.impacts, 0, "no barrier was hit");
+    // the bodies did not pass through each other: car 0 was pushed on, car 1 stays behind it
+    for _ in 0..20 {
+        race.step(&[Controls::new(-1.0, 0.0), Controls::new(0.0, 0.0)]);
+    }
+    let (s0, s1) = (race.view(0).sample(), race.view(1).sample());
+    assert!(s0.distance_m > 0.5, "car 0 was not pushed: {}", s0.distance_m);
+    let gap = 30.0 + s0.distance_m - s1.distance_m;
+    assert!(gap > 0.8 * spec.body.size_m[0], "car 1 went into car 0: gap {gap} m");
+    // a car put back on a spot another car holds is placed behind it
+    let placed = race.reset_car(1, StartState::at(30.0 + s0.distance_m));
+    let p0 = race.view(0).position();
+    let p1 = race.view(1).position();
+    let d = ((p0[0] - p1[0]).powi(2) + (p0[1] - p1[1]).powi(2)).sqrt();
+    assert!(d >= griplimit::sim::MIN_START_CLEARANCE_M, "placed {placed:?}, {d} m from car 0");
+    assert_eq!(race.view(1).sample().distance_m, 0.0);
 }

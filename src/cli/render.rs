@@ -52,7 +52,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     println!("adapter: {}", agent.adapter());
     for s in &a.at {
         let sim = Sim::new(track.clone(), &car, sim_cfg.clone(), StartState::at(*s));
-        let pose = camera_pose(&sim, &car.camera);
+        let pose = camera_pose(sim.view(), &car.camera);
         let name = format!("s{:05.0}", s.rem_euclid(track.length_m));
         write_views(out, &name, &agent.render(&[pose])?, &people.render(&[pose])?)?;
         println!("wrote {}/{name}_{{agent,agent_x4,view}}.png", out.display());

@@ -120,7 +120,7 @@ impl BaselineDriver {
 impl Driver for BaselineDriver {
     fn act(&mut self, sim: &Sim) -> Controls {
         let c = &self.config;
-        let s = sim.s_m;
+        let s = sim.odometer.s_m;
         let smp = sim.sample();
         let v = smp.speed_mps;
         let target = self.target_speed(s + v * c.preview_s);
@@ -139,7 +139,7 @@ impl Driver for BaselineDriver {
 /// [−1, 1] for road-wheel angle δ = atan(2·L·y / d²), L the wheelbase, (x, y) the point in the car
 /// frame, `lock_rad` the steering lock.
 pub fn pure_pursuit(sim: &Sim, look_m: f64, wheelbase_m: f64, lock_rad: f64) -> f64 {
-    let p = sim.track.frame(sim.s_m + look_m).pos_m;
+    let p = sim.track.frame(sim.odometer.s_m + look_m).pos_m;
     steer_towards(sim, [p[0], p[1]], wheelbase_m, lock_rad)
 }
 

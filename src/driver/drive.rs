@@ -98,12 +98,12 @@ pub fn drive(
     let mut last = sim.sample();
     while completed < limits.laps {
         let c = driver.act(sim);
-        let d0 = sim.distance_m;
+        let d0 = sim.odometer.distance_m;
         let lap = sim.step(c);
         let s = sim.sample();
         max_track_pos = max_track_pos.max(s.track_pos.abs());
         if let Some(r) = recorder.as_deref_mut() {
-            r.record(&s, [c.throttle_brake, c.steer], sim.distance_m - d0)?;
+            r.record(&s, [c.throttle_brake, c.steer], sim.odometer.distance_m - d0)?;
         }
         on_step(&s, lap);
         if let Some(l) = lap {
@@ -125,8 +125,8 @@ pub fn drive(
     Ok(DriveSummary {
         end,
         steps: sim.steps,
-        distance_m: sim.distance_m,
-        lap_times_s: sim.laps.clone(),
+        distance_m: sim.odometer.distance_m,
+        lap_times_s: sim.odometer.laps.clone(),
         max_abs_track_pos: max_track_pos,
         damage: sim.car.damage,
         impacts: sim.car.impacts,

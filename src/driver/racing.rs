@@ -169,12 +169,17 @@ impl Driver for RacingDriver {
         let c = &self.config;
         let smp = sim.sample();
         let v = smp.speed_mps;
-        let target = self.target_speed(sim.s_m + v * c.preview_s);
-        let mut pedal = (self.pedal_feed_forward(sim, sim.s_m, v) + c.speed_gain * (target - v))
+        let target = self.target_speed(sim.odometer.s_m + v * c.preview_s);
+        let mut pedal = (self.pedal_feed_forward(sim, sim.odometer.s_m, v)
+            + c.speed_gain * (target - v))
             .clamp(-1.0, 1.0);
         let look = (c.lookahead_s * v).max(c.min_lookahead_m);
-        let mut steer =
-            steer_towards(sim, self.line_point(sim.s_m + look), self.wheelbase_m, self.lock_rad);
+        let mut steer = steer_towards(
+            sim,
+            self.line_point(sim.odometer.s_m + look),
+            self.wheelbase_m,
+            self.lock_rad,
+        );
         let slip = if smp.vx_mps > 5.0 { smp.vy_mps.atan2(smp.vx_mps) } else { 0.0 };
         let excess = slip.abs() - c.max_slip_angle_rad;
         if excess > 0.0 {

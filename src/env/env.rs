@@ -244,15 +244,16 @@ impl EnvCore {
     ) -> std::io::Result<(f64, bool, bool, Info)> {
         let sh = self.shared.clone();
         let cfg = &sh.reward;
-        let d0 = self.sim.distance_m;
+        let d0 = self.sim.odometer.distance_m;
         self.sim.step(Controls::new(raw_action[0], raw_action[1]));
         self.steps += 1;
-        let progress = self.sim.distance_m - d0;
+        let progress = self.sim.odometer.distance_m - d0;
         let start = self.sim.start_s_m();
         let dt_ref_s = match cfg.kind {
             RewardKind::Progress => 0.0,
             RewardKind::TimeDifference => {
-                sh.reference_time(start + self.sim.distance_m) - sh.reference_time(start + d0)
+                sh.reference_time(start + self.sim.odometer.distance_m)
+                    - sh.reference_time(start + d0)
             }
         };
         let signal = progress_term(cfg, progress, dt_ref_s, sh.sim.control_dt_s());
@@ -261,7 +262,7 @@ impl EnvCore {
         self.slow_steps =
             if sample.speed_mps < cfg.stall_speed_mps { self.slow_steps + 1 } else { 0 };
         let facts = StepFacts {
-            distance_m: self.sim.distance_m,
+            distance_m: self.sim.odometer.distance_m,
             finish_distance_m: sh.finish_distance_m(),
             progress_m: progress,
             track_pos: sample.track_pos,
@@ -281,7 +282,7 @@ impl EnvCore {
         }
         let episode = (terminated || truncated).then(|| EpisodeSummary {
             steps: self.steps,
-            distance_m: self.sim.distance_m,
+            distance_m: self.sim.odometer.distance_m,
             lap_time_s: (term == Some(Termination::Finished)).then_some(self.sim.time_s),
             termination: term,
             truncated,
@@ -308,7 +309,7 @@ impl EnvCore {
 
     /// The chassis camera now.
     pub fn camera_pose(&self) -> CameraPose {
-        camera_pose(&self.sim, &self.shared.car.camera)
+        camera_pose(self.sim.view(), &self.shared.car.camera)
     }
 
     /// Adds a rendered frame to the stack (after a reset the first frame fills the whole stack).

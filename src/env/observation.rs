@@ -64,8 +64,11 @@ pub fn state_vector(sim: &Sim) -> [f32; STATE_LEN] {
     let smp = sim.sample();
     let on_road = smp.track_pos.abs() <= 1.0;
     for (i, a) in RANGE_ANGLES_DEG.iter().enumerate() {
-        let r =
-            if on_road { range_to_edge(&sim.track, p, sim.s_m, yaw + a.to_radians()) } else { 0.0 };
+        let r = if on_road {
+            range_to_edge(&sim.track, p, sim.odometer.s_m, yaw + a.to_radians())
+        } else {
+            0.0
+        };
         out[i] = (r / RANGE_MAX_M) as f32;
     }
     out[19] = (smp.vx_mps / 50.0) as f32;

@@ -1,4 +1,4 @@
-use crate::sim::Sim;
+use crate::sim::CarView;
 use crate::vehicle::spec::CameraSpec;
 use rapier3d::prelude::*;
 
@@ -14,8 +14,8 @@ pub struct CameraPose {
 }
 
 /// The camera fixed to the car's chassis (it follows the body's pitch and roll).
-pub fn camera_pose(sim: &Sim, cam: &CameraSpec) -> CameraPose {
-    let body = sim.world.bodies[sim.car.chassis].position();
+pub fn camera_pose(view: CarView<'_>, cam: &CameraSpec) -> CameraPose {
+    let body = view.world.bodies[view.car.chassis].position();
     let p = cam.position_m;
     let eye = body.transform_point(Vector::new(p[0] as f32, p[1] as f32, p[2] as f32));
     let pitch = cam.pitch_deg.to_radians() as f32;

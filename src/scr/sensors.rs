@@ -7,7 +7,7 @@
 //! span −180° … +180° clockwise from straight behind, 10° each.
 
 use super::protocol::{RANGE_FINDERS, SensorMessage};
-use crate::sim::Sim;
+use crate::sim::CarView;
 use crate::track::wrap_angle;
 
 /// Range of the range finders and the opponent sensors, m.
@@ -17,16 +17,16 @@ const MARCH_STEP_M: f64 = 2.0;
 
 /// Distance along the ray at `bearing_rad` (world, counter-clockwise from +x) from the car to the
 /// road edge, m (at most [`RANGE_M`]).
-pub fn range_to_edge(sim: &Sim, bearing_rad: f64) -> f64 {
-    let p0 = sim.position();
+pub fn range_to_edge(car: &CarView<'_>, bearing_rad: f64) -> f64 {
+    let p0 = car.position();
     let (sb, cb) = bearing_rad.sin_cos();
-    let track = &sim.track;
+    let track = car.track;
     let on_road = |d: f64, hint: f64| {
         let p = [p0[0] + cb * d, p0[1] + sb * d, p0[2]];
         let c = track.project(p, Some(hint));
         (c.track_pos.abs() <= 1.0, c.s_m)
     };
-    let mut hint = sim.s_m;
+    let mut hint = car.odometer.s_m;
     let mut inside = 0.0;
     let mut d = MARCH_STEP_M;
     while d <= RANGE_M {
@@ -52,22 +52,22 @@ pub fn range_to_edge(sim: &Sim, bearing_rad: f64) -> f64 {
 /// axis); `progress_m` is each car's distance in the race (ahead of the start line), m, which
 /// orders the race positions.
 pub fn read(
-    cars: &[&Sim],
+    cars: &[CarView<'_>],
     progress_m: &[f64],
     me: usize,
     angles_deg: &[f64; RANGE_FINDERS],
     focus_deg: f64,
 ) -> SensorMessage {
-    let sim = cars[me];
-    let smp = sim.sample();
-    let coord = sim.coord();
-    let yaw = sim.yaw_rad();
+    let car = &cars[me];
+    let smp = car.sample();
+    let coord = car.coord();
+    let yaw = car.yaw_rad();
     let on_road = coord.track_pos.abs() <= 1.0;
     let track_m = std::array::from_fn(|i| {
-        if on_road { range_to_edge(sim, yaw - angles_deg[i].to_radians()) } else { -1.0 }
+        if on_road { range_to_edge(car, yaw - angles_deg[i].to_radians()) } else { -1.0 }
     });
     let mut opponents_m = [RANGE_M; 36];
-    let p = sim.position();
+    let p = car.position();
     for (j, other) in cars.iter().enumerate() {
         if j == me {
             continue;
@@ -84,17 +84,17 @@ pub fn read(
         opponents_m[k] = opponents_m[k].min(dist);
     }
     let ahead = (0..cars.len()).filter(|&j| j != me && progress_m[j] > progress_m[me]);
-    let (_, vb) = sim.car.velocity(&sim.world);
-    let ground = sim.track.surface_point(coord.s_m, coord.lateral_m, true);
+    let (_, vb) = car.car.velocity(car.world);
+    let ground = car.track.surface_point(coord.s_m, coord.lateral_m, true);
     SensorMessage {
-        angle_rad: sim.heading_error_rad(),
-        cur_lap_time_s: sim.time_s - sim.laps.iter().sum::<f64>(),
-        damage: sim.car.damage,
-        dist_from_start_m: sim.s_m,
-        dist_raced_m: sim.distance_m,
-        fuel_l: 0.0,
+        angle_rad: car.heading_error_rad(),
+        cur_lap_time_s: car.cur_lap_time_s(),
+        damage: car.car.damage,
+        dist_from_start_m: car.odometer.s_m,
+        dist_raced_m: car.odometer.distance_m,
+        fuel_l: car.car.fuel_l,
         gear: smp.gear as i32,
-        last_lap_time_s: sim.laps.last().copied().unwrap_or(0.0),
+        last_lap_time_s: car.odometer.laps.last().copied().unwrap_or(0.0),
         opponents_m,
         race_pos: 1 + ahead.count(),
         rpm: smp.rpm,
@@ -106,7 +106,7 @@ pub fn read(
         // the stock server's five focus rays 1° apart, answered only within ±90° and on the road
         focus_m: std::array::from_fn(|k| {
             if on_road && focus_deg.abs() <= 90.0 {
-                range_to_edge(sim, yaw - (focus_deg + k as f64 - 2.0).to_radians())
+                range_to_edge(car, yaw - (focus_deg + k as f64 - 2.0).to_radians())
             } else {
                 -1.0
             }

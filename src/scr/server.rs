@@ -1,8 +1,10 @@
 //! The SCR race server: one car per UDP port, every control step the sensors out and the
 //! controls in, in real time or in lock-step with the clients.
 //!
-//! Each car is its own [`Sim`] on the shared track: the cars see each other in their `opponents`
-//! sensors and in the race position, but do not collide (a limitation of the one-car world).
+//! The cars race in one world (a [`Race`]): they collide with each other and with the barriers,
+//! see each other in their `opponents` sensors, and are ordered by distance raced into the race
+//! position. The race clock is one for all; a car's restart (`meta 1`) puts it back on its grid
+//! slot (or behind it, if another car stands there) and starts its laps and distance afresh.
 
 use super::protocol::{
     self, Anomalies, ClientControls, IDENTIFIED, MAX_DATAGRAM_BYTES, RANGE_FINDERS, RESTART,
@@ -10,7 +12,7 @@ use super::protocol::{
 };
 use super::sensors;
 use crate::render::{ImageFormat, RenderConfig, Renderer, camera_pose};
-use crate::sim::{Sim, SimConfig, StartState};
+use crate::sim::{Race, SimConfig, StartState};
 use crate::track::Track;
 use crate::vehicle::{CarSpec, Controls};
 use std::io;
@@ -129,7 +131,7 @@ pub struct RaceSummary {
 }
 
 struct Slot {
-    sim: Sim,
+    /// The car's grid slot.
     start: StartState,
     client: Option<SocketAddr>,
     angles_deg: [f64; RANGE_FINDERS],
@@ -137,14 +139,6 @@ struct Slot {
     /// A reply to this tick's sensors arrived.
     replied: bool,
     last_heard: Instant,
-}
-
-impl Slot {
-    /// Distance in the race: driven from the grid slot, less the slot's distance behind the line, m.
-    fn progress_m(&self) -> f64 {
-        let behind = (self.sim.track.length_m - self.start.s_m) % self.sim.track.length_m;
-        self.sim.distance_m - behind
-    }
 }
 
 struct Incoming {
@@ -156,6 +150,7 @@ struct Incoming {
 /// A bound server, ready to [`ScrServer::run`] a race.
 pub struct ScrServer {
     config: ScrConfig,
+    race: Race,
     slots: Vec<Slot>,
     sockets: Vec<UdpSocket>,
     rx: mpsc::Receiver<Incoming>,
@@ -179,6 +174,7 @@ impl ScrServer {
         let mut sockets = Vec::new();
         let mut receivers = Vec::new();
         let mut slots = Vec::new();
+        let mut starts = Vec::new();
         for i in 0..config.cars {
             let port = if config.base_port == 0 { 0 } else { config.base_port + i as u16 };
             let sock = UdpSocket::bind(SocketAddr::new(config.host, port)).map_err(|e| {
@@ -200,8 +196,8 @@ impl ScrServer {
                     * if config.cars > 1 { 1.0 } else { 0.0 },
                 ..StartState::at(0.0)
             };
+            starts.push(start);
             slots.push(Slot {
-                sim: Sim::new(track.clone(), car, sim_cfg.clone(), start),
                 start,
                 client: None,
                 angles_deg: protocol::default_angles_deg(),
@@ -227,6 +223,7 @@ impl ScrServer {
         Ok(Self {
             renderer,
             config,
+            race: Race::new(track, car, sim_cfg.clone(), &starts),
             slots,
             sockets,
             rx,
@@ -267,7 +264,7 @@ impl ScrServer {
             }
         }
         log("serve-scr: all clients identified, race started".into());
-        let period = Duration::from_secs_f64(self.slots[0].sim.config.control_dt_s());
+        let period = Duration::from_secs_f64(self.race.config.control_dt_s());
         let mut last_status = Instant::now();
         loop {
             if stop.load(Ordering::Relaxed) {
@@ -305,9 +302,9 @@ impl ScrServer {
         let s = &self.stats;
         format!(
             "serve-scr: t = {:.1} s, {} ticks, laps {:?}, {} datagrams ({} oversized, {} foreign, {} anomalies), {} timeouts",
-            self.slots[0].sim.time_s,
+            self.race.time_s,
             s.ticks,
-            self.slots.iter().map(|x| x.sim.laps.len()).collect::<Vec<_>>(),
+            self.race.cars.iter().map(|c| c.odometer.laps.len()).collect::<Vec<_>>(),
             s.datagrams,
             s.oversized,
             s.foreign,
@@ -318,13 +315,14 @@ impl ScrServer {
 
     fn race_over(&self) -> Option<String> {
         if self.config.laps > 0
-            && let Some(i) = self.slots.iter().position(|s| s.sim.laps.len() >= self.config.laps)
+            && let Some(i) =
+                self.race.cars.iter().position(|c| c.odometer.laps.len() >= self.config.laps)
         {
             return Some(format!("car {i} completed {} lap(s)", self.config.laps));
         }
         if let Some(t) = self.config.max_time_s
             // (the clock adds up control periods: allow its rounding)
-            && self.slots.iter().any(|s| s.sim.time_s >= t - 1e-9)
+            && self.race.time_s >= t - 1e-9
         {
             return Some(format!("time limit of {t} s reached"));
         }
@@ -340,24 +338,24 @@ impl ScrServer {
         log(format!("serve-scr: race over ({end})"));
         log(self.status_line());
         RaceSummary {
-            time_s: self.slots.iter().map(|s| s.sim.time_s).fold(0.0, f64::max),
-            lap_times_s: self.slots.iter().map(|s| s.sim.laps.clone()).collect(),
-            distance_m: self.slots.iter().map(|s| s.sim.distance_m).collect(),
+            time_s: self.race.time_s,
+            lap_times_s: self.race.cars.iter().map(|c| c.odometer.laps.clone()).collect(),
+            distance_m: self.race.cars.iter().map(|c| c.odometer.distance_m).collect(),
             stats: self.stats.clone(),
             end: end.to_string(),
         }
     }
 
     fn send_sensors(&mut self) -> io::Result<()> {
-        let sims: Vec<&Sim> = self.slots.iter().map(|s| &s.sim).collect();
-        let progress: Vec<f64> = self.slots.iter().map(|s| s.progress_m()).collect();
+        let views = self.race.views();
+        let progress: Vec<f64> = (0..views.len()).map(|i| self.progress_m(i)).collect();
         let mut messages: Vec<Option<protocol::SensorMessage>> = self
             .slots
             .iter()
             .enumerate()
             .map(|(i, s)| {
                 s.client.map(|_| {
-                    sensors::read(&sims, &progress, i, &s.angles_deg, s.controls.focus_deg)
+                    sensors::read(&views, &progress, i, &s.angles_deg, s.controls.focus_deg)
                 })
             })
             .collect();
@@ -368,7 +366,7 @@ impl ScrServer {
         {
             let cams: Vec<_> = viewers
                 .iter()
-                .map(|&i| camera_pose(&self.slots[i].sim, &self.slots[i].sim.car.spec.camera))
+                .map(|&i| camera_pose(self.race.view(i), &self.race.cars[i].car.spec.camera))
                 .collect();
             let frames = r.render(&cams).map_err(|e| io::Error::other(format!("vision: {e}")))?;
             let row = 3 * VISION_SIZE as usize;
@@ -437,19 +435,22 @@ impl ScrServer {
     }
 
     fn apply_and_step(&mut self, log: &mut dyn FnMut(String)) {
+        let mut controls = Vec::with_capacity(self.slots.len());
         for (i, s) in self.slots.iter_mut().enumerate() {
             if s.controls.restart {
-                s.sim.reset(s.start);
+                self.race.reset_car(i, s.start);
                 s.controls = ClientControls::default();
                 if let Some(c) = s.client.take() {
                     let _ = self.sockets[i].send_to(&nul_terminated(RESTART), c);
                 }
                 self.stats.restarts += 1;
                 log(format!("serve-scr: car {i} restarted; its port waits for an identification"));
+                controls.push(Controls::default());
                 continue;
             }
             let c = &s.controls;
-            s.sim.car.powertrain.requested_gear = match (self.config.auto_gear, c.gear) {
+            self.race.cars[i].car.powertrain.requested_gear = match (self.config.auto_gear, c.gear)
+            {
                 (false, Some(g)) if g >= 1 => Some(g as usize),
                 (false, Some(_)) => {
                     self.stats.unsupported_gears += 1;
@@ -457,9 +458,19 @@ impl ScrServer {
                 }
                 _ => None,
             };
-            s.sim.step(Controls::new(c.accel - c.brake, c.steer));
+            controls.push(Controls::new(c.accel - c.brake, c.steer));
         }
+        self.race.step(&controls);
         self.stats.ticks += 1;
+    }
+
+    /// Car `i`'s distance in the race: driven from where it was placed, less that spot's distance
+    /// behind the line, m.
+    fn progress_m(&self, i: usize) -> f64 {
+        let rc = &self.race.cars[i];
+        let length = self.race.track.length_m;
+        let behind = (length - rc.start.s_m) % length;
+        rc.odometer.distance_m - behind
     }
 
     /// One datagram for car `m.car`.

@@ -258,7 +258,7 @@ pub fn stop(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig, v0: f64, abs:
     Stop {
         from_mps: v0,
         abs,
-        distance_m: sim.distance_m,
+        distance_m: sim.odometer.distance_m,
         peak_decel_mps2: peak,
         lock_events: events,
         trace,
@@ -364,7 +364,7 @@ pub fn launch(
         trace: Vec::new(),
     };
     let mut gear = 1;
-    while sim.distance_m < straight_m && sim.time_s < 120.0 {
+    while sim.odometer.distance_m < straight_m && sim.time_s < 120.0 {
         let steer = pure_pursuit(&sim, 15.0, spec.body.wheelbase_m, lock_rad(&spec));
         sim.step(Controls::new(1.0, steer));
         let s = sim.sample();

@@ -80,6 +80,8 @@ pub struct Car {
     pub damage: f64,
     /// Barrier contacts started so far.
     pub impacts: u32,
+    /// Fuel in the tank, l (the engine stops at 0).
+    pub fuel_l: f64,
     in_barrier_contact: bool,
     /// Chassis velocity before the last step (for impact speeds).
     pre_linvel: Vector,
@@ -142,8 +144,8 @@ impl Car {
         );
         let [len, wid, hei] = spec.body.size_m;
         let bottom = spec.body.ground_clearance_m - spec.body.cg_height_m;
-        // The body box meets the barriers only: the floor does not scrape the road (its bump stops
-        // are the suspension's travel limits). A box over the upper half of the body meets the
+        // The body box meets the barriers and other cars only: the floor does not scrape the road
+        // (its bump stops are the suspension's travel limits). A box over the upper half of the body meets the
         // ground, so a car that rolls over lands on its side or roof rather than falling through.
         let round = 0.05f64.min(hei / 4.0);
         let collider = ColliderBuilder::round_cuboid(
@@ -158,7 +160,7 @@ impl Car {
         .restitution(0.0)
         .collision_groups(InteractionGroups::new(
             GROUP_CAR,
-            GROUP_BARRIER,
+            GROUP_BARRIER | GROUP_CAR,
             InteractionTestMode::And,
         ))
         .build();
@@ -233,6 +235,7 @@ impl Car {
             steer_rad: 0.0,
             damage: 0.0,
             impacts: 0,
+            fuel_l: spec.fuel.initial_l,
             in_barrier_contact: false,
             pre_linvel: v0,
             pre_angvel: Vector::ZERO,
@@ -286,7 +289,16 @@ impl Car {
                 torque_scale = (1.0 - (worst - target) / target).max(0.0);
             }
         }
-        let drive = self.powertrain.update(spec, c.throttle(), torque_scale, omegas, dt_s);
+        let mut drive = self.powertrain.update(spec, c.throttle(), torque_scale, omegas, dt_s);
+        if self.fuel_l <= 0.0 {
+            // the engine has stopped: the wheels roll free of it
+            drive.torque_nm = [0.0; 4];
+            drive.reflected_inertia_kgm2 = [0.0; 4];
+            self.powertrain.rpm = 0.0;
+        } else {
+            let burnt_l = drive.crank_power_w * dt_s * 1e-6 * spec.fuel.consumption_l_per_mj;
+            self.fuel_l = (self.fuel_l - burnt_l).max(0.0);
+        }
         let b = &spec.brakes;
         let brake_total = c.brake() * b.max_torque_nm;
         let brake_axle =
@@ -475,11 +487,22 @@ impl Car {
         }
         if touching && !self.in_barrier_contact {
             self.impacts += 1;
-            if impact > self.spec.damage.min_impact_speed_mps {
-                self.damage += self.spec.damage.barrier_per_mps2 * impact * impact;
-            }
+            self.add_impact_damage(impact);
         }
         self.in_barrier_contact = touching;
+    }
+
+    /// Adds the damage of a barrier hit at normal impact speed `impact_mps` (TORCS-like: none
+    /// below the minimum impact speed, then proportional to its square).
+    pub fn add_impact_damage(&mut self, impact_mps: f64) {
+        if impact_mps > self.spec.damage.min_impact_speed_mps {
+            self.damage += self.spec.damage.barrier_per_mps2 * impact_mps * impact_mps;
+        }
+    }
+
+    /// Chassis linear (m/s) and angular (rad/s) velocity before the last substep.
+    pub fn pre_step_velocity(&self) -> (Vector, Vector) {
+        (self.pre_linvel, self.pre_angvel)
     }
 
     /// Whether the chassis touches a barrier now.

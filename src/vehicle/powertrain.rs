@@ -39,6 +39,8 @@ pub struct DriveOutput {
     pub torque_nm: [f64; 4],
     /// Extra spin inertia per wheel from the engine, kg·m².
     pub reflected_inertia_kgm2: [f64; 4],
+    /// |engine torque| × engine speed, engine braking included (what burns fuel), W.
+    pub crank_power_w: f64,
 }
 
 /// Full-throttle torque of the engine at `rpm` (linear in the curve, zero outside it).
@@ -178,6 +180,10 @@ impl Powertrain {
         let refl = if clutch_locked { e.inertia_kgm2 * ratio * ratio } else { 0.0 };
         let rf = 0.5 * (1.0 - fr) * refl;
         let rrf = 0.5 * fr * refl;
-        DriveOutput { torque_nm: [fl, frt, rl, rr], reflected_inertia_kgm2: [rf, rf, rrf, rrf] }
+        DriveOutput {
+            torque_nm: [fl, frt, rl, rr],
+            reflected_inertia_kgm2: [rf, rf, rrf, rrf],
+            crank_power_w: engine_nm.abs() * self.rpm / RPM_PER_RADPS,
+        }
     }
 }

@@ -21,6 +21,7 @@ pub struct CarSpec {
     pub aero: AeroSpec,
     pub steering: SteeringSpec,
     pub damage: DamageSpec,
+    pub fuel: FuelSpec,
     pub camera: CameraSpec,
 }
 
@@ -211,6 +212,20 @@ pub struct DamageSpec {
     pub drag_damage_scale: f64,
 }
 
+/// Fuel, burnt as in TORCS's simuv2 (`engine.cpp`): the engine's |torque|·speed, engine braking
+/// included, times the consumption; at an empty tank the engine stops. The fuel's mass is not
+/// part of the dynamics (the body mass is the car's with its race fuel).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FuelSpec {
+    /// Tank capacity, l.
+    pub tank_l: f64,
+    /// Fuel at the start, l.
+    pub initial_l: f64,
+    /// Fuel burnt per megajoule of crank work, l/MJ (TORCS: its `fuel cons factor` × 0.1).
+    pub consumption_l_per_mj: f64,
+}
+
 impl Validate for CarSpec {
     /// Checks every value's range; the error names the field.
     fn validate(&self, file: &Path) -> Result<(), ConfigError> {
@@ -327,6 +342,9 @@ impl Validate for CarSpec {
         ck.non_negative("damage.min_impact_speed_mps", self.damage.min_impact_speed_mps)?;
         ck.positive("damage.max_damage", self.damage.max_damage)?;
         ck.positive("damage.drag_damage_scale", self.damage.drag_damage_scale)?;
+        ck.positive("fuel.tank_l", self.fuel.tank_l)?;
+        ck.range("fuel.initial_l", self.fuel.initial_l, 0.0, self.fuel.tank_l)?;
+        ck.range("fuel.consumption_l_per_mj", self.fuel.consumption_l_per_mj, 0.0, 10.0)?;
         for (i, v) in self.camera.position_m.iter().enumerate() {
             ck.range(&format!("camera.position_m[{i}]"), *v, -10.0, 10.0)?;
         }
