@@ -20,7 +20,8 @@ struct Cli {
 enum Command {
     /// Drive laps with a driver; prints each lap time, exits non-zero if a lap is not completed.
     Drive(cli::drive::DriveArgs),
-    /// Print facts about a track file (length, corners, closure, mesh).
+    /// Print facts about a track file (length, corners, closure, mesh); generate, import and
+    /// export tracks.
     Track(cli::track::TrackArgs),
     /// Render the camera views at given distances along the track, or a recorded drive.
     Render(cli::render::RenderArgs),

@@ -249,3 +249,249 @@ fn self_overlap_is_an_error() {
     ));
     assert!(e.contains("smaller than the half width"), "{e}");
 }
+
+// ---- generated tracks ----
+
+use griplimit::track::centerline_import::import_centerline;
+use griplimit::track::generate::{GenerateOptions, generate, min_radius_m};
+use griplimit::track::torcs::{export_torcs, import_torcs};
+
+#[test]
+fn generated_tracks_are_valid_deterministic_and_as_asked() {
+    for (seed, length_m, difficulty) in
+        [(0, 3000.0, 0.5), (1, 3000.0, 0.0), (2, 3000.0, 1.0), (3, 1500.0, 0.3), (4, 6000.0, 0.8)]
+    {
+        let o = GenerateOptions { seed, length_m, difficulty };
+        let spec = generate(&o).unwrap();
+        let t = Track::build(spec.clone(), Path::new("gen")).unwrap();
+        // widened corners add a little length
+        assert!((t.length_m - length_m).abs() / length_m < 0.15, "seed {seed}: {} m", t.length_m);
+        let r = t.facts().min_radius_m;
+        assert!(r >= min_radius_m(difficulty) * 0.98, "seed {seed}: radius {r} m");
+        assert!(t.closure_position_error_m < 1.0, "seed {seed}: {}", t.closure_position_error_m);
+        // the same options, the same track
+        let again = generate(&o).unwrap();
+        assert_eq!(spec.to_toml("").unwrap(), again.to_toml("").unwrap());
+        // the file written loads back to the same track
+        let back =
+            Track::from_toml_str(&spec.to_toml("a header").unwrap(), Path::new("gen")).unwrap();
+        assert_eq!(back.length_m, t.length_m);
+    }
+    let a = generate(&GenerateOptions { seed: 10, ..Default::default() }).unwrap();
+    let b = generate(&GenerateOptions { seed: 11, ..Default::default() }).unwrap();
+    assert_ne!(a.to_toml("").unwrap(), b.to_toml("").unwrap());
+    // harder tracks have more corners
+    let corners = |d: f64| {
+        (0..5)
+            .map(|seed| {
+                generate(&GenerateOptions { seed, length_m: 3000.0, difficulty: d }).unwrap()
+            })
+            .map(|s| {
+                s.segments
+                    .iter()
+                    .filter(|x| x.kind != griplimit::track::SegmentKind::Straight)
+                    .count()
+            })
+            .sum::<usize>()
+    };
+    assert!(corners(1.0) > corners(0.0));
+    for (o, field) in [
+        (GenerateOptions { length_m: 100.0, ..Default::default() }, "--length-m"),
+        (GenerateOptions { difficulty: 1.5, ..Default::default() }, "--difficulty"),
+        (GenerateOptions { difficulty: f64::NAN, ..Default::default() }, "--difficulty"),
+    ] {
+        let e = generate(&o).unwrap_err().to_string();
+        assert!(e.contains(field), "{e}");
+    }
+}
+
+// ---- centreline import (TUMFTM racetrack-database format) ----
+
+/// Brondehach's centreline every `step` m as racetrack-database rows, the reference line
+/// `offset_m` to the left of the road's middle (the widths measured from it).
+fn brondehach_csv(step: f64, offset_m: f64) -> String {
+    let t = load("brondehach");
+    let mut out = String::from("# x_m,y_m,w_tr_right_m,w_tr_left_m\n");
+    let n = (t.length_m / step) as usize;
+    for i in 0..n {
+        let f = t.frame(i as f64 * step);
+        let (x, y) = (f.pos_m[0] + f.left[0] * offset_m, f.pos_m[1] + f.left[1] * offset_m);
+        out.push_str(&format!("{x:.4},{y:.4},{:.4},{:.4}\n", 6.5 + offset_m, 6.5 - offset_m));
+    }
+    out
+}
+
+#[test]
+fn a_centreline_file_imports_within_its_tolerance() {
+    // points every 5 m as in the racetrack-database, their reference line 1.5 m left of the middle
+    let csv = brondehach_csv(5.0, 1.5);
+    let fit =
+        import_centerline(&csv, Path::new("brondehach.csv"), "Brondehach (points)", 1.0).unwrap();
+    assert!(fit.max_deviation_m <= 1.0, "{}", fit.max_deviation_m);
+    assert!(fit.rms_deviation_m < 0.5 * fit.max_deviation_m + 0.2, "{}", fit.rms_deviation_m);
+    let t = Track::build(fit.spec.clone(), Path::new("fit")).unwrap();
+    let orig = load("brondehach");
+    assert!((t.length_m - orig.length_m).abs() / orig.length_m < 0.003, "{} m", t.length_m);
+    assert_eq!(fit.spec.width_m, 13.0, "the widths are kept");
+    assert!(t.direction < 0.0);
+    assert!(fit.spec.segments.len() < 400, "{} segments", fit.spec.segments.len());
+    // denser points fit tighter: Brondehach's curvature steps between points limit the fit to
+    // about a tenth of the point spacing squared over the tightest radius
+    let dense = brondehach_csv(2.0, 1.5);
+    let fine = import_centerline(&dense, Path::new("dense.csv"), "b", 0.25).unwrap();
+    assert!(fine.max_deviation_m <= 0.25, "{}", fine.max_deviation_m);
+    // a tolerance the points cannot meet is an error that says how close the fit came
+    let e =
+        import_centerline(&csv, Path::new("brondehach.csv"), "b", 0.05).unwrap_err().to_string();
+    assert!(e.contains("--tolerance-m") && e.contains("the finest fit came"), "{e}");
+}
+
+#[test]
+fn malformed_centreline_files_name_the_line_and_column() {
+    let good = brondehach_csv(10.0, 0.0);
+    let mut lines: Vec<String> = good.lines().map(str::to_string).collect();
+    lines[5] = "1.0,abc,6.5,6.5".into();
+    let e = import_centerline(&lines.join("\n"), Path::new("t.csv"), "t", 1.0).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("t.csv") && msg.contains("line 6") && msg.contains("y_m"), "{msg}");
+    lines[5] = "1.0,2.0,6.5".into();
+    let msg =
+        import_centerline(&lines.join("\n"), Path::new("t.csv"), "t", 1.0).unwrap_err().to_string();
+    assert!(msg.contains("expected 4 columns"), "{msg}");
+    lines[5] = "1.0,2.0,-1,6.5".into();
+    let msg =
+        import_centerline(&lines.join("\n"), Path::new("t.csv"), "t", 1.0).unwrap_err().to_string();
+    assert!(msg.contains("w_tr_right_m"), "{msg}");
+    // half a loop is no circuit
+    let half: Vec<&str> = good.lines().take(good.lines().count() / 2).collect();
+    let msg =
+        import_centerline(&half.join("\n"), Path::new("t.csv"), "t", 1.0).unwrap_err().to_string();
+    assert!(msg.contains("not one closed loop"), "{msg}");
+    let msg = import_centerline(&good, Path::new("t.csv"), "t", -1.0).unwrap_err().to_string();
+    assert!(msg.contains("--tolerance-m"), "{msg}");
+}
+
+// ---- TORCS track XML ----
+
+#[test]
+fn brondehach_round_trips_through_torcs_xml() {
+    let orig = load("brondehach");
+    let (xml, report) = export_torcs(&orig.spec);
+    assert!(report.iter().any(|l| l.contains("bumps")), "{report:?}");
+    let imp = import_torcs(&xml, Path::new("brondehach.xml")).unwrap();
+    let t = Track::build(imp.spec.clone(), Path::new("imported")).unwrap();
+    assert_eq!(t.segments.len(), 91);
+    assert!((t.length_m - orig.length_m).abs() < 1e-6, "{} vs {}", t.length_m, orig.length_m);
+    assert_eq!(t.corner_sequence(), orig.corner_sequence());
+    for (a, b) in imp.spec.segments.iter().zip(&orig.spec.segments) {
+        assert_eq!(
+            (&a.name, a.kind, a.length_m, a.arc_deg),
+            (&b.name, b.kind, b.length_m, b.arc_deg)
+        );
+        assert_eq!((a.radius_start_m, a.radius_end_m), (b.radius_start_m, b.radius_end_m));
+        assert!(
+            (a.grade_pct - b.grade_pct).abs() < 1e-9,
+            "{}: {} vs {}",
+            a.name,
+            a.grade_pct,
+            b.grade_pct
+        );
+    }
+    // kerbs survive as per-segment border widths
+    for (a, b) in t.segments.iter().zip(&orig.segments) {
+        assert_eq!((a.kerb_left, a.kerb_right), (b.kerb_left, b.kerb_right), "{}", a.name);
+    }
+}
+
+/// A TORCS version 4 track in the shape trackgen reads: feet and radians where the units say so,
+/// z given at segment ends, a pit section and a per-segment side our format does not hold.
+const TORCS_SQUARE: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<!DOCTYPE params SYSTEM "../../../src/libs/tgf/params.dtd">
+<params name="Square" type="param" mode="mw">
+  <section name="Header">
+    <attstr name="name" val="Square"/>
+    <attnum name="version" val="4"/>
+  </section>
+  <section name="Graphic"><attstr name="3d description" val="square.ac"/></section>
+  <section name="Main Track">
+    <attnum name="width" unit="ft" val="40"/>
+    <attstr name="surface" val="asphalt-lines"/>
+    <section name="Left Side"><attnum name="width" unit="m" val="5"/><attstr name="surface" val="sand"/></section>
+    <section name="Right Side"><attnum name="width" unit="m" val="5"/></section>
+    <section name="Left Border"><attnum name="width" unit="m" val="1.5"/><attstr name="style" val="curb"/></section>
+    <section name="Right Border"><attnum name="width" unit="m" val="1.5"/><attstr name="style" val="curb"/></section>
+    <section name="Left Barrier"><attnum name="height" unit="m" val="1.2"/></section>
+    <section name="Right Barrier"><attnum name="height" unit="m" val="1.2"/></section>
+    <section name="Track Segments">
+      <section name="s1"><attstr name="type" val="str"/><attnum name="lg" unit="m" val="200"/><attnum name="z end" unit="m" val="4"/></section>
+      <section name="c1"><attstr name="type" val="lft"/><attnum name="arc" val="1.5707963267948966"/><attnum name="radius" unit="m" val="50"/><attnum name="end radius" unit="m" val="70"/></section>
+      <section name="s2"><attstr name="type" val="str"/><attnum name="lg" unit="m" val="140"/><attnum name="grade" unit="%" val="-2"/></section>
+      <section name="c2"><attstr name="type" val="lft"/><attnum name="arc" unit="deg" val="90"/><attnum name="radius" unit="m" val="60"/><attnum name="banking start" unit="deg" val="3"/><attnum name="banking end" unit="deg" val="5"/></section>
+      <section name="s3"><attstr name="type" val="str"/><attnum name="lg" unit="m" val="200"/>
+        <section name="Left Side"><attnum name="width" unit="m" val="10"/></section>
+      </section>
+      <section name="c3"><attstr name="type" val="lft"/><attnum name="arc" unit="deg" val="90"/><attnum name="radius" unit="m" val="60"/></section>
+      <section name="s4"><attstr name="type" val="str"/><attnum name="lg" unit="m" val="140"/></section>
+      <section name="c4"><attstr name="type" val="lft"/><attnum name="arc" unit="deg" val="90"/><attnum name="radius" unit="m" val="60"/>
+        <section name="Right Border"><attnum name="width" unit="m" val="1.5"/></section>
+      </section>
+    </section>
+  </section>
+  <section name="Pits"><attstr name="side" val="right"/></section>
+</params>
+"#;
+
+#[test]
+fn a_torcs_file_maps_units_elevation_and_reports_the_rest() {
+    let imp = import_torcs(TORCS_SQUARE, Path::new("square.xml")).unwrap();
+    let s = &imp.spec;
+    assert_eq!(s.name, "Square");
+    assert!((s.width_m - 12.192).abs() < 1e-9, "40 ft: {}", s.width_m);
+    assert_eq!((s.runoff_width_m, s.kerb_width_m, s.barrier_height_m), (5.0, 1.5, 1.2));
+    let seg = |n: &str| s.segments.iter().find(|x| x.name == n).unwrap();
+    assert!((seg("c1").arc_deg.unwrap() - 90.0).abs() < 1e-9, "radians without a unit");
+    assert_eq!((seg("c1").radius_start_m, seg("c1").radius_end_m), (Some(50.0), Some(70.0)));
+    assert!((seg("s1").grade_pct - 2.0).abs() < 1e-9, "4 m up over 200 m: {}", seg("s1").grade_pct);
+    assert!(seg("c1").grade_pct.abs() < 1e-9, "level after a z end");
+    assert!((seg("s2").grade_pct + 2.0).abs() < 1e-9);
+    assert_eq!(seg("c2").bank_deg, 4.0);
+    // c4's right border on the outside of a left curve: kerbs both sides
+    assert_eq!(seg("c4").kerbs, Some(griplimit::track::KerbSides::Both));
+    let r = imp.report.join("\n");
+    for needle in
+        ["\"Graphic\"", "\"Pits\"", "s3/Left Side", "banking 3° … 5°", "sand", "asphalt-lines"]
+    {
+        assert!(r.contains(needle), "report lacks {needle}:\n{r}");
+    }
+    let t = Track::build(imp.spec.clone(), Path::new("square")).unwrap();
+    assert_eq!(t.corner_sequence(), "LLLL");
+    assert!(t.direction > 0.0);
+}
+
+#[test]
+fn malformed_torcs_files_name_the_field() {
+    for (edit, needle) in [
+        (("params", "parms"), "expected a TORCS <params>"),
+        (
+            (
+                "val=\"str\"/><attnum name=\"lg\" unit=\"m\" val=\"200\"/><attnum name=\"z end\"",
+                "val=\"bend\"/><attnum name=\"lg\" unit=\"m\" val=\"200\"/><attnum name=\"z end\"",
+            ),
+            "s1/type",
+        ),
+        (("unit=\"ft\" val=\"40\"", "unit=\"furlong\" val=\"40\""), "Main Track/width"),
+        (
+            (
+                "name=\"lg\" unit=\"m\" val=\"140\"/><attnum name=\"grade\"",
+                "name=\"lg\" unit=\"m\" val=\"x\"/><attnum name=\"grade\"",
+            ),
+            "s2/lg",
+        ),
+        (("</params>", ""), "not well-formed"),
+    ] {
+        let text = TORCS_SQUARE.replace(edit.0, edit.1);
+        assert_ne!(text, TORCS_SQUARE, "{needle}: the edit did not apply");
+        let e = import_torcs(&text, Path::new("square.xml")).unwrap_err().to_string();
+        assert!(e.contains("square.xml") && e.contains(needle), "{needle}: {e}");
+    }
+}

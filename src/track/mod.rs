@@ -5,11 +5,14 @@
 //! (m, in the plane), the lateral offset `d` is positive to the left of the driving direction.
 
 pub mod bumps;
+pub mod centerline_import;
 pub mod centreline;
 pub mod colliders;
+pub mod generate;
 pub mod mesh;
 pub mod path;
 pub mod spec;
+pub mod torcs;
 
 use crate::config::{Check, ConfigError, load_toml, parse_toml};
 pub use colliders::{GROUP_BARRIER, GROUP_CAR, GROUP_GROUND, TrackColliders};
