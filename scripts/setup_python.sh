@@ -26,11 +26,11 @@ if [ "$light" = 1 ]; then
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq python3-venv >/dev/null
   fi
   [ -x .venv/bin/python ] || python3 -m venv .venv
-  echo "setup_python: pip install gymnasium pytest maturin into .venv"
+  echo "setup_python: pip install gymnasium pytest playwright maturin into .venv"
   .venv/bin/pip install -q -r python/requirements-light.txt
 else
   bash scripts/setup_torch.sh
-  echo "setup_python: pip install gymnasium stable-baselines3 ray[rllib] matplotlib pytest maturin into .venv"
+  echo "setup_python: pip install gymnasium stable-baselines3 ray[rllib] matplotlib pytest playwright maturin into .venv"
   .venv/bin/pip install -q -r python/requirements-dev.txt
 fi
 echo "setup_python: building the extension ($profile profile)"

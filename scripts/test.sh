@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every test, on a fresh Debian machine with a Rust toolchain: the system packages (setup.sh), the
-# Rust tests, then the Python package's tests. Where the disk has room for the PyPI torch wheel
-# (>= 20 GB free), one build runs the Rust tests with the libtorch backend compiled in (the
+# Rust tests, then the Python package's tests and the track studio's browser tests (Debian's
+# chromium, Playwright). Where the disk has room for the PyPI torch wheel (>= 20 GB free), one build runs the Rust tests with the libtorch backend compiled in (the
 # learner's tests then run on both backends, flex and libtorch) and the Python tests include
 # Stable-Baselines3 and Ray on that wheel; otherwise the Rust tests run on flex alone and the
 # Python tests without torch (those tests are skipped, and say so). One target folder serves every
@@ -22,4 +22,12 @@ else
   cargo test --locked
   bash scripts/setup_python.sh --dev --light
 fi
-.venv/bin/python -m pytest -q -p no:cacheprovider python/tests
+# the studio's browser tests drive Debian's chromium (Playwright's own browser download is not used)
+if ! command -v chromium >/dev/null 2>&1; then
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  echo "test: installing chromium"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium >/dev/null
+fi
+.venv/bin/python -m pytest -q -p no:cacheprovider python/tests tests/browser

@@ -15,7 +15,8 @@
 //!   [`scr`]: the SCR protocol server for TORCS clients.
 //! - [`ppo`]: the PPO algorithm in burn: config, GAE, networks, loss, update, backends.
 //! - [`train`]: run files, the training loop, test episodes, checkpoints and logs.
-//! - [`plot`], [`study`], [`bench`]: lap and learning plots, physics-fidelity studies, benchmarks.
+//! - [`plot`], [`study`], [`bench`]: lap and learning plots, physics-fidelity studies, benchmarks;
+//!   [`studio`]: the track editor's web server (feature `studio`, on by default).
 //!
 //! [`ppo`], [`train`] and [`bench`] need the `learner` feature (on by default): without it the
 //! library has no burn, and is what the Python package (python/) links.
@@ -33,6 +34,8 @@ pub mod progress;
 pub mod render;
 pub mod scr;
 pub mod sim;
+#[cfg(feature = "studio")]
+pub mod studio;
 pub mod study;
 pub mod telemetry;
 pub mod track;

@@ -41,6 +41,10 @@ enum Command {
     /// Serve the SCR protocol (TORCS's scr_server) over UDP: gym_torcs and the championship's
     /// clients drive the cars.
     ServeScr(cli::serve_scr::ServeScrArgs),
+    /// The track studio: a local web page to edit a track, see its QSS lap times and camera views,
+    /// test-drive it and save it.
+    #[cfg(feature = "studio")]
+    Studio(cli::studio::StudioArgs),
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -59,6 +63,8 @@ fn main() {
         Command::Train(a) => cli::train::train(a),
         Command::Eval(a) => cli::train::eval(a),
         Command::ServeScr(a) => cli::serve_scr::run(a),
+        #[cfg(feature = "studio")]
+        Command::Studio(a) => cli::studio::run(a),
         Command::Bench { what } => cli::bench::run(what),
     };
     if let Err(e) = result {

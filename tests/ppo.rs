@@ -95,16 +95,22 @@ fn checkpoint_round_trip_gives_the_same_actions(bk: BackendKind) {
         b.act(&obs, 3, &mut rng(1), true).actions
     );
     b.load(&dir).unwrap();
+    // flex gives the same bits; libtorch's CPU kernels (MKL) pick their vector path by the memory
+    // alignment of the tensors, so a loaded network may differ from the saved one in the last bit
+    let same = |p: &[[f32; 2]], q: &[[f32; 2]]| {
+        let tol = if bk == BackendKind::Flex { 0.0 } else { 1e-6 };
+        p.len() == q.len()
+            && p.iter().flatten().zip(q.iter().flatten()).all(|(u, v)| (u - v).abs() <= tol)
+    };
     let (x, y) = (a.act(&obs, 3, &mut rng(1), false), b.act(&obs, 3, &mut rng(1), false));
-    assert_eq!(x.actions, y.actions);
-    assert_eq!(x.values, y.values);
+    assert!(same(&x.actions, &y.actions), "{:?} vs {:?}", x.actions, y.actions);
+    let vals = |v: &[f32]| v.iter().map(|&u| [u, 0.0]).collect::<Vec<_>>();
+    assert!(same(&vals(&x.values), &vals(&y.values)), "{:?} vs {:?}", x.values, y.values);
     // and the optimiser state came along: one more identical step gives identical networks
     a.update(&mb, 1e-3);
     b.update(&mb, 1e-3);
-    assert_eq!(
-        a.act(&obs, 3, &mut rng(2), true).actions,
-        b.act(&obs, 3, &mut rng(2), true).actions
-    );
+    let (x, y) = (a.act(&obs, 3, &mut rng(2), true), b.act(&obs, 3, &mut rng(2), true));
+    assert!(same(&x.actions, &y.actions), "{:?} vs {:?}", x.actions, y.actions);
     // a missing checkpoint is an error naming the file
     let e = b.load(&dir.join("nothing")).unwrap_err().to_string();
     assert!(e.contains("model.bpk"), "{e}");

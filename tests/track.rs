@@ -495,3 +495,37 @@ fn malformed_torcs_files_name_the_field() {
         assert!(e.contains("square.xml") && e.contains(needle), "{needle}: {e}");
     }
 }
+
+// ---- the studio's evaluation of a draft ----
+
+#[test]
+fn the_studio_names_every_problem_of_a_draft() {
+    let car = griplimit::vehicle::CarSpec::load(Path::new(&format!(
+        "{}/configs/cars/155-dtm.toml",
+        env!("CARGO_MANIFEST_DIR")
+    )))
+    .unwrap();
+    use griplimit::config::Validate;
+    let oval = load("oval").spec;
+    let (e, t) = griplimit::studio::evaluate(&oval, &car, 9.81, Path::new("draft"));
+    assert!(e.ok && t.is_some(), "{:?}", e.issues);
+    assert!((e.length_m.unwrap() - 676.99).abs() < 0.01);
+    assert!(e.qss_line_s.unwrap() < e.qss_centreline_s.unwrap());
+    let g = e.geometry.unwrap();
+    assert_eq!(g.segments.len(), 4);
+    assert_eq!(g.marks.len(), 6, "a mark every 100 m");
+    // both turns below the car's turning circle: each named, and the build error too
+    let mut bad = oval.clone();
+    for i in [1, 3] {
+        bad.segments[i].radius_start_m = Some(2.0);
+    }
+    let (e, t) = griplimit::studio::evaluate(&bad, &car, 9.81, Path::new("draft"));
+    assert!(!e.ok && t.is_none());
+    let fields: Vec<&str> = e.issues.iter().map(|i| i.field.as_str()).collect();
+    assert_eq!(
+        fields[..2],
+        ["segment[1] \"turn1\".radius_start_m", "segment[3] \"turn2\".radius_start_m"]
+    );
+    assert!(e.issues[0].message.contains("turning circle"), "{:?}", e.issues);
+    assert_eq!(e.issues.len(), 3, "{:?}", e.issues);
+}

@@ -6,6 +6,8 @@ pub mod drive;
 pub mod plot;
 pub mod render;
 pub mod serve_scr;
+#[cfg(feature = "studio")]
+pub mod studio;
 pub mod study;
 pub mod track;
 pub mod train;

@@ -12,7 +12,28 @@ pub fn write_png(
     channels: usize,
     data: &[u8],
 ) -> std::io::Result<()> {
-    let w = BufWriter::new(File::create(path)?);
+    png_to(BufWriter::new(File::create(path)?), width, height, channels, data)
+}
+
+/// The PNG file of an 8-bit grayscale (1 channel) or RGB (3 channels) image, in memory.
+pub fn encode_png(
+    width: u32,
+    height: u32,
+    channels: usize,
+    data: &[u8],
+) -> std::io::Result<Vec<u8>> {
+    let mut out = Vec::new();
+    png_to(&mut out, width, height, channels, data)?;
+    Ok(out)
+}
+
+fn png_to(
+    w: impl std::io::Write,
+    width: u32,
+    height: u32,
+    channels: usize,
+    data: &[u8],
+) -> std::io::Result<()> {
     let mut enc = png::Encoder::new(w, width, height);
     enc.set_color(if channels == 1 { png::ColorType::Grayscale } else { png::ColorType::Rgb });
     enc.set_depth(png::BitDepth::Eight);
