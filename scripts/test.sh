@@ -15,11 +15,14 @@ if [ "$free_gb" -ge 20 ]; then
   bash scripts/setup_torch.sh
   # shellcheck source=/dev/null
   source scripts/torch_env.sh
+  echo "test: torch ready at ${SECONDS} s"
   cargo test --locked --features tch
+  echo "test: Rust tests done at ${SECONDS} s"
   bash scripts/setup_python.sh --dev
 else
   echo "test: only ${free_gb} GB free (< 20 GB for the 6.7 GB torch wheel and its build): libtorch backend, Stable-Baselines3 and Ray tests skipped"
   cargo test --locked
+  echo "test: Rust tests done at ${SECONDS} s"
   bash scripts/setup_python.sh --dev --light
 fi
 # the studio's browser tests drive Debian's chromium (Playwright's own browser download is not used)
@@ -30,4 +33,6 @@ if ! command -v chromium >/dev/null 2>&1; then
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium >/dev/null
 fi
+echo "test: Python package and browser ready at ${SECONDS} s"
 .venv/bin/python -m pytest -q -p no:cacheprovider python/tests tests/browser
+echo "test: all done at ${SECONDS} s"
