@@ -384,3 +384,67 @@ fn a_pixel_run_trains_and_reproduces() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn training_on_generated_tracks_changes_track_every_few_updates_and_reproduces() {
+    let dir = std::env::temp_dir().join(format!("griplimit-train-gen-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = std::fs::read_to_string(tiny_config(&dir, 3)).unwrap();
+    let text = format!(
+        "{base}\n[tracks]\nkind = \"generated\"\nseed = 40\nlength_m = 1500.0\ndifficulty = 0.3\nevery_updates = 2\n"
+    );
+    let cfg = dir.join("gen.toml");
+    std::fs::write(&cfg, &text).unwrap();
+    let train = |name: &str| {
+        let run = dir.join(name);
+        let out =
+            bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&run).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        run
+    };
+    let a = train("a");
+    // 4 updates, a track every 2: the run folder keeps the two generated tracks
+    let tracks: Vec<String> = {
+        let mut v: Vec<String> = std::fs::read_dir(a.join("tracks"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(tracks, ["train_00000.toml", "train_00001.toml"]);
+    let t0 = std::fs::read_to_string(a.join("tracks/train_00000.toml")).unwrap();
+    let t1 = std::fs::read_to_string(a.join("tracks/train_00001.toml")).unwrap();
+    assert!(t0.contains("--seed 40") && t1.contains("--seed 41") && t0 != t1);
+    // the test episodes ran (on [env] track, the oval, which the agent did not train on)
+    assert!(std::fs::read_dir(a.join("tests")).unwrap().count() > 0);
+    // the same run file, the same numbers
+    let b = train("b");
+    let (ra, rb) = (rows(&a), rows(&b));
+    assert_eq!(ra.len(), 4);
+    assert_eq!(
+        ra.iter().map(untimed).collect::<Vec<_>>(),
+        rb.iter().map(untimed).collect::<Vec<_>>()
+    );
+    // eval on a track given on the command line
+    let out = bin()
+        .args(["eval", "--checkpoint"])
+        .arg(a.join("checkpoint"))
+        .args(["--track", "tracks/skidpad.toml"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(a.join("eval_skidpad").is_dir());
+    // a bad schedule names its field
+    std::fs::write(&cfg, text.replace("every_updates = 2", "every_updates = 0")).unwrap();
+    let out = bin()
+        .args(["train", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(dir.join("c"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("tracks.every_updates"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -33,6 +33,10 @@ pub struct EvalArgs {
     checkpoint: PathBuf,
     #[arg(long, default_value_t = 1)]
     episodes: usize,
+    /// Run the episodes on this track instead of the run file's `[env] track` (e.g. one the agent
+    /// never trained on).
+    #[arg(long)]
+    track: Option<PathBuf>,
     /// The learner's burn backend.
     #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
     backend: BackendKind,
@@ -70,11 +74,20 @@ pub fn train(a: TrainArgs) -> Result<()> {
 
 pub fn eval(a: EvalArgs) -> Result<()> {
     let run_dir = a.checkpoint.parent().context("--checkpoint: expected runs/NAME/checkpoint")?;
-    let run = RunFile::load_with_text(&run_dir.join("config.toml"))?.0;
+    let mut run = RunFile::load_with_text(&run_dir.join("config.toml"))?.0;
+    if let Some(t) = &a.track {
+        run.env.track = t.clone();
+    }
     let mut learner = make_learner(&run, a.backend)?;
     learner.load(&a.checkpoint)?;
     let shared = run.shared()?;
-    let dir = run_dir.join("eval");
+    let dir = match &a.track {
+        None => run_dir.join("eval"),
+        Some(t) => run_dir.join(format!(
+            "eval_{}",
+            t.file_stem().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default()
+        )),
+    };
     // the reference of the time lost per corner: the QSS lap on the minimum-curvature line
     let qss = qss_laps(&shared.track, &shared.car, shared.sim.gravity_mps2);
     let reference = qss.line_trace(&shared.track);

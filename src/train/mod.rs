@@ -9,7 +9,7 @@ pub mod tensorboard;
 pub mod trainer;
 
 pub use checkpoint::TrainState;
-pub use run_file::RunFile;
+pub use run_file::{RunFile, TrackSchedule};
 pub use trainer::{TestEpisode, test_episode, train, train_with_budget};
 
 use crate::env::{Observation, ObservationKind, STATE_LEN};

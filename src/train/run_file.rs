@@ -1,14 +1,15 @@
 //! The run file (`configs/train/*.toml`): the environment, its reward and the learner, `[env]`,
-//! `[reward]` and `[ppo]`.
+//! `[reward]` and `[ppo]`, and optionally `[tracks]`, the tracks the training episodes run on.
 
-use crate::config::{ConfigError, Validate};
+use crate::config::{Check, ConfigError, Validate};
 use crate::env::{EnvConfig, RewardConfig, Shared};
 use crate::ppo::PpoConfig;
 use crate::sim::SimConfig;
 use crate::track::Track;
+use crate::track::generate::{GenerateOptions, generate};
 use crate::vehicle::CarSpec;
 use serde::Deserialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 #[derive(Debug, Clone, Deserialize)]
@@ -17,13 +18,51 @@ pub struct RunFile {
     pub env: EnvConfig,
     pub reward: RewardConfig,
     pub ppo: PpoConfig,
+    /// Where the training episodes run; without it on `[env] track`. The test episodes always run
+    /// on `[env] track`, so with `[tracks]` they measure a track the agent did not train on.
+    pub tracks: Option<TrackSchedule>,
+}
+
+/// The tracks of the training episodes, changed every `every_updates` PPO updates (at an update's
+/// start: every instance starts a fresh episode on the new track, seeded as at a restart).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+pub enum TrackSchedule {
+    /// The track files in turn.
+    List { files: Vec<PathBuf>, every_updates: u64 },
+    /// Generated circuits (`griplimit track generate`), seeds `seed`, `seed + 1`, …
+    Generated { seed: u64, length_m: f64, difficulty: f64, every_updates: u64 },
+}
+
+impl TrackSchedule {
+    fn every_updates(&self) -> u64 {
+        match self {
+            TrackSchedule::List { every_updates, .. }
+            | TrackSchedule::Generated { every_updates, .. } => *every_updates,
+        }
+    }
 }
 
 impl Validate for RunFile {
     fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         self.env.validate(file)?;
         self.reward.validate(file)?;
-        self.ppo.validate(file)
+        self.ppo.validate(file)?;
+        let ck = Check { file };
+        match &self.tracks {
+            None => Ok(()),
+            Some(t) if t.every_updates() == 0 => {
+                Err(ck.fail("tracks.every_updates", "expected at least 1 update per track"))
+            }
+            Some(TrackSchedule::List { files, .. }) if files.is_empty() => {
+                Err(ck.fail("tracks.files", "expected at least one track file"))
+            }
+            Some(TrackSchedule::Generated { length_m, difficulty, .. }) => {
+                ck.range("tracks.length_m", *length_m, 500.0, 20000.0)?;
+                ck.range("tracks.difficulty", *difficulty, 0.0, 1.0)
+            }
+            Some(_) => Ok(()),
+        }
     }
 }
 
@@ -36,11 +75,49 @@ impl RunFile {
         Ok((Self::from_toml_str(&text, path)?, text))
     }
 
-    /// Loads the track, car and stepping files it names and builds what the instances share.
+    /// Loads the track, car and stepping files it names and builds what the instances share (on
+    /// `[env] track`: the test episodes' track).
     pub fn shared(&self) -> Result<Arc<Shared>, ConfigError> {
         let track = Arc::new(Track::load(&self.env.track)?);
+        self.shared_on(track)
+    }
+
+    fn shared_on(&self, track: Arc<Track>) -> Result<Arc<Shared>, ConfigError> {
         let car = CarSpec::load(&self.env.car)?;
         let sim = SimConfig::load(&self.env.sim)?;
         Ok(Shared::new(track, car, sim, self.env.clone(), self.reward.clone()))
+    }
+
+    /// Which of `[tracks]`'s tracks the training episodes of PPO update `update` (0-based) run on:
+    /// its index in the schedule, 0 without `[tracks]`.
+    pub fn training_track_index(&self, update: u64) -> u64 {
+        self.tracks.as_ref().map_or(0, |t| update / t.every_updates())
+    }
+
+    /// What the training instances share for schedule index `k` (`[env] track` without
+    /// `[tracks]`), and the track file's text for a generated track (the run folder keeps it).
+    pub fn training_shared(&self, k: u64) -> Result<(Arc<Shared>, Option<String>), ConfigError> {
+        match &self.tracks {
+            None => Ok((self.shared()?, None)),
+            Some(TrackSchedule::List { files, .. }) => {
+                let f = &files[(k % files.len() as u64) as usize];
+                Ok((self.shared_on(Arc::new(Track::load(f)?))?, None))
+            }
+            Some(TrackSchedule::Generated { seed, length_m, difficulty, .. }) => {
+                let (length_m, difficulty) = (*length_m, *difficulty);
+                let o = GenerateOptions { seed: seed + k, length_m, difficulty };
+                let field = "tracks";
+                let spec = generate(&o)
+                    .map_err(|e| ConfigError::new("(generated)", field, e.to_string()))?;
+                let text = spec
+                    .to_toml(&format!(
+                        "Training track {k}: griplimit track generate --seed {} --length-m {length_m} --difficulty {difficulty}",
+                        o.seed
+                    ))
+                    .map_err(|e| ConfigError::new("(generated)", field, e.to_string()))?;
+                let track = Track::build(spec, Path::new("(generated)"))?;
+                Ok((self.shared_on(Arc::new(track))?, Some(text)))
+            }
+        }
     }
 }

@@ -220,6 +220,19 @@ fn collect_rollout(
     Ok(st)
 }
 
+/// The training instances' shared state for schedule index `k`; a generated track is written to
+/// `out/tracks/train_<k>.toml`, so the run folder shows what the agent trained on.
+fn training_shared(run: &RunFile, k: u64, out: &Path) -> Result<Arc<Shared>> {
+    let (shared, text) = run.training_shared(k)?;
+    if let Some(text) = text {
+        let dir = out.join("tracks");
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
+        write_atomic(&dir.join(format!("train_{k:05}.toml")), text.as_bytes())?;
+    }
+    Ok(shared)
+}
+
 /// [`train`] that also stops (with a checkpoint) once this invocation has taken `budget` steps.
 pub fn train_with_budget(
     run: &RunFile,
@@ -252,7 +265,10 @@ pub fn train_with_budget(
             env_threads: threads,
         },
     )?;
-    let mut venv = VecEnv::new(shared.clone(), n_envs, threads)?;
+    // the training episodes' track (`[tracks]`: it changes every few updates; the tests stay on
+    // `[env] track`)
+    let mut track_index = run.training_track_index(state.update);
+    let mut venv = VecEnv::new(training_shared(run, track_index, out)?, n_envs, threads)?;
     // each (re)start begins fresh episodes from its own seed: no step is lost or repeated
     let mut obs: Vec<Observation> = venv
         .reset(state.env_seed + state.update * n_envs as u64)?
@@ -280,6 +296,16 @@ pub fn train_with_budget(
     {
         let t_update = Instant::now();
         let lr = cfg.learning_rate(state.global_step);
+        if run.training_track_index(state.update) != track_index {
+            // the next track: fresh episodes on it, seeded as a restart at this update would be
+            track_index = run.training_track_index(state.update);
+            venv = VecEnv::new(training_shared(run, track_index, out)?, n_envs, threads)?;
+            obs = venv
+                .reset(state.env_seed + state.update * n_envs as u64)?
+                .into_iter()
+                .map(|o| o.0)
+                .collect();
+        }
 
         // rollout, then the advantages
         learner.set_phase(Phase::Rollout);
