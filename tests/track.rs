@@ -529,3 +529,27 @@ fn the_studio_names_every_problem_of_a_draft() {
     assert!(e.issues[0].message.contains("turning circle"), "{:?}", e.issues);
     assert_eq!(e.issues.len(), 3, "{:?}", e.issues);
 }
+
+#[test]
+fn brondehach_from_torcs_segment_data_imports_as_our_track() {
+    let path = format!("{}/tests/data/brondehach_torcs.xml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let imp = import_torcs(&text, Path::new(&path)).unwrap();
+    let t = Track::build(imp.spec.clone(), Path::new(&path)).unwrap();
+    let ours = load("brondehach");
+    assert_eq!(t.segments.len(), ours.segments.len());
+    assert!((t.length_m - ours.length_m).abs() < 1e-6, "{} vs {}", t.length_m, ours.length_m);
+    assert_eq!(t.corner_sequence(), ours.corner_sequence());
+    assert!(t.direction < 0.0);
+    // the grades come back from the z written at the segment ends (to the 0.1 mm of the file)
+    for (a, b) in imp.spec.segments.iter().zip(&ours.spec.segments) {
+        assert!(
+            (a.grade_pct - b.grade_pct).abs() < 0.01,
+            "{}: {} vs {}",
+            a.name,
+            a.grade_pct,
+            b.grade_pct
+        );
+    }
+    assert!(imp.report.iter().any(|l| l.contains("asphalt2-lines")), "{:?}", imp.report);
+}
