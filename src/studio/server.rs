@@ -185,9 +185,9 @@ fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 #[serde(deny_unknown_fields)]
 struct ViewQuery {
     s_m: f64,
-    /// The page's draft version: makes each view's URL new (ignored here).
-    #[allow(dead_code)]
-    v: Option<u64>,
+    /// The page's draft version: makes each view's URL new (not used here).
+    #[serde(rename = "v")]
+    _draft_version: Option<u64>,
 }
 
 async fn get_view(
