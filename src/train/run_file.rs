@@ -34,6 +34,12 @@ pub enum TrackSchedule {
     Generated { seed: u64, length_m: f64, difficulty: f64, every_updates: u64 },
 }
 
+/// One track of the schedule: the built track and, for a generated one, its file's text.
+pub struct TrainingTrack {
+    pub track: Arc<Track>,
+    pub file_text: Option<String>,
+}
+
 impl TrackSchedule {
     fn every_updates(&self) -> u64 {
         match self {
@@ -79,10 +85,6 @@ impl RunFile {
     /// `[env] track`: the test episodes' track).
     pub fn shared(&self) -> Result<Arc<Shared>, ConfigError> {
         let track = Arc::new(Track::load(&self.env.track)?);
-        self.shared_on(track)
-    }
-
-    fn shared_on(&self, track: Arc<Track>) -> Result<Arc<Shared>, ConfigError> {
         let car = CarSpec::load(&self.env.car)?;
         let sim = SimConfig::load(&self.env.sim)?;
         Ok(Shared::new(track, car, sim, self.env.clone(), self.reward.clone()))
@@ -94,14 +96,15 @@ impl RunFile {
         self.tracks.as_ref().map_or(0, |t| update / t.every_updates())
     }
 
-    /// What the training instances share for schedule index `k` (`[env] track` without
-    /// `[tracks]`), and the track file's text for a generated track (the run folder keeps it).
-    pub fn training_shared(&self, k: u64) -> Result<(Arc<Shared>, Option<String>), ConfigError> {
+    /// The track of the training episodes for schedule index `k`: `None` without `[tracks]`
+    /// (they run on `[env] track`); for a generated track also its file's text (the run folder
+    /// keeps it).
+    pub fn training_track(&self, k: u64) -> Result<Option<TrainingTrack>, ConfigError> {
         match &self.tracks {
-            None => Ok((self.shared()?, None)),
+            None => Ok(None),
             Some(TrackSchedule::List { files, .. }) => {
                 let f = &files[(k % files.len() as u64) as usize];
-                Ok((self.shared_on(Arc::new(Track::load(f)?))?, None))
+                Ok(Some(TrainingTrack { track: Arc::new(Track::load(f)?), file_text: None }))
             }
             Some(TrackSchedule::Generated { seed, length_m, difficulty, .. }) => {
                 let (length_m, difficulty) = (*length_m, *difficulty);
@@ -116,7 +119,7 @@ impl RunFile {
                     ))
                     .map_err(|e| ConfigError::new("(generated)", field, e.to_string()))?;
                 let track = Track::build(spec, Path::new("(generated)"))?;
-                Ok((self.shared_on(Arc::new(track))?, Some(text)))
+                Ok(Some(TrainingTrack { track: Arc::new(track), file_text: Some(text) }))
             }
         }
     }

@@ -3,6 +3,7 @@
 
 use super::checkpoint::{TrainState, checkpoint, cut_log};
 use super::logs::{EpisodeEnds, ProgressRow, RunLogs, SessionRow, log_session};
+use super::run_file::TrainingTrack;
 use super::{RunFile, obs_to_f32};
 use crate::env::workers::available_cores;
 use crate::env::{Env, EpisodeSummary, Observation, Shared, VecEnv};
@@ -220,17 +221,33 @@ fn collect_rollout(
     Ok(st)
 }
 
-/// The training instances' shared state for schedule index `k`; a generated track is written to
-/// `out/tracks/train_<k>.toml`, so the run folder shows what the agent trained on.
-fn training_shared(run: &RunFile, k: u64, out: &Path) -> Result<Arc<Shared>> {
-    let (shared, text) = run.training_shared(k)?;
-    if let Some(text) = text {
-        let dir = out.join("tracks");
-        std::fs::create_dir_all(&dir)
-            .with_context(|| format!("cannot create {}", dir.display()))?;
-        write_atomic(&dir.join(format!("train_{k:05}.toml")), text.as_bytes())?;
-    }
-    Ok(shared)
+/// The training instances for schedule index `k`, reset with `seed`: on `[tracks]`'s track `k`
+/// (with the test episodes' car, stepping, env and reward), or on the tests' own `shared` without
+/// `[tracks]`. A generated track is written to `out/tracks/train_<k>.toml`, so the run folder shows
+/// what the agent trained on.
+fn training_envs(
+    run: &RunFile,
+    shared: &Arc<Shared>,
+    k: u64,
+    out: &Path,
+    seed: u64,
+) -> Result<(VecEnv, Vec<Observation>)> {
+    let train_shared = match run.training_track(k)? {
+        None => shared.clone(),
+        Some(TrainingTrack { track, file_text }) => {
+            if let Some(text) = file_text {
+                let dir = out.join("tracks");
+                std::fs::create_dir_all(&dir)
+                    .with_context(|| format!("cannot create {}", dir.display()))?;
+                write_atomic(&dir.join(format!("train_{k:05}.toml")), text.as_bytes())?;
+            }
+            let s = &**shared;
+            Shared::new(track, s.car.clone(), s.sim.clone(), s.env.clone(), s.reward.clone())
+        }
+    };
+    let mut venv = VecEnv::new(train_shared, run.env.instances, run.env.worker_threads())?;
+    let obs = venv.reset(seed)?.into_iter().map(|o| o.0).collect();
+    Ok((venv, obs))
 }
 
 /// [`train`] that also stops (with a checkpoint) once this invocation has taken `budget` steps.
@@ -266,15 +283,13 @@ pub fn train_with_budget(
         },
     )?;
     // the training episodes' track (`[tracks]`: it changes every few updates; the tests stay on
-    // `[env] track`)
+    // `[env] track`); each (re)start begins fresh episodes from its own seed: no step is lost or
+    // repeated
     let mut track_index = run.training_track_index(state.update);
-    let mut venv = VecEnv::new(training_shared(run, track_index, out)?, n_envs, threads)?;
-    // each (re)start begins fresh episodes from its own seed: no step is lost or repeated
-    let mut obs: Vec<Observation> = venv
-        .reset(state.env_seed + state.update * n_envs as u64)?
-        .into_iter()
-        .map(|o| o.0)
-        .collect();
+    let env_seed = state.env_seed;
+    let envs_seed = move |update: u64| env_seed + update * n_envs as u64;
+    let (mut venv, mut obs) =
+        training_envs(run, &shared, track_index, out, envs_seed(state.update))?;
     let mut rng = state.rng();
     let obs_dim = super::obs_dim(run);
     let batch = cfg.n_steps * n_envs;
@@ -299,12 +314,7 @@ pub fn train_with_budget(
         if run.training_track_index(state.update) != track_index {
             // the next track: fresh episodes on it, seeded as a restart at this update would be
             track_index = run.training_track_index(state.update);
-            venv = VecEnv::new(training_shared(run, track_index, out)?, n_envs, threads)?;
-            obs = venv
-                .reset(state.env_seed + state.update * n_envs as u64)?
-                .into_iter()
-                .map(|o| o.0)
-                .collect();
+            (venv, obs) = training_envs(run, &shared, track_index, out, envs_seed(state.update))?;
         }
 
         // rollout, then the advantages
