@@ -2,7 +2,7 @@
 //! builds, its length, corners, QSS lap times and the geometry the page draws.
 
 use crate::study::manoeuvres::qss_laps;
-use crate::track::{Track, TrackSpec};
+use crate::track::{Frame, Track, TrackSpec};
 use crate::vehicle::CarSpec;
 use serde::Serialize;
 use std::path::Path;
@@ -74,17 +74,11 @@ pub fn turning_radius_m(car: &CarSpec) -> f64 {
     car.body.wheelbase_m / car.steering.lock_deg.to_radians().tan()
 }
 
-/// Validates and measures `spec` for `car` (gravity `g`, m/s²); `file` names the draft in
-/// messages. The built track comes back when it builds.
-pub fn evaluate(
-    spec: &TrackSpec,
-    car: &CarSpec,
-    g: f64,
-    file: &Path,
-) -> (Evaluation, Option<Track>) {
+/// The problems of `spec` for `car` (every radius below the car's turning circle, then the first
+/// error of the track build), and the built track when it builds; `file` names it in messages.
+pub fn problems(spec: &TrackSpec, car: &CarSpec, file: &Path) -> (Vec<Issue>, Option<Track>) {
     let r_turn = turning_radius_m(car);
     let mut issues = Vec::new();
-    // radii the car cannot drive round (every segment, not only the first)
     for (i, seg) in spec.segments.iter().enumerate() {
         for (key, r) in [("radius_start_m", seg.radius_start_m), ("radius_end_m", seg.radius_end_m)]
         {
@@ -109,6 +103,19 @@ pub fn evaluate(
             None
         }
     };
+    (issues, track)
+}
+
+/// Validates and measures `spec` for `car` (gravity `g`, m/s²); `file` names the draft in
+/// messages. The built track comes back when it builds.
+pub fn evaluate(
+    spec: &TrackSpec,
+    car: &CarSpec,
+    g: f64,
+    file: &Path,
+) -> (Evaluation, Option<Track>) {
+    let r_turn = turning_radius_m(car);
+    let (issues, track) = problems(spec, car, file);
     let Some(track) = track else {
         return (
             Evaluation {
@@ -158,20 +165,19 @@ fn geometry(t: &Track) -> Geometry {
         marks: Vec::new(),
         segments: Vec::new(),
     };
-    let at = |s: f64, d: f64| {
-        let f = t.frame(s);
-        [f.pos_m[0] + f.left[0] * d, f.pos_m[1] + f.left[1] * d]
-    };
+    // the plan point `d` to the left of the centreline in frame `f`, m
+    let side = |f: &Frame, d: f64| [f.pos_m[0] + f.left[0] * d, f.pos_m[1] + f.left[1] * d];
+    let at = |s: f64, d: f64| side(&t.frame(s), d);
     for k in 0..=n {
         let s = (k as f64 * DRAW_STEP_M).min(t.length_m);
         let f = t.frame(s % t.length_m);
         let seg = &t.segments[t.segment_at(s % t.length_m)];
         let h = f.half_width_m;
         g.centre.push([f.pos_m[0], f.pos_m[1]]);
-        g.left_edge.push(at(s, h));
-        g.right_edge.push(at(s, -h));
-        g.left_barrier.push(at(s, h + outer));
-        g.right_barrier.push(at(s, -h - outer));
+        g.left_edge.push(side(&f, h));
+        g.right_edge.push(side(&f, -h));
+        g.left_barrier.push(side(&f, h + outer));
+        g.right_barrier.push(side(&f, -h - outer));
         g.kerb_left.push(seg.kerb_left);
         g.kerb_right.push(seg.kerb_right);
         g.s_m.push(s);

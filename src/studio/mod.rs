@@ -10,5 +10,5 @@
 mod evaluate;
 mod server;
 
-pub use evaluate::{Evaluation, Issue, evaluate};
+pub use evaluate::{Evaluation, Issue, evaluate, problems};
 pub use server::{StudioConfig, serve};

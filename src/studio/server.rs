@@ -10,7 +10,7 @@
 //! | `GET /api/drive` | its progress and result; `GET /api/drive/plot.png` the lap in the paper's layout |
 //! | `POST /api/save` `{spec, file?}` | writes the track (a file name inside the tracks folder, default the opened file) |
 
-use super::evaluate::{Evaluation, evaluate};
+use super::evaluate::{Evaluation, evaluate, problems};
 use crate::driver::{DriveLimits, DriverKind, drive};
 use crate::files::write_atomic;
 use crate::render::output::{encode_png, upscale};
@@ -53,10 +53,9 @@ struct Studio {
     /// The opened file's text and spec (a save of an unchanged spec writes the text back).
     opened_text: Option<String>,
     opened_spec: TrackSpec,
-    current: Mutex<Option<Arc<Track>>>,
+    /// The last draft that built without problems, and its number (renderers follow it).
+    current: Mutex<Option<(usize, Arc<Track>)>>,
     renderers: Mutex<Option<(usize, Renderer, Renderer)>>,
-    /// Bumped whenever the current draft changes (renderers follow it).
-    version: Mutex<usize>,
     drive: Arc<Mutex<DriveJob>>,
 }
 
@@ -113,7 +112,6 @@ pub fn serve(cfg: StudioConfig, on_ready: impl FnOnce(SocketAddr)) -> std::io::R
         opened_spec,
         current: Mutex::new(None),
         renderers: Mutex::new(None),
-        version: Mutex::new(0),
         drive: Arc::new(Mutex::new(DriveJob::default())),
     });
     let app = Router::new()
@@ -170,10 +168,18 @@ async fn post_evaluate(
     .await
     .map_err(|e| Fail(StatusCode::INTERNAL_SERVER_ERROR, format!("evaluation failed: {e}")))?;
     if let (true, Some(t)) = (eval.ok, track) {
-        *lock(&st.current) = Some(Arc::new(t));
-        *lock(&st.version) += 1;
+        let mut cur = lock(&st.current);
+        let number = cur.as_ref().map_or(1, |c| c.0 + 1);
+        *cur = Some((number, Arc::new(t)));
     }
     Ok(Json(eval))
+}
+
+/// The current draft and its number; 409 before any draft built.
+fn current(st: &Studio) -> Result<(usize, Arc<Track>), Fail> {
+    lock(&st.current).clone().ok_or_else(|| {
+        Fail(StatusCode::CONFLICT, "no valid draft yet: evaluate a track that builds first".into())
+    })
 }
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
@@ -221,10 +227,7 @@ async fn get_view(
 }
 
 fn render_view(st: &Studio, s_m: f64, agent: bool) -> Result<Vec<u8>, Fail> {
-    let track = lock(&st.current).clone().ok_or_else(|| {
-        Fail(StatusCode::CONFLICT, "no valid draft yet: evaluate a track that builds first".into())
-    })?;
-    let version = *lock(&st.version);
+    let (version, track) = current(st)?;
     let mut r = lock(&st.renderers);
     if r.as_ref().map(|x| x.0) != Some(version) {
         let a = Renderer::new(&track, RenderConfig::agent(1));
@@ -271,9 +274,7 @@ async fn post_drive(
     body: Result<Json<DriveRequest>, JsonRejection>,
 ) -> Result<Json<DriveJob>, Fail> {
     let Json(req) = body.map_err(bad_body)?;
-    let track = lock(&st.current).clone().ok_or_else(|| {
-        Fail(StatusCode::CONFLICT, "no valid draft yet: evaluate a track that builds first".into())
-    })?;
+    let (_, track) = current(&st)?;
     let kind = match req.driver {
         DriverName::Baseline => DriverKind::Baseline,
         DriverName::Racing => DriverKind::Racing,
@@ -387,10 +388,11 @@ async fn post_save(
             st.cfg.tracks_dir.join(name)
         }
     };
-    let (eval, _) = evaluate(&req.spec, &st.cfg.car, st.cfg.sim.gravity_mps2, &target);
-    if !eval.ok {
+    // the save needs the validation only, not the lap times the page shows
+    let (issues, _) = problems(&req.spec, &st.cfg.car, &target);
+    if !issues.is_empty() {
         let list: Vec<String> =
-            eval.issues.iter().map(|i| format!("{}: {}", i.field, i.message)).collect();
+            issues.iter().map(|i| format!("{}: {}", i.field, i.message)).collect();
         return Err(Fail(
             StatusCode::UNPROCESSABLE_ENTITY,
             format!("not saved, the track has problems: {}", list.join("; ")),
@@ -400,22 +402,23 @@ async fn post_save(
     let text = match (&st.opened_text, same && target == st.cfg.file) {
         (Some(t), true) => t.clone(),
         (orig, _) => {
-            // the opened file's leading comment lines stay at the top
+            // the opened file's leading comment lines stay at the top as they were
             let header: String = orig
                 .as_deref()
                 .unwrap_or("")
                 .lines()
                 .take_while(|l| l.starts_with('#'))
-                .map(|l| format!("{}\n", l.trim_start_matches('#').trim_start()))
+                .map(|l| format!("{l}\n"))
                 .collect();
             let header = if header.is_empty() {
-                "Written by griplimit studio. Format: docs/tracks.md.\n".into()
+                "# Written by griplimit studio. Format: docs/tracks.md.\n".to_string()
             } else {
                 header
             };
-            req.spec.to_toml(header.trim_end()).map_err(|e| {
+            let body = req.spec.to_toml("").map_err(|e| {
                 Fail(StatusCode::INTERNAL_SERVER_ERROR, format!("cannot write TOML: {e}"))
-            })?
+            })?;
+            header + &body
         }
     };
     let io = |e: std::io::Error| {

@@ -9,8 +9,8 @@
 //! (its turn then goes to the next piece, so the heading does not drift). The heading tolerance is halved
 //! until every input point lies within the position tolerance of the built centreline.
 
-use super::Track;
 use super::spec::{SegmentKind, SegmentSpec, TrackSpec};
+use super::{Track, wrap_angle};
 use crate::config::ConfigError;
 use std::f64::consts::{PI, TAU};
 use std::path::Path;
@@ -72,7 +72,7 @@ pub fn import_centerline(
         mid.push([rows[i][0] + nx * shift, rows[i][1] + ny * shift]);
         width.push(rows[i][2] + rows[i][3]);
     }
-    // arc length and heading at each point (the mean of the chords' around it), unwrapped
+    // each chord's length and heading (unwrapped)
     let chord = |i: usize| {
         let (a, b) = (mid[i], mid[(i + 1) % n]);
         ((b[0] - a[0]).hypot(b[1] - a[1]), (b[1] - a[1]).atan2(b[0] - a[0]))
@@ -90,10 +90,10 @@ pub fn import_centerline(
         }
         chord_len[i] = l;
         chord_heading[i] =
-            if i == 0 { h } else { chord_heading[i - 1] + wrap(h - chord_heading[i - 1]) };
+            if i == 0 { h } else { chord_heading[i - 1] + wrap_angle(h - chord_heading[i - 1]) };
     }
-    let turned =
-        chord_heading[n - 1] - chord_heading[0] + wrap(chord_heading[0] - chord_heading[n - 1]);
+    let turned = chord_heading[n - 1] - chord_heading[0]
+        + wrap_angle(chord_heading[0] - chord_heading[n - 1]);
     let turns = (turned / TAU).round();
     if turns.abs() != 1.0 {
         return Err(ConfigError::new(
@@ -105,8 +105,10 @@ pub fn import_centerline(
             ),
         ));
     }
+    // the heading at each point: the mean of the chords' around it
     let mut psi = vec![0.0f64; n + 1];
-    psi[0] = chord_heading[0] + 0.5 * wrap(chord_heading[n - 1] - turns * TAU - chord_heading[0]);
+    psi[0] =
+        chord_heading[0] + 0.5 * wrap_angle(chord_heading[n - 1] - turns * TAU - chord_heading[0]);
     for i in 1..n {
         psi[i] = 0.5 * (chord_heading[i - 1] + chord_heading[i]);
     }
@@ -133,12 +135,12 @@ pub fn import_centerline(
     for _ in 0..=MAX_REFINEMENTS {
         let keep = simplify(&s, &psi, tol);
         let spec = to_spec(name, &s, &psi, &width, median_width, &keep, straight_error_m);
-        match Track::build(spec.clone(), file) {
+        match Track::build(spec, file) {
             Ok(track) => {
                 let (max_dev, rms_dev) = deviation(&track, &mid, &s);
                 if max_dev <= tolerance_m {
                     return Ok(CenterlineFit {
-                        spec,
+                        spec: track.spec,
                         points: n,
                         max_deviation_m: max_dev,
                         rms_deviation_m: rms_dev,
@@ -304,8 +306,4 @@ fn deviation(track: &Track, mid: &[[f64; 2]], s: &[f64]) -> (f64, f64) {
         sq += d * d;
     }
     (max, (sq / mid.len() as f64).sqrt())
-}
-
-fn wrap(a: f64) -> f64 {
-    super::wrap_angle(a)
 }

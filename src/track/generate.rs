@@ -9,11 +9,11 @@
 //! redrawn from the next sub-seed. Grades are a smooth random profile; the start line lies in the
 //! middle of the longest straight.
 
-use super::Track;
 use super::spec::{SegmentKind, SegmentSpec, TrackSpec};
+use super::{Track, wrap_angle};
 use chacha20::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 use std::path::Path;
 
 /// What to generate.
@@ -75,8 +75,8 @@ pub fn generate(o: &GenerateOptions) -> Result<TrackSpec, GenerateError> {
                 continue;
             }
         };
-        match Track::build(spec.clone(), Path::new("(generated)")) {
-            Ok(_) => return Ok(spec),
+        match Track::build(spec, Path::new("(generated)")) {
+            Ok(track) => return Ok(track.spec),
             Err(e) => last = e.to_string(),
         }
     }
@@ -106,9 +106,7 @@ fn draw_spec(o: &GenerateOptions, rng: &mut ChaCha8Rng) -> Result<TrackSpec, Str
     for i in 0..n {
         let (l_in, h_in) = edge((i + n - 1) % n);
         let (l_out, h_out) = edge(i);
-        let mut t = h_out - h_in;
-        t = (t + PI).rem_euclid(TAU) - PI;
-        turn[i] = t;
+        turn[i] = wrap_angle(h_out - h_in);
         // the share of the shorter edge the fillet may take: gentler for easy tracks
         fill[i] = rng.random_range(0.30..0.48 - 0.1 * d) * l_in.min(l_out);
     }
@@ -137,7 +135,6 @@ fn draw_spec(o: &GenerateOptions, rng: &mut ChaCha8Rng) -> Result<TrackSpec, Str
     let mirror = rng.random_range(0..2u32) == 1;
     let grade_amp = 1.0 + 4.0 * d;
     let mut segments = Vec::with_capacity(2 * n + 1);
-    let mut corner = 0;
     let push_straight = |segs: &mut Vec<SegmentSpec>, name: String, len: f64, g: f64| {
         segs.push(SegmentSpec {
             grade_pct: round(g, 0.1),
@@ -152,7 +149,7 @@ fn draw_spec(o: &GenerateOptions, rng: &mut ChaCha8Rng) -> Result<TrackSpec, Str
     for j in 0..n {
         let i = (first + 1 + j) % n;
         // corner at point i, then the straight after it (edge i)
-        corner += 1;
+        let corner = j + 1;
         let left = (turn[i] > 0.0) != mirror;
         s_frac += (half + radius_m[i] * turn[i].abs()) / o.length_m;
         let kind = if left { SegmentKind::Left } else { SegmentKind::Right };

@@ -145,8 +145,9 @@ impl Car {
         let [len, wid, hei] = spec.body.size_m;
         let bottom = spec.body.ground_clearance_m - spec.body.cg_height_m;
         // The body box meets the barriers and other cars only: the floor does not scrape the road
-        // (its bump stops are the suspension's travel limits). A box over the upper half of the body meets the
-        // ground, so a car that rolls over lands on its side or roof rather than falling through.
+        // (its bump stops are the suspension's travel limits). A box over the upper half of the
+        // body meets the ground, so a car that rolls over lands on its side or roof rather than
+        // falling through.
         let round = 0.05f64.min(hei / 4.0);
         let collider = ColliderBuilder::round_cuboid(
             (len / 2.0 - round) as f32,
