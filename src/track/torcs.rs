@@ -431,6 +431,55 @@ fn checked(
     }
 }
 
+/// The units a value may carry, each with its factor to ours; `None` is a value without a unit
+/// (SI in TORCS: m, rad, a fraction).
+struct Units {
+    expected: &'static str,
+    factors: &'static [(Option<&'static str>, f64)],
+}
+
+const LENGTH_M: Units = Units {
+    expected: "a length unit (m, ft, km, cm, mm, in)",
+    factors: &[
+        (None, 1.0),
+        (Some("m"), 1.0),
+        (Some("ft"), 0.3048),
+        (Some("km"), 1000.0),
+        (Some("cm"), 0.01),
+        (Some("mm"), 0.001),
+        (Some("in"), 0.0254),
+    ],
+};
+const ANGLE_DEG: Units = Units {
+    expected: "an angle unit (deg, rad)",
+    factors: &[
+        (Some("deg"), 1.0),
+        (None, 180.0 / std::f64::consts::PI),
+        (Some("rad"), 180.0 / std::f64::consts::PI),
+    ],
+};
+const GRADE_PCT: Units =
+    Units { expected: "% or no unit", factors: &[(Some("%"), 1.0), (None, 100.0)] };
+
+/// The number `name` of `n` in our unit, by its `unit` attribute.
+fn quantity(
+    n: roxmltree::Node,
+    name: &str,
+    units: &Units,
+    file: &Path,
+    at: &str,
+) -> Result<Option<f64>, ConfigError> {
+    let Some(v) = checked(&n, name, file, at)? else { return Ok(None) };
+    match units.factors.iter().find(|(u, _)| *u == v.unit.as_deref()) {
+        Some((_, k)) => Ok(Some(v.value * k)),
+        None => Err(ConfigError::new(
+            file,
+            format!("{at}/{name}"),
+            format!("expected {}, got \"{}\"", units.expected, v.unit.unwrap_or_default()),
+        )),
+    }
+}
+
 /// A length in m.
 fn length_of(
     n: roxmltree::Node,
@@ -438,23 +487,7 @@ fn length_of(
     file: &Path,
     at: &str,
 ) -> Result<Option<f64>, ConfigError> {
-    let Some(v) = checked(&n, name, file, at)? else { return Ok(None) };
-    let k = match v.unit.as_deref() {
-        None | Some("m") => 1.0,
-        Some("ft") => 0.3048,
-        Some("km") => 1000.0,
-        Some("cm") => 0.01,
-        Some("mm") => 0.001,
-        Some("in") => 0.0254,
-        Some(u) => {
-            return Err(ConfigError::new(
-                file,
-                format!("{at}/{name}"),
-                format!("expected a length unit (m, ft, km, cm, mm, in), got \"{u}\""),
-            ));
-        }
-    };
-    Ok(Some(v.value * k))
+    quantity(n, name, &LENGTH_M, file, at)
 }
 
 /// An angle in degrees.
@@ -464,28 +497,10 @@ fn angle_of(
     file: &Path,
     at: &str,
 ) -> Result<Option<f64>, ConfigError> {
-    let Some(v) = checked(&n, name, file, at)? else { return Ok(None) };
-    match v.unit.as_deref() {
-        Some("deg") => Ok(Some(v.value)),
-        None | Some("rad") => Ok(Some(v.value.to_degrees())),
-        Some(u) => Err(ConfigError::new(
-            file,
-            format!("{at}/{name}"),
-            format!("expected an angle unit (deg, rad), got \"{u}\""),
-        )),
-    }
+    quantity(n, name, &ANGLE_DEG, file, at)
 }
 
 /// The `grade` in percent.
 fn grade_of(n: roxmltree::Node, file: &Path, at: &str) -> Result<Option<f64>, ConfigError> {
-    let Some(v) = checked(&n, "grade", file, at)? else { return Ok(None) };
-    match v.unit.as_deref() {
-        Some("%") => Ok(Some(v.value)),
-        None => Ok(Some(100.0 * v.value)),
-        Some(u) => Err(ConfigError::new(
-            file,
-            format!("{at}/grade"),
-            format!("expected % or no unit, got \"{u}\""),
-        )),
-    }
+    quantity(n, "grade", &GRADE_PCT, file, at)
 }
