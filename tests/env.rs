@@ -437,3 +437,26 @@ fn a_car_that_stops_is_only_truncated_unless_the_stall_rule_is_on() {
         "{e}"
     );
 }
+
+#[test]
+fn reset_with_a_seed_does_not_depend_on_earlier_episodes() {
+    // Gymnasium's contract, and what an exact resume relies on: an instance that has driven
+    // (and crashed) before replays a seeded episode bit for bit like a fresh one
+    let sh = shared(|t| state(random_start(t)));
+    let play = |env: &mut Env, seed: u64| {
+        let (o0, _) = env.reset(Some(seed)).unwrap();
+        let mut trace = vec![(o0, 0.0)];
+        for k in 0..150 {
+            let r = env.step([0.8, ((k as f64) * 0.07).sin() * 0.6]).unwrap();
+            trace.push((r.observation, r.reward));
+        }
+        trace
+    };
+    let mut used = Env::new(sh.clone(), 0).unwrap();
+    for s in [3, 4, 5] {
+        play(&mut used, s);
+    }
+    let after = play(&mut used, 9);
+    let fresh = play(&mut Env::new(sh, 0).unwrap(), 9);
+    assert_eq!(after, fresh);
+}

@@ -40,6 +40,9 @@ pub struct Sim {
     pub world: PhysicsWorld,
     pub track: Arc<Track>,
     pub colliders: TrackColliders,
+    /// The world's colliders before the first car was placed (the track's only): `reset` starts
+    /// from a world holding just these, so an episode does not depend on the ones before it.
+    track_only: ColliderSet,
     pub car: Car,
     pub config: SimConfig,
     /// Simulated time since the start, s.
@@ -90,15 +93,20 @@ impl Sim {
     pub fn new(track: Arc<Track>, car: &CarSpec, config: SimConfig, start: StartState) -> Self {
         let mut world = new_world(&config);
         let colliders = TrackColliders::build(&mut world, &track);
+        let track_only = world.colliders.clone();
         let car = spawn_car(&mut world, &track, car, start);
         let odometer = Odometer::start(&track, &world, &car, start.s_m, 0.0);
-        Sim { world, track, colliders, car, config, time_s: 0.0, steps: 0, odometer }
+        Sim { world, track, colliders, track_only, car, config, time_s: 0.0, steps: 0, odometer }
     }
 
-    /// Removes the car and places a fresh one (the track colliders are kept); the clock restarts.
+    /// Places a fresh car in a world holding only the track (as `new` built it); the clock restarts.
     pub fn reset(&mut self, start: StartState) {
         let spec = self.car.spec.clone();
-        remove_car(&mut self.world, &self.car);
+        // a new world rather than the car taken out of the old one: the old one keeps traces of
+        // the last episode (body and collider slots, the broad phase's tree, contact caches) that
+        // change the next episode's floating-point results
+        self.world = new_world(&self.config);
+        self.world.colliders = self.track_only.clone();
         self.car = spawn_car(&mut self.world, &self.track, &spec, start);
         self.time_s = 0.0;
         self.steps = 0;
