@@ -2,7 +2,7 @@
 
 use griplimit::config::Validate;
 use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
-use griplimit::env::{AutoReset, Env, Observation, Shared, Termination, VecEnv};
+use griplimit::env::{AutoReset, Env, Observation, Shared, Termination, VecEnv, VecEnvSnapshot};
 use griplimit::train::RunFile;
 use std::path::Path;
 use std::sync::Arc;
@@ -459,4 +459,38 @@ fn reset_with_a_seed_does_not_depend_on_earlier_episodes() {
     let after = play(&mut used, 9);
     let fresh = play(&mut Env::new(sh, 0).unwrap(), 9);
     assert_eq!(after, fresh);
+}
+
+#[test]
+fn a_restored_vec_env_continues_exactly_like_the_original() {
+    // pixels and random starts, episodes short enough that some end (and auto-reset) on both
+    // sides of the snapshot
+    let sh = shared(|t| random_start(t).replace("max_steps = 6000", "max_steps = 40"));
+    let act = |t: usize, k: usize| [0.9 - 0.2 * k as f64, ((t as f64) * 0.21 + k as f64).sin()];
+    let mut a = VecEnv::new(sh.clone(), 3, 2).unwrap();
+    a.reset(11).unwrap();
+    for t in 0..57 {
+        a.step(&(0..3).map(|k| act(t, k)).collect::<Vec<_>>()).unwrap();
+    }
+    let snap = a.snapshot();
+    // through MessagePack, as a checkpoint stores it
+    let bytes = rmp_serde::to_vec_named(&snap).unwrap();
+    let snap2: VecEnvSnapshot = rmp_serde::from_slice(&bytes).unwrap();
+    assert_eq!(snap, snap2);
+    let mut b = VecEnv::new(sh.clone(), 3, 1).unwrap();
+    let obs = b.restore(&snap2).unwrap();
+    let Observation::Pixels(p) = &obs[0] else { panic!() };
+    assert_eq!(p.len(), 4 * 84 * 84);
+    let mut ended = 0;
+    for t in 57..130 {
+        let acts: Vec<_> = (0..3).map(|k| act(t, k)).collect();
+        let (ra, rb) = (a.step(&acts).unwrap(), b.step(&acts).unwrap());
+        ended += ra.iter().filter(|r| r.info.episode.is_some()).count();
+        assert_eq!(ra, rb, "step {t}");
+    }
+    assert!(ended >= 3, "episodes ended after the snapshot: {ended}");
+    // a snapshot of another run is refused with a clear error
+    let mut c = VecEnv::new(sh, 2, 1).unwrap();
+    let e = c.restore(&snap).unwrap_err().to_string();
+    assert!(e.contains("3 instances saved, the run has 2"), "{e}");
 }

@@ -56,6 +56,14 @@ fn untimed(r: &ProgressRow) -> String {
     )
 }
 
+/// The final checkpoints of two runs hold the same model, byte for byte. (The optimiser's file is
+/// not compared: burn writes its entries in hash-map order, which changes from process to process;
+/// the updates after a resume give the same model only if its Adam moments came back the same.)
+fn assert_same_model(a: &Path, b: &Path) {
+    let (x, y) = (a.join("checkpoint/model.bpk"), b.join("checkpoint/model.bpk"));
+    assert!(std::fs::read(&x).unwrap() == std::fs::read(&y).unwrap(), "{x:?} differs from {y:?}");
+}
+
 #[test]
 fn train_logs_checkpoints_resumes_and_reproduces() {
     let dir = std::env::temp_dir().join(format!("griplimit-train-{}", std::process::id()));
@@ -208,8 +216,8 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     assert!(text.contains("full throttle") && text.contains("of the friction ellipse"), "{text}");
 
     // the same seed and config give the same training: two uninterrupted runs agree bit for bit,
-    // and agree with the interrupted one up to the interruption (after it, the episodes that were in
-    // flight restart as fresh episodes)
+    // and with the interrupted one throughout (the resume goes on with the episodes that were in
+    // flight), which ends with the same model
     let same = |a: &ProgressRow, b: &ProgressRow| untimed(a) == untimed(b);
     let mut straight = Vec::new();
     for name in ["run2", "run3"] {
@@ -219,10 +227,11 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
         assert!(out.status.success());
         straight.push(rows(&p));
     }
-    assert!(
-        r[..2].iter().zip(&straight[0][..2]).all(|(a, b)| same(a, b)),
-        "the interrupted run diverged before the interruption"
-    );
+    assert_eq!(r.len(), straight[0].len());
+    for (a, b) in r.iter().zip(&straight[0]) {
+        assert!(same(a, b), "the interrupted run diverged:\n{a:?}\n{b:?}");
+    }
+    assert_same_model(&run, &dir.join("run2"));
     let (r, r2) = (&straight[0], &straight[1]);
     for (a, b) in r.iter().zip(r2) {
         assert_eq!(untimed(a), untimed(b));
@@ -426,6 +435,26 @@ fn training_on_generated_tracks_changes_track_every_few_updates_and_reproduces()
         ra.iter().map(untimed).collect::<Vec<_>>(),
         rb.iter().map(untimed).collect::<Vec<_>>()
     );
+    // stopped after updates 1 and 2 (mid-track, then just before a track change) and resumed:
+    // the same numbers again
+    let c = dir.join("c");
+    for (resume, steps) in [(false, Some("64")), (true, Some("64")), (true, None)] {
+        let mut cmd = bin();
+        cmd.arg("train");
+        if resume {
+            cmd.arg("--resume");
+        }
+        cmd.arg("--config").arg(&cfg).arg("--out").arg(&c);
+        if let Some(s) = steps {
+            cmd.args(["--max-steps", s]);
+        }
+        let out = cmd.output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    assert_eq!(
+        ra.iter().map(untimed).collect::<Vec<_>>(),
+        rows(&c).iter().map(untimed).collect::<Vec<_>>()
+    );
     // eval on a track given on the command line
     let out = bin()
         .args(["eval", "--checkpoint"])
@@ -446,5 +475,66 @@ fn training_on_generated_tracks_changes_track_every_few_updates_and_reproduces()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("tracks.every_updates"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `kill -9` at a moment nobody chose, then `--resume`: the run logs the same numbers and ends with
+/// the same model as one never interrupted (the checkpoint holds the environments' state).
+#[test]
+fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
+    let dir = std::env::temp_dir().join(format!("griplimit-kill-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = tiny_config(&dir, 9);
+    let text =
+        std::fs::read_to_string(&cfg).unwrap().replace("total_steps = 256", "total_steps = 1024");
+    std::fs::write(&cfg, text).unwrap();
+    let run = dir.join("run");
+    let mut child = bin()
+        .args(["train", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // wait for the checkpoint of update 3, then SIGKILL
+    let state = run.join("checkpoint/state.json");
+    let t0 = std::time::Instant::now();
+    loop {
+        let step = std::fs::read_to_string(&state)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["global_step"].as_u64())
+            .unwrap_or(0);
+        if step >= 192 {
+            break;
+        }
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before it was killed");
+        assert!(t0.elapsed().as_secs() < 300, "no checkpoint after 300 s");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = rows(&run).len();
+    assert!(before < 16, "killed before the end: {before} rows");
+    let out = bin()
+        .args(["train", "--resume", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let straight = dir.join("straight");
+    let out =
+        bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&straight).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (a, b) = (rows(&run), rows(&straight));
+    assert_eq!(a.len(), 16);
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(untimed(x), untimed(y), "update {}", x.update);
+    }
+    assert_same_model(&run, &straight);
     std::fs::remove_dir_all(&dir).ok();
 }

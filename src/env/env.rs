@@ -13,6 +13,7 @@ use crate::track::Track;
 use crate::vehicle::{CarSpec, Controls};
 use chacha20::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
+use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -175,6 +176,29 @@ pub struct EnvCore {
     record_dir: Option<PathBuf>,
     recorder: Option<Recorder>,
     episodes: u64,
+    /// The random generator's seed and word position as the current episode began, before its
+    /// start was drawn.
+    episode_rng: ([u8; 32], u128),
+    /// The current episode's raw actions, in order: with `episode_rng` they rebuild it exactly.
+    actions: Vec<[f64; 2]>,
+}
+
+/// An instance's state between two steps, small enough for a checkpoint: the episode in flight is
+/// kept as where it began and the actions taken since, and [`EnvCore::restore`] replays them (the
+/// physics is deterministic and a reset does not depend on earlier episodes), so a resumed run
+/// continues exactly where an uninterrupted one would. The Rapier world itself is not stored.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvSnapshot {
+    /// ChaCha8 seed and word position of the random generator as the episode began.
+    pub rng_seed: [u8; 32],
+    pub rng_word_pos: u128,
+    /// Episodes begun so far, this one included.
+    pub episodes: u64,
+    /// The episode's raw actions so far.
+    pub actions: Vec<[f64; 2]>,
+    /// The frame stack, oldest first (pixel observations; empty for the state vector).
+    pub frames: Vec<serde_bytes::ByteBuf>,
 }
 
 impl EnvCore {
@@ -185,10 +209,13 @@ impl EnvCore {
             shared.sim.clone(),
             StartState::at(shared.env.start_s_m),
         );
+        let rng = ChaCha8Rng::seed_from_u64(seed);
         Self {
             shared,
             sim,
-            rng: ChaCha8Rng::seed_from_u64(seed),
+            episode_rng: (rng.get_seed(), rng.get_word_pos()),
+            actions: Vec::new(),
+            rng,
             steps: 0,
             episode_return: 0.0,
             max_abs_track_pos: 0.0,
@@ -211,6 +238,8 @@ impl EnvCore {
         if let Some(s) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(s);
         }
+        self.episode_rng = (self.rng.get_seed(), self.rng.get_word_pos());
+        self.actions.clear();
         let sh = &self.shared;
         let start = match sh.env.start {
             StartKind::Line => StartState::at(sh.env.start_s_m),
@@ -245,6 +274,7 @@ impl EnvCore {
         let sh = self.shared.clone();
         let cfg = &sh.reward;
         let d0 = self.sim.odometer.distance_m;
+        self.actions.push(raw_action);
         self.sim.step(Controls::new(raw_action[0], raw_action[1]));
         self.steps += 1;
         let progress = self.sim.odometer.distance_m - d0;
@@ -342,6 +372,57 @@ impl EnvCore {
             }
             ObservationKind::State => Observation::State(state_vector(&self.sim).to_vec()),
         }
+    }
+
+    /// The instance's state now (see [`EnvSnapshot`]).
+    pub fn snapshot(&self) -> EnvSnapshot {
+        EnvSnapshot {
+            rng_seed: self.episode_rng.0,
+            rng_word_pos: self.episode_rng.1,
+            episodes: self.episodes,
+            actions: self.actions.clone(),
+            frames: self.frames.iter().map(|f| serde_bytes::ByteBuf::from(f.clone())).collect(),
+        }
+    }
+
+    /// Puts the instance into the state `snap` was taken in: begins its episode from the saved
+    /// generator and replays its actions. A recording instance does not record the replay.
+    pub fn restore(&mut self, snap: &EnvSnapshot) -> std::io::Result<()> {
+        let bad = |what: String| std::io::Error::new(std::io::ErrorKind::InvalidData, what);
+        let frame = (self.shared.env.width * self.shared.env.height) as usize;
+        let want = if self.needs_pixels() { self.shared.env.frame_stack } else { 0 };
+        if snap.episodes == 0
+            || snap.frames.len() != want
+            || snap.frames.iter().any(|f| f.len() != frame)
+        {
+            return Err(bad(format!(
+                "environment state: expected an episode begun and {want} frames of {frame} bytes, got {} episodes and {} frames",
+                snap.episodes,
+                snap.frames.len()
+            )));
+        }
+        if snap.actions.len() as u64 > self.shared.env.max_steps {
+            return Err(bad(format!(
+                "environment state: {} actions, more than an episode of env.max_steps = {} holds",
+                snap.actions.len(),
+                self.shared.env.max_steps
+            )));
+        }
+        let record_dir = self.record_dir.take();
+        let mut rng = ChaCha8Rng::from_seed(snap.rng_seed);
+        rng.set_word_pos(snap.rng_word_pos);
+        self.rng = rng;
+        self.episodes = snap.episodes - 1;
+        let replay = self.begin_episode(None).and_then(|()| {
+            for &a in &snap.actions {
+                self.physics_step(a)?;
+            }
+            Ok(())
+        });
+        self.record_dir = record_dir;
+        replay?;
+        self.frames = snap.frames.iter().map(|f| f.to_vec()).collect();
+        Ok(())
     }
 
     pub fn needs_pixels(&self) -> bool {

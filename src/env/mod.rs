@@ -12,8 +12,8 @@ mod vec_env;
 pub mod workers;
 
 pub use config::{EnvConfig, ObservationKind, RewardConfig, RewardKind, StartKind};
-pub use env::{Env, EnvCore, Info, Observation, Shared, StepResult};
+pub use env::{Env, EnvCore, EnvSnapshot, Info, Observation, Shared, StepResult};
 pub use episode::EpisodeSummary;
 pub use observation::{BoxSpace, STATE_LEN};
 pub use reward::Termination;
-pub use vec_env::{AutoReset, VecEnv};
+pub use vec_env::{AutoReset, VecEnv, VecEnvSnapshot};

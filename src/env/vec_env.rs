@@ -18,12 +18,13 @@
 //! each instance has its own physics world and random generator, and a view's pixels do not
 //! depend on the renderer or on the batch it is drawn in.
 
-use super::env::{EnvCore, Info, Observation, Shared, StepResult};
+use super::env::{EnvCore, EnvSnapshot, Info, Observation, Shared, StepResult};
 use super::observation::BoxSpace;
 use super::workers::{SpinBarrier, Workers, lock};
 use crate::render::{CameraPose, Renderer};
 use crate::sim::Sample;
 use anyhow::Result;
+use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, AtomicU8, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -82,6 +83,15 @@ pub enum AutoReset {
     /// step ignores the instance's action and returns the new episode's first observation with
     /// reward 0 (Gymnasium's default, RLlib).
     NextStep,
+}
+
+/// Every instance's state between two steps (see [`EnvSnapshot`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VecEnvSnapshot {
+    pub instances: Vec<EnvSnapshot>,
+    /// With [`AutoReset::NextStep`]: the instances whose episode ended in the last step.
+    pub awaiting_reset: Vec<bool>,
 }
 
 /// A vector of environments with auto-reset.
@@ -188,6 +198,47 @@ impl VecEnv {
                     .zip(&mine)
                     .map(|(c, &k)| (k, (c.observation(), Info::at_start(c.sim.sample()))))
                     .collect())
+            },
+        );
+        gather(n, parts)
+    }
+
+    /// Every instance's state now, for a checkpoint (see [`EnvSnapshot`]).
+    pub fn snapshot(&self) -> VecEnvSnapshot {
+        VecEnvSnapshot {
+            instances: self.instances.iter().map(|c| lock(c).snapshot()).collect(),
+            awaiting_reset: self.awaiting_reset.iter().map(|a| a.load(Ordering::Relaxed)).collect(),
+        }
+    }
+
+    /// Puts every instance into the state of `snap` (replaying the episodes in flight on the
+    /// workers); returns their current observations, as the step before the snapshot returned them.
+    pub fn restore(&mut self, snap: &VecEnvSnapshot) -> Result<Vec<Observation>> {
+        let n = self.instances.len();
+        anyhow::ensure!(
+            snap.instances.len() == n && snap.awaiting_reset.len() == n,
+            "environment state: {} instances saved, the run has {n}",
+            snap.instances.len()
+        );
+        for (a, &v) in self.awaiting_reset.iter().zip(&snap.awaiting_reset) {
+            a.store(v, Ordering::Relaxed);
+        }
+        let next = AtomicUsize::new(0);
+        let instances = &self.instances;
+        let parts = on_workers(
+            &mut self.workers,
+            &self.renderers,
+            |_, _| -> Result<Vec<(usize, Observation)>> {
+                let mut out = Vec::new();
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    if k >= n {
+                        return Ok(out);
+                    }
+                    let mut c = lock(&instances[k]);
+                    c.restore(&snap.instances[k])?;
+                    out.push((k, c.observation()));
+                }
             },
         );
         gather(n, parts)

@@ -13,7 +13,7 @@ use super::backend::BackendKind;
 use super::learner::{ActOut, Learner, Minibatch, Phase, UpdateStats};
 pub use super::loss::{LOG_2PI, ppo_loss};
 use anyhow::{Context, Result};
-use burn::module::{Module, ModuleVisitor, Param, ParamId};
+use burn::module::{Module, ModuleMapper, ModuleVisitor, Param, ParamId};
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::{Initializer, Linear, LinearConfig};
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
@@ -248,6 +248,17 @@ impl ModuleVisitor for ForceInit {
     }
 }
 
+/// Numbers the parameters 1, 2, … in field order instead of burn's random ids, so two runs of one
+/// seed write byte-identical checkpoints (the optimiser's state is keyed by these ids).
+struct SequentialIds(u64);
+impl ModuleMapper for SequentialIds {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        self.0 += 1;
+        let (_, value, mapper) = param.consume();
+        Param::from_mapped_value(ParamId::from(self.0), value, mapper)
+    }
+}
+
 /// Global gradient-norm clipping (PyTorch's `clip_grad_norm_`; burn's own clips each tensor).
 struct GradSqNorm<'a> {
     grads: &'a GradientsParams,
@@ -308,6 +319,7 @@ impl<M: PolicyNet> BurnLearner<M> {
         device.seed(cfg.seed);
         let model = build(&device);
         model.visit(&mut ForceInit);
+        let model = model.map(&mut SequentialIds(0));
         let adam = AdamConfig::new().with_epsilon(cfg.adam_eps as f32);
         Ok(Self { model, optim: adam.init(), adam, device, backend, cfg: cfg.clone(), obs_dim })
     }

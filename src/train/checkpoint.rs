@@ -1,8 +1,11 @@
-//! A run's checkpoint folder (`checkpoint/`: the learner's files and `state.json`), written
-//! atomically, and what `--resume` does with the logs written after it.
+//! A run's checkpoint folder (`checkpoint/`: the learner's files, the training environments'
+//! state `envs.mpk` and `state.json`), written atomically, and what `--resume` does with the logs
+//! written after it.
 
+use crate::env::{EpisodeSummary, VecEnvSnapshot};
 use crate::files::write_atomic;
 use crate::ppo::Learner;
+use crate::telemetry::DrivingMetrics;
 use anyhow::{Context, Result};
 use chacha20::ChaCha8Rng;
 use rand::SeedableRng;
@@ -30,7 +33,21 @@ pub struct TrainState {
     /// logged twice.
     pub progress_bytes: u64,
     pub events_bytes: u64,
+    /// The latest test episode, which every row until the next test repeats.
+    #[serde(default)]
+    pub last_test: Option<TestRecord>,
 }
+
+/// What the logs keep of a test episode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TestRecord {
+    pub summary: EpisodeSummary,
+    pub metrics: DrivingMetrics,
+}
+
+/// The file of the training environments' state in a checkpoint folder.
+pub const ENVS_FILE: &str = "envs.mpk";
 
 impl TrainState {
     /// The state of a new run of `seed`.
@@ -50,11 +67,14 @@ impl TrainState {
             wall_s: 0.0,
             progress_bytes: 0,
             events_bytes: 0,
+            last_test: None,
         }
     }
 
-    /// Reads `dir/state.json`.
+    /// Reads `dir/state.json`; first finishes a checkpoint write that was cut off between its two
+    /// renames (`checkpoint.tmp` complete, or only `checkpoint.old` left).
     pub fn load(dir: &Path) -> Result<Self> {
+        recover(dir)?;
         let p = dir.join("state.json");
         let text = std::fs::read_to_string(&p)
             .with_context(|| format!("--resume: no checkpoint in {}", dir.display()))?;
@@ -74,9 +94,43 @@ fn rng_state(r: &ChaCha8Rng) -> ([u8; 32], u128) {
     (r.get_seed(), r.get_word_pos())
 }
 
+/// Reads the training environments' state of the checkpoint in `dir`; `None` for a checkpoint
+/// without one.
+pub fn load_envs(dir: &Path) -> Result<Option<VecEnvSnapshot>> {
+    let p = dir.join(ENVS_FILE);
+    if !p.exists() {
+        return Ok(None);
+    }
+    let bytes = std::fs::read(&p).with_context(|| format!("cannot read {}", p.display()))?;
+    rmp_serde::from_slice(&bytes)
+        .map(Some)
+        .with_context(|| format!("{}: malformed environment state", p.display()))
+}
+
+/// A checkpoint folder the last write left half renamed: `dir` missing, and either the new one
+/// complete in `dir.tmp` (its `state.json` is written last) or the previous one in `dir.old`.
+fn recover(dir: &Path) -> Result<()> {
+    if dir.exists() {
+        return Ok(());
+    }
+    let (tmp, old) = (dir.with_extension("tmp"), dir.with_extension("old"));
+    let from = if tmp.join("state.json").exists() { tmp } else { old };
+    if from.exists() {
+        eprintln!(
+            "note: finishing the interrupted checkpoint write ({} → {})",
+            from.display(),
+            dir.display()
+        );
+        std::fs::rename(&from, dir)
+            .with_context(|| format!("cannot rename {} to {}", from.display(), dir.display()))?;
+    }
+    Ok(())
+}
+
 /// Writes the checkpoint folder atomically: into `checkpoint.tmp`, then renamed over `checkpoint`.
 pub fn checkpoint(
     learner: &dyn Learner,
+    envs: &VecEnvSnapshot,
     state: &TrainState,
     rng: &ChaCha8Rng,
     dir: &Path,
@@ -89,6 +143,7 @@ pub fn checkpoint(
     }
     std::fs::create_dir_all(&tmp)?;
     learner.save(&tmp)?;
+    write_atomic(&tmp.join(ENVS_FILE), &rmp_serde::to_vec_named(envs)?)?;
     write_atomic(&tmp.join("state.json"), serde_json::to_string_pretty(&s)?.as_bytes())?;
     let old = dir.with_extension("old");
     if dir.exists() {

@@ -1,7 +1,7 @@
 //! The PPO training loop, top to bottom as in CleanRL's `ppo_continuous_action.py`:
 //! rollout → GAE → epochs of shuffled minibatches → log → test episode → checkpoint.
 
-use super::checkpoint::{TrainState, checkpoint, cut_log};
+use super::checkpoint::{TestRecord, TrainState, checkpoint, cut_log, load_envs};
 use super::logs::{EpisodeEnds, ProgressRow, RunLogs, SessionRow, log_session};
 use super::run_file::TrainingTrack;
 use super::{RunFile, obs_to_f32};
@@ -290,6 +290,22 @@ pub fn train_with_budget(
     let envs_seed = move |update: u64| env_seed + update * n_envs as u64;
     let (mut venv, mut obs) =
         training_envs(run, &shared, track_index, out, envs_seed(state.update))?;
+    // an exact resume: the episodes in flight at the checkpoint go on where they were (unless the
+    // schedule moves to another track at this update: then fresh episodes, as without a break)
+    let same_track = state.update == 0 || run.training_track_index(state.update - 1) == track_index;
+    if resume && same_track {
+        match load_envs(&ck_dir)? {
+            Some(snap) => {
+                obs = venv.restore(&snap).with_context(|| {
+                    format!("--resume: {}", ck_dir.join(super::checkpoint::ENVS_FILE).display())
+                })?
+            }
+            None => eprintln!(
+                "warning: --resume: {} holds no environment state (an older checkpoint): the training episodes start afresh",
+                ck_dir.display()
+            ),
+        }
+    }
     let mut rng = state.rng();
     let obs_dim = super::obs_dim(run);
     let batch = cfg.n_steps * n_envs;
@@ -302,7 +318,6 @@ pub fn train_with_budget(
     let t_start = Instant::now();
     let wall0 = state.wall_s;
     let mut buf = RolloutBuffer::new(matches!(obs[0], Observation::Pixels(_)), batch, obs_dim);
-    let mut last_test: Option<TestEpisode> = None;
 
     let start_step = state.global_step;
     while state.update < num_updates
@@ -373,7 +388,7 @@ pub fn train_with_budget(
                     &out.join("test_lap.png"),
                 )?;
             }
-            last_test = Some(test);
+            state.last_test = Some(TestRecord { summary: test.summary, metrics: test.metrics });
             while state.next_test_step <= state.global_step {
                 state.next_test_step += cfg.test_every_steps;
             }
@@ -387,7 +402,7 @@ pub fn train_with_budget(
             CsvF64(stats.iter().map(f).sum::<f64>() / stats.len().max(1) as f64)
         };
         let test_value =
-            |f: fn(&TestEpisode) -> f64| CsvF64(last_test.as_ref().map(f).unwrap_or(f64::NAN));
+            |f: fn(&TestRecord) -> f64| CsvF64(state.last_test.as_ref().map(f).unwrap_or(f64::NAN));
         let row = ProgressRow {
             update: state.update,
             global_step: state.global_step,
@@ -432,12 +447,12 @@ pub fn train_with_budget(
         // checkpoint
         if state.update % cfg.checkpoint_every_updates == 0 {
             (state.progress_bytes, state.events_bytes) = logs.synced_lens()?;
-            checkpoint(learner, &state, &rng, &ck_dir)?;
+            checkpoint(learner, &venv.snapshot(), &state, &rng, &ck_dir)?;
             crate::plot::laps::learning(out, &out.join("learning.png")).context("learning plot")?;
         }
     }
     (state.progress_bytes, state.events_bytes) = logs.synced_lens()?;
-    checkpoint(learner, &state, &rng, &ck_dir)?;
+    checkpoint(learner, &venv.snapshot(), &state, &rng, &ck_dir)?;
     progress.finish();
     Ok(state)
 }
