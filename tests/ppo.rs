@@ -475,3 +475,31 @@ fn backends_not_in_this_build_are_clear_errors() {
         assert_eq!(BackendKind::Auto.resolve().unwrap(), BackendKind::Flex);
     }
 }
+
+#[test]
+fn reward_scaling_divides_by_the_running_std_of_the_discounted_return() {
+    use griplimit::ppo::reward_scale::{RewardScaler, RunningMeanStd};
+    // batch updates give the statistics of the whole stream (starting count 1e-4 at mean 0, var 1)
+    let mut s = RunningMeanStd::default();
+    s.update(&[1.0, 3.0]);
+    s.update(&[5.0]);
+    let (n, sum) = (3.0 + 1e-4, 9.0);
+    let mean = sum / n;
+    let m2 = 1e-4 * (1.0 + mean * mean)
+        + [1.0f64, 3.0, 5.0].iter().map(|x| (x - mean).powi(2)).sum::<f64>();
+    assert!((s.mean - mean).abs() < 1e-12 && (s.var - m2 / n).abs() < 1e-9, "{s:?}");
+    // two instances, γ = 0.5: returns after step 1 are (2, 4), after step 2 (1 + 1, 0.5·4 + 4);
+    // instance 0's episode ends at step 2, so its return starts again from 0
+    let mut sc = RewardScaler::new(2, 0.5, 10.0);
+    let r1 = sc.scale(&[2.0, 4.0], &[false, false]);
+    let mut st = RunningMeanStd::default();
+    st.update(&[2.0, 4.0]);
+    assert_eq!(r1, vec![2.0 / (st.var + 1e-8).sqrt(), 4.0 / (st.var + 1e-8).sqrt()]);
+    let r2 = sc.scale(&[1.0, 4.0], &[true, false]);
+    st.update(&[2.0, 6.0]);
+    assert_eq!(r2[0], 1.0 / (st.var + 1e-8).sqrt());
+    assert_eq!(sc.returns, vec![0.0, 6.0]);
+    // clipped to ±clip
+    let mut big = RewardScaler::new(1, 0.99, 3.0);
+    assert_eq!(big.scale(&[-1e6], &[false]), vec![-3.0]);
+}

@@ -485,8 +485,12 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
     let dir = std::env::temp_dir().join(format!("griplimit-kill-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let cfg = tiny_config(&dir, 9);
-    let text =
-        std::fs::read_to_string(&cfg).unwrap().replace("total_steps = 256", "total_steps = 1024");
+    // with the reward scaling on: its statistics must come back bit for bit too
+    let text = std::fs::read_to_string(&cfg)
+        .unwrap()
+        .replace("total_steps = 256", "total_steps = 1024")
+        .replace("reward_scaling = \"none\"", "reward_scaling = \"return_std\"");
+    assert!(text.contains("return_std"));
     std::fs::write(&cfg, text).unwrap();
     let run = dir.join("run");
     let mut child = bin()
@@ -536,5 +540,25 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
         assert_eq!(untimed(x), untimed(y), "update {}", x.update);
     }
     assert_same_model(&run, &straight);
+    // and the scaling is on: without it the first update's value loss is another
+    let plain = dir.join("plain.toml");
+    let text = std::fs::read_to_string(&cfg).unwrap();
+    std::fs::write(&plain, text.replace("\"return_std\"", "\"none\"")).unwrap();
+    let p = dir.join("unscaled");
+    let out = bin()
+        .args(["train", "--config"])
+        .arg(&plain)
+        .arg("--out")
+        .arg(&p)
+        .args(["--max-steps", "64"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_ne!(rows(&p)[0].value_loss.0, b[0].value_loss.0);
+    assert_eq!(
+        rows(&p)[0].mean_return.0.to_bits(),
+        b[0].mean_return.0.to_bits(),
+        "logged returns are the env's"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

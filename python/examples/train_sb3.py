@@ -22,6 +22,7 @@ import tomllib
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import VecNormalize
 
 from griplimit.sb3 import GriplimitSB3VecEnv, deterministic_episode
 
@@ -74,6 +75,10 @@ def main() -> None:
         pixels = tomllib.load(f)["env"]["observation"] == "pixels"
     venv = GriplimitSB3VecEnv(run_file=a.config)
     venv.seed(ppo["seed"])
+    if ppo.get("reward_scaling", "none") == "return_std":
+        # the run file's reward scaling is SB3's own VecNormalize on the rewards
+        venv = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=ppo["gamma"],
+                            clip_reward=ppo.get("reward_clip", 10.0))
     policy_kwargs = {"log_std_init": ppo["init_log_std"]}
     if not pixels:
         policy_kwargs["net_arch"] = list(ppo["mlp_hidden"])

@@ -42,6 +42,14 @@ pub struct PpoConfig {
     pub target_kl: f64,
     /// Normalise advantages per minibatch.
     pub normalize_advantages: bool,
+    /// Scale the rewards the learner sees: `"none"` (the paper; the default when the key is
+    /// absent) or `"return_std"` (by the running std of the discounted return, SB3's
+    /// `VecNormalize`; [`super::reward_scale`]).
+    #[serde(default)]
+    pub reward_scaling: RewardScaling,
+    /// With `"return_std"`: the scaled rewards are clipped to ±this (SB3: 10; the default).
+    #[serde(default = "default_reward_clip")]
+    pub reward_clip: f64,
     /// Initial log standard deviation of the Gaussian policy.
     pub init_log_std: f64,
     /// A test episode with the mean action every this many steps (the paper: 10 000).
@@ -54,6 +62,21 @@ pub struct PpoConfig {
     pub mlp_hidden: Vec<usize>,
     /// Seed of the network initialisation, the action sampling and the environments.
     pub seed: u64,
+}
+
+/// What the learner's rewards are scaled by.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum RewardScaling {
+    /// The environment's rewards as they are.
+    #[default]
+    None,
+    /// Divided by the running std of the discounted return.
+    ReturnStd,
+}
+
+fn default_reward_clip() -> f64 {
+    10.0
 }
 
 impl PpoConfig {
@@ -83,6 +106,7 @@ impl PpoConfig {
         ck.positive("ppo.max_grad_norm", self.max_grad_norm)?;
         ck.non_negative("ppo.target_kl", self.target_kl)?;
         ck.range("ppo.init_log_std", self.init_log_std, -5.0, 2.0)?;
+        ck.range("ppo.reward_clip", self.reward_clip, 1e-3, 1e6)?;
         if self.test_every_steps == 0
             || self.test_max_steps == 0
             || self.checkpoint_every_updates == 0

@@ -5,7 +5,7 @@
 //! - [`config`]: every hyper-parameter; [`gae`]: advantages and returns; [`buffer`]: the rollout;
 //! - [`model`]: the networks and their optimiser; [`loss`]: the PPO loss; [`update`]: the epochs
 //!   of minibatch steps; [`learner`]: what the training loop needs of them; [`backend`]: flex or
-//!   libtorch.
+//!   libtorch; [`reward_scale`]: the optional scaling of rewards by the return's running std.
 
 pub mod backend;
 pub mod buffer;
@@ -14,8 +14,9 @@ pub mod gae;
 pub mod learner;
 pub mod loss;
 pub mod model;
+pub mod reward_scale;
 pub mod update;
 
 pub use backend::BackendKind;
-pub use config::PpoConfig;
+pub use config::{PpoConfig, RewardScaling};
 pub use learner::{ActOut, Learner, Minibatch, Phase, UpdateStats};

@@ -4,7 +4,8 @@
 
 use crate::env::{EpisodeSummary, VecEnvSnapshot};
 use crate::files::write_atomic;
-use crate::ppo::Learner;
+use crate::ppo::reward_scale::RewardScaler;
+use crate::ppo::{Learner, PpoConfig, RewardScaling};
 use crate::telemetry::DrivingMetrics;
 use anyhow::{Context, Result};
 use chacha20::ChaCha8Rng;
@@ -36,6 +37,10 @@ pub struct TrainState {
     /// The latest test episode, which every row until the next test repeats.
     #[serde(default)]
     pub last_test: Option<TestRecord>,
+    /// With `ppo.reward_scaling = "return_std"`: each instance's discounted return and their
+    /// running statistics.
+    #[serde(default)]
+    pub reward_scaler: Option<RewardScaler>,
 }
 
 /// What the logs keep of a test episode.
@@ -50,8 +55,9 @@ pub struct TestRecord {
 pub const ENVS_FILE: &str = "envs.mpk";
 
 impl TrainState {
-    /// The state of a new run of `seed`.
-    pub fn fresh(seed: u64, test_every_steps: u64) -> Self {
+    /// The state of a new run of `cfg` with `instances` training instances.
+    pub fn fresh(cfg: &PpoConfig, instances: usize) -> Self {
+        let (seed, test_every_steps) = (cfg.seed, cfg.test_every_steps);
         let (rng_seed, rng_word_pos) = rng_state(&ChaCha8Rng::seed_from_u64(seed));
         TrainState {
             global_step: 0,
@@ -68,6 +74,8 @@ impl TrainState {
             progress_bytes: 0,
             events_bytes: 0,
             last_test: None,
+            reward_scaler: (cfg.reward_scaling == RewardScaling::ReturnStd)
+                .then(|| RewardScaler::new(instances, cfg.gamma, cfg.reward_clip)),
         }
     }
 

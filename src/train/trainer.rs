@@ -10,6 +10,7 @@ use crate::env::{Env, EpisodeSummary, Observation, Shared, VecEnv};
 use crate::files::write_atomic;
 use crate::ppo::buffer::RolloutBuffer;
 use crate::ppo::gae::gae;
+use crate::ppo::reward_scale::RewardScaler;
 use crate::ppo::update::{explained_variance, optimise};
 use crate::ppo::{Learner, Phase, PpoConfig, UpdateStats};
 use crate::progress::Progress;
@@ -90,6 +91,7 @@ fn open_run(
     out: &Path,
     run_text: &str,
     cfg: &PpoConfig,
+    instances: usize,
     learner: &mut dyn Learner,
     resume: bool,
 ) -> Result<TrainState> {
@@ -128,7 +130,7 @@ fn open_run(
         }
     }
     write_atomic(&out.join("config.toml"), run_text.as_bytes())?;
-    Ok(TrainState::fresh(cfg.seed, cfg.test_every_steps))
+    Ok(TrainState::fresh(cfg, instances))
 }
 
 /// What one rollout's training episodes did, and where its time went.
@@ -151,8 +153,9 @@ impl RolloutStats {
 }
 
 /// Steps the environments `n_steps` times with sampled actions into `buf`; `obs` holds the
-/// environments' current observations before and after. Truncated episodes bootstrap: their
-/// reward gets γ·V(final observation).
+/// environments' current observations before and after. The learner's rewards are the
+/// environment's, or scaled by `scaler`; truncated episodes bootstrap: their reward gets
+/// γ·V(final observation).
 fn collect_rollout(
     learner: &mut dyn Learner,
     venv: &mut VecEnv,
@@ -160,6 +163,7 @@ fn collect_rollout(
     buf: &mut RolloutBuffer,
     rng: &mut ChaCha8Rng,
     cfg: &PpoConfig,
+    mut scaler: Option<&mut RewardScaler>,
 ) -> Result<RolloutStats> {
     let n_envs = obs.len();
     let mut st = RolloutStats::default();
@@ -181,12 +185,20 @@ fn collect_rollout(
         st.policy_s += (t1 - t0).as_secs_f64();
         st.env_s += t1.elapsed().as_secs_f64();
         let mut truncated = Vec::new();
+        let rewards: Vec<f64> = results.iter().map(|r| r.reward).collect();
+        let rewards = match scaler.as_deref_mut() {
+            Some(s) => {
+                let done: Vec<bool> = results.iter().map(|r| r.terminated || r.truncated).collect();
+                s.scale(&rewards, &done)
+            }
+            None => rewards,
+        };
         for (e, r) in results.iter().enumerate() {
             let i = t * n_envs + e;
             buf.actions[i] = a.actions[e];
             buf.logp[i] = a.logp[e];
             buf.values[i] = a.values[e];
-            buf.rewards[i] = r.reward as f32;
+            buf.rewards[i] = rewards[e] as f32;
             buf.dones[i] = if r.terminated || r.truncated { 1.0 } else { 0.0 };
             if r.truncated {
                 truncated.push(e);
@@ -261,7 +273,7 @@ pub fn train_with_budget(
     budget: Option<u64>,
 ) -> Result<TrainState> {
     let cfg: &PpoConfig = &run.ppo;
-    let mut state = open_run(out, run_text, cfg, learner, resume)?;
+    let mut state = open_run(out, run_text, cfg, run.env.instances, learner, resume)?;
     let ck_dir = out.join("checkpoint");
     let shared = run.shared()?;
     let n_envs = run.env.instances;
@@ -330,11 +342,23 @@ pub fn train_with_budget(
             // the next track: fresh episodes on it, seeded as a restart at this update would be
             track_index = run.training_track_index(state.update);
             (venv, obs) = training_envs(run, &shared, track_index, out, envs_seed(state.update))?;
+            // the abandoned episodes' discounted returns go with them
+            if let Some(s) = state.reward_scaler.as_mut() {
+                s.returns.iter_mut().for_each(|g| *g = 0.0);
+            }
         }
 
         // rollout, then the advantages
         learner.set_phase(Phase::Rollout);
-        let roll = collect_rollout(learner, &mut venv, &mut obs, &mut buf, &mut rng, cfg)?;
+        let roll = collect_rollout(
+            learner,
+            &mut venv,
+            &mut obs,
+            &mut buf,
+            &mut rng,
+            cfg,
+            state.reward_scaler.as_mut(),
+        )?;
         state.global_step += batch as u64;
         state.episodes += roll.episodes;
         let mut flat = Vec::with_capacity(n_envs * obs_dim);
