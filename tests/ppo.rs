@@ -245,6 +245,47 @@ fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value(bk: BackendKind) {
     let _ = l.model.log_std();
 }
 
+fn the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels(bk: BackendKind) {
+    use griplimit::ppo::model::{CnnPolicy, CnnStateCritic};
+    let c = cfg();
+    let (px, sd) = (4 * 84 * 84, 28);
+    let mut l = BurnLearner::new(&c, bk, px + sd, |d| {
+        let cnn = CnnPolicy::new(4, 84, 84, 0.0, bk.prefers_space_to_depth(), d);
+        CnnStateCritic::new(cnn, sd, &[64, 64], d)
+    })
+    .unwrap();
+    let row = |pix: f32, st: f32| -> Vec<f32> {
+        (0..px)
+            .map(|i| ((i * 7919) % 255) as f32 / 255.0 * pix)
+            .chain((0..sd).map(|i| (i as f32 * 0.1 - 1.0) * st))
+            .collect()
+    };
+    let mut r = ChaCha8Rng::seed_from_u64(0);
+    let base = l.act(&row(1.0, 1.0), 1, &mut r, true);
+    let other_state = l.act(&row(1.0, -2.0), 1, &mut r, true);
+    let other_pixels = l.act(&row(0.3, 1.0), 1, &mut r, true);
+    assert_eq!(base.actions, other_state.actions, "the policy must not see the state");
+    assert_ne!(base.values, other_state.values);
+    assert_eq!(base.values, other_pixels.values, "the critic reads only the state");
+    assert_ne!(base.actions, other_pixels.actions);
+    // a value-only update (zero advantages) moves the value and leaves the policy's mean alone
+    let obs = row(1.0, 1.0);
+    let acts = vec![base.actions[0]];
+    let mb = Minibatch {
+        obs: &obs,
+        n: 1,
+        actions: &acts,
+        old_logp: &base.logp,
+        advantages: &[0.0],
+        returns: &[5.0],
+        old_values: &base.values,
+    };
+    l.update(&mb, 1e-3);
+    let after = l.act(&obs, 1, &mut r, true);
+    assert_ne!(after.values, base.values);
+    assert_eq!(after.actions, base.actions, "the value loss reached the policy's CNN");
+}
+
 /// Every check above, on each backend compiled in: flex always, libtorch on the CPU with `--features tch`.
 macro_rules! on_backend {
     ($modname:ident, $b:expr) => {
@@ -261,6 +302,10 @@ macro_rules! on_backend {
             #[test]
             fn ppo_solves_a_small_continuous_control_task() {
                 super::ppo_solves_a_small_continuous_control_task($b)
+            }
+            #[test]
+            fn the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels() {
+                super::the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels($b)
             }
             #[test]
             fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value() {

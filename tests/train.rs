@@ -391,6 +391,46 @@ fn a_pixel_run_trains_and_reproduces() {
     for (a, b) in runs[0].iter().zip(&runs[1]) {
         assert_eq!(untimed(a), untimed(b));
     }
+    // the asymmetric critic: the same run with the value from the state vector trains, is another
+    // run, and reproduces
+    let asym = dir.join("asym.toml");
+    std::fs::write(
+        &asym,
+        format!(
+            "{}\n",
+            std::fs::read_to_string(&cfg).unwrap().replace("[ppo]", "[ppo]\ncritic = \"state\"")
+        ),
+    )
+    .unwrap();
+    let mut arows = Vec::new();
+    for name in ["c", "d"] {
+        let p = dir.join(name);
+        let out =
+            bin().args(["train", "--config"]).arg(&asym).arg("--out").arg(&p).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        arows.push(rows(&p));
+    }
+    assert_eq!(arows[0].len(), 2);
+    assert_ne!(arows[0][0].value_loss.0, runs[0][0].value_loss.0);
+    assert_eq!(
+        arows[0].iter().map(untimed).collect::<Vec<_>>(),
+        arows[1].iter().map(untimed).collect::<Vec<_>>()
+    );
+    // and is refused for a state-vector policy, naming the field
+    let bad = dir.join("bad.toml");
+    let text = std::fs::read_to_string(&asym)
+        .unwrap()
+        .replace("observation = \"pixels\"", "observation = \"state\"");
+    std::fs::write(&bad, text).unwrap();
+    let out = bin()
+        .args(["train", "--config"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(dir.join("e"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("ppo.critic"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -22,6 +22,8 @@ pub fn observation<'py>(
     Ok(match obs {
         Observation::Pixels(v) => v.into_pyarray(py).reshape(shape)?.into_any(),
         Observation::State(v) => v.into_pyarray(py).reshape(shape)?.into_any(),
+        // the critic's privileged state is griplimit's own trainer's; Python gets the pixels
+        Observation::PixelsAndState(v, _) => v.into_pyarray(py).reshape(shape)?.into_any(),
     })
 }
 
@@ -39,7 +41,7 @@ pub fn observations<'py>(
     let mut bytes: Vec<u8> = Vec::new();
     let mut reals: Vec<f32> = Vec::new();
     for o in obs {
-        match o {
+        match o.for_policy() {
             Observation::Pixels(v) => {
                 if bytes.capacity() == 0 {
                     bytes.reserve_exact(n * per);
@@ -52,6 +54,7 @@ pub fn observations<'py>(
                 }
                 reals.extend_from_slice(&v)
             }
+            Observation::PixelsAndState(..) => unreachable!("for_policy keeps the pixels"),
         }
     }
     if !reals.is_empty() {

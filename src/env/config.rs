@@ -34,6 +34,10 @@ pub struct EnvConfig {
     pub car: PathBuf,
     pub sim: PathBuf,
     pub observation: ObservationKind,
+    /// With pixels: each observation also carries the state vector, for an asymmetric critic. Not
+    /// a key of the `[env]` table: `ppo.critic = "state"` sets it.
+    #[serde(skip)]
+    pub critic_state: bool,
     /// Frames per pixel observation (oldest first).
     pub frame_stack: usize,
     /// Camera resolution (the paper: 84x84).

@@ -24,6 +24,19 @@ use std::sync::Arc;
 pub enum Observation {
     Pixels(Vec<u8>),
     State(Vec<f32>),
+    /// The pixels for the policy and the privileged state vector for an asymmetric critic
+    /// (`env.critic_state`, set by `ppo.critic = "state"`); the policy never reads the state.
+    PixelsAndState(Vec<u8>, Vec<f32>),
+}
+
+impl Observation {
+    /// The part the policy sees (the pixels of [`Observation::PixelsAndState`]).
+    pub fn for_policy(self) -> Observation {
+        match self {
+            Observation::PixelsAndState(p, _) => Observation::Pixels(p),
+            o => o,
+        }
+    }
 }
 
 /// Side information of a step. The privileged state (full telemetry) lives here, never in the
@@ -368,9 +381,18 @@ impl EnvCore {
                 for f in &self.frames {
                     v.extend_from_slice(f);
                 }
-                Observation::Pixels(v)
+                self.with_critic_state(v)
             }
             ObservationKind::State => Observation::State(state_vector(&self.sim).to_vec()),
+        }
+    }
+
+    /// Pixels `v` as the observation: with the state vector now when `env.critic_state`.
+    pub fn with_critic_state(&self, v: Vec<u8>) -> Observation {
+        if self.shared.env.critic_state {
+            Observation::PixelsAndState(v, state_vector(&self.sim).to_vec())
+        } else {
+            Observation::Pixels(v)
         }
     }
 

@@ -41,6 +41,8 @@ struct Slot {
     /// For an episode that ended: its frame stack (pixels) or its last observation (state).
     ended_frames: Option<VecDeque<Vec<u8>>>,
     final_state: Option<Observation>,
+    /// For an episode that ended, with `env.critic_state`: its last state vector.
+    final_critic_state: Option<Vec<f32>>,
     /// For an episode that ended: the next episode's first state.
     reset_sample: Option<Sample>,
 }
@@ -300,8 +302,11 @@ impl VecEnv {
                         match s.ended_frames.take() {
                             // the finished episode's final observation: its stack moved on by its last view
                             Some(stack) => {
-                                s.final_state =
-                                    Some(Observation::Pixels(super::env::stack_with(stack, view)));
+                                let p = super::env::stack_with(stack, view);
+                                s.final_state = Some(match s.final_critic_state.take() {
+                                    Some(v) => Observation::PixelsAndState(p, v),
+                                    None => Observation::Pixels(p),
+                                });
                                 c.push_frame(views.next().expect("a restart view follows"));
                             }
                             None => c.push_frame(view),
@@ -400,6 +405,9 @@ fn physics_phase(
     }
     if pixels {
         slot.ended_frames = Some(core.take_frames());
+        if let Observation::PixelsAndState(_, v) = core.with_critic_state(Vec::new()) {
+            slot.final_critic_state = Some(v);
+        }
     } else {
         slot.final_state = Some(core.observation());
     }

@@ -10,10 +10,12 @@ pub fn pixel_to_f32(v: u8) -> f32 {
 }
 
 /// The rollout's observations as the environments gave them: pixels as bytes (for the paper's 3,072
-/// stacked frames of 4x84x84, 87 MB instead of 347 MB as f32), state vectors as f32.
+/// stacked frames of 4x84x84, 87 MB instead of 347 MB as f32), state vectors as f32, or both
+/// (pixels for the policy, the state for an asymmetric critic: a row is the pixels, then the state).
 pub enum ObsRows {
     Pixels(Vec<u8>),
     State(Vec<f32>),
+    PixelsAndState { pixels: Vec<u8>, state: Vec<f32>, state_dim: usize },
 }
 
 impl ObsRows {
@@ -31,6 +33,16 @@ impl ObsRows {
             }),
             ObsRows::State(b) => {
                 dst.for_each(|(o, &i)| o.copy_from_slice(&b[i * dim..(i + 1) * dim]))
+            }
+            ObsRows::PixelsAndState { pixels, state, state_dim } => {
+                let (sd, pd) = (*state_dim, dim - *state_dim);
+                dst.for_each(|(o, &i)| {
+                    let (op, os) = o.split_at_mut(pd);
+                    op.iter_mut()
+                        .zip(&pixels[i * pd..(i + 1) * pd])
+                        .for_each(|(o, &v)| *o = pixel_to_f32(v));
+                    os.copy_from_slice(&state[i * sd..(i + 1) * sd]);
+                })
             }
         }
     }
@@ -51,12 +63,17 @@ pub struct RolloutBuffer {
 }
 
 impl RolloutBuffer {
-    /// A buffer of `len` samples of `obs_dim` pixels (`pixels`) or reals.
-    pub fn new(pixels: bool, len: usize, obs_dim: usize) -> Self {
-        let obs = if pixels {
-            ObsRows::Pixels(vec![0; len * obs_dim])
-        } else {
-            ObsRows::State(vec![0.0; len * obs_dim])
+    /// A buffer of `len` samples of `obs_dim` values: pixels, reals, or (`state_dim` > 0 with
+    /// `pixels`) pixels followed by `state_dim` reals.
+    pub fn new(pixels: bool, state_dim: usize, len: usize, obs_dim: usize) -> Self {
+        let obs = match (pixels, state_dim) {
+            (true, 0) => ObsRows::Pixels(vec![0; len * obs_dim]),
+            (true, sd) => ObsRows::PixelsAndState {
+                pixels: vec![0; len * (obs_dim - sd)],
+                state: vec![0.0; len * sd],
+                state_dim: sd,
+            },
+            (false, _) => ObsRows::State(vec![0.0; len * obs_dim]),
         };
         Self {
             obs_dim,
@@ -82,7 +99,19 @@ impl RolloutBuffer {
         let d = self.obs_dim;
         match &mut self.obs {
             ObsRows::Pixels(b) => b[i * d..(i + 1) * d].copy_from_slice(p),
-            ObsRows::State(_) => unreachable!("a pixel observation in a state-vector buffer"),
+            _ => unreachable!("a pixel observation in another kind of buffer"),
+        }
+    }
+
+    /// Stores the pixels `p` and the critic's state `v` as row `i`.
+    pub fn store_pixels_and_state(&mut self, i: usize, p: &[u8], v: &[f32]) {
+        match &mut self.obs {
+            ObsRows::PixelsAndState { pixels, state, state_dim } => {
+                let pd = self.obs_dim - *state_dim;
+                pixels[i * pd..(i + 1) * pd].copy_from_slice(p);
+                state[i * *state_dim..(i + 1) * *state_dim].copy_from_slice(v);
+            }
+            _ => unreachable!("pixels and a state in another kind of buffer"),
         }
     }
 
@@ -91,7 +120,7 @@ impl RolloutBuffer {
         let d = self.obs_dim;
         match &mut self.obs {
             ObsRows::State(b) => b[i * d..(i + 1) * d].copy_from_slice(v),
-            ObsRows::Pixels(_) => unreachable!("a state vector in a pixel buffer"),
+            _ => unreachable!("a state vector in another kind of buffer"),
         }
     }
 

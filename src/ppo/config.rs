@@ -50,6 +50,12 @@ pub struct PpoConfig {
     /// With `"return_std"`: the scaled rewards are clipped to ±this (SB3: 10; the default).
     #[serde(default = "default_reward_clip")]
     pub reward_clip: f64,
+    /// The critic of a pixel policy: `"shared"` (a value head on the policy's CNN, Stable
+    /// Baselines' CnnPolicy as in the paper; the default when the key is absent) or `"state"` (an
+    /// asymmetric critic: an MLP of `mlp_hidden` on the privileged state vector, trained apart from
+    /// the policy's CNN, which still sees only pixels; Pinto et al. 2017).
+    #[serde(default)]
+    pub critic: CriticKind,
     /// Initial log standard deviation of the Gaussian policy.
     pub init_log_std: f64,
     /// A test episode with the mean action every this many steps (the paper: 10 000).
@@ -62,6 +68,17 @@ pub struct PpoConfig {
     pub mlp_hidden: Vec<usize>,
     /// Seed of the network initialisation, the action sampling and the environments.
     pub seed: u64,
+}
+
+/// What the value function of a pixel policy reads.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum CriticKind {
+    /// A value head on the policy's CNN.
+    #[default]
+    Shared,
+    /// An MLP on the privileged state vector.
+    State,
 }
 
 /// What the learner's rewards are scaled by.

@@ -18,5 +18,5 @@ pub mod reward_scale;
 pub mod update;
 
 pub use backend::BackendKind;
-pub use config::{PpoConfig, RewardScaling};
+pub use config::{CriticKind, PpoConfig, RewardScaling};
 pub use learner::{ActOut, Learner, Minibatch, Phase, UpdateStats};

@@ -191,6 +191,47 @@ impl PolicyNet for CnnPolicy {
 #[cfg(feature = "tch")]
 mod tch_trunk;
 
+/// A pixel policy with an asymmetric critic (Pinto et al. 2017, "Asymmetric Actor Critic for
+/// Image-Based Robot Learning"): the policy mean from the paper's CNN on the frames, the value from
+/// a tanh MLP on the privileged state vector. An observation row is the frames, then the state; the
+/// CNN reads only the frames, so the policy (at training and at test time) sees only pixels, and
+/// the value loss never reaches the CNN.
+#[derive(Module, Debug)]
+pub struct CnnStateCritic {
+    /// The CNN and its policy-mean head (its own value head is not used).
+    cnn: CnnPolicy,
+    critic: Vec<Linear>,
+    #[module(skip)]
+    state_dim: usize,
+}
+
+impl CnnStateCritic {
+    pub fn new(cnn: CnnPolicy, state_dim: usize, hidden: &[usize], device: &Device) -> Self {
+        let mut critic = Vec::new();
+        let mut d = state_dim;
+        for &h in hidden {
+            critic.push(ortho(d, h, 2f64.sqrt(), device));
+            d = h;
+        }
+        critic.push(ortho(d, 1, 1.0, device));
+        Self { cnn, critic, state_dim }
+    }
+}
+
+impl PolicyNet for CnnStateCritic {
+    fn forward(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let [b, d] = obs.dims();
+        let pixels = obs.clone().slice([0..b, 0..d - self.state_dim]);
+        let state = obs.slice([0..b, d - self.state_dim..d]);
+        let x = burn::tensor::activation::relu(self.cnn.conv1(pixels));
+        let (mean, _) = self.cnn.head(self.cnn.conv2.forward(x));
+        (mean, mlp(&self.critic, state))
+    }
+    fn log_std(&self) -> Tensor<1> {
+        self.cnn.log_std.val()
+    }
+}
+
 /// Separate actor and critic MLPs with tanh hidden layers.
 #[derive(Module, Debug)]
 pub struct MlpPolicy {

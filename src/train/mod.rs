@@ -14,10 +14,11 @@ pub use trainer::{TestEpisode, test_episode, train, train_with_budget};
 
 use crate::env::{Observation, ObservationKind, STATE_LEN};
 use crate::ppo::buffer::pixel_to_f32;
-use crate::ppo::model::{BurnLearner, CnnPolicy, MlpPolicy};
-use crate::ppo::{BackendKind, Learner};
+use crate::ppo::model::{BurnLearner, CnnPolicy, CnnStateCritic, MlpPolicy};
+use crate::ppo::{BackendKind, CriticKind, Learner};
 
-/// The learner for a run file: the CNN for pixels, the MLP for state vectors, on `backend`
+/// The learner for a run file: the CNN for pixels (with a value head, or with `ppo.critic = "state"`
+/// an MLP critic on the state vector), the MLPs for state vectors, on `backend`
 /// (`auto` settled for the network; an error if the backend is not in this build or machine).
 pub fn make_learner(run: &RunFile, backend: BackendKind) -> anyhow::Result<Box<dyn Learner>> {
     let p = &run.ppo;
@@ -25,9 +26,17 @@ pub fn make_learner(run: &RunFile, backend: BackendKind) -> anyhow::Result<Box<d
     Ok(match run.env.observation {
         ObservationKind::Pixels => {
             let (f, h, w) = (run.env.frame_stack, run.env.height as usize, run.env.width as usize);
-            Box::new(BurnLearner::new(p, backend, f * h * w, |d| {
+            let cnn = |d: &_| {
                 CnnPolicy::new(f, h, w, p.init_log_std, backend.prefers_space_to_depth(), d)
-            })?)
+            };
+            match p.critic {
+                CriticKind::Shared => Box::new(BurnLearner::new(p, backend, f * h * w, cnn)?),
+                CriticKind::State => {
+                    Box::new(BurnLearner::new(p, backend, f * h * w + STATE_LEN, |d| {
+                        CnnStateCritic::new(cnn(d), STATE_LEN, &p.mlp_hidden, d)
+                    })?)
+                }
+            }
         }
         ObservationKind::State => Box::new(BurnLearner::new(p, backend, STATE_LEN, |d| {
             MlpPolicy::new(STATE_LEN, &p.mlp_hidden, p.init_log_std, d)
@@ -38,15 +47,23 @@ pub fn make_learner(run: &RunFile, backend: BackendKind) -> anyhow::Result<Box<d
 /// Values per observation of a run file's environment.
 pub fn obs_dim(run: &RunFile) -> usize {
     match run.env.observation {
-        ObservationKind::Pixels => run.env.frame_stack * (run.env.width * run.env.height) as usize,
+        ObservationKind::Pixels => {
+            run.env.frame_stack * (run.env.width * run.env.height) as usize
+                + if run.ppo.critic == CriticKind::State { STATE_LEN } else { 0 }
+        }
         ObservationKind::State => STATE_LEN,
     }
 }
 
-/// An observation as network input: pixels scaled to [0, 1], appended to `out`.
+/// An observation as network input: pixels scaled to [0, 1] (then the critic's state, if any),
+/// appended to `out`.
 pub fn obs_to_f32(o: &Observation, out: &mut Vec<f32>) {
     match o {
         Observation::Pixels(p) => out.extend(p.iter().map(|&v| pixel_to_f32(v))),
         Observation::State(s) => out.extend_from_slice(s),
+        Observation::PixelsAndState(p, s) => {
+            out.extend(p.iter().map(|&v| pixel_to_f32(v)));
+            out.extend_from_slice(s);
+        }
     }
 }

@@ -2,8 +2,8 @@
 //! `[reward]` and `[ppo]`, and optionally `[tracks]`, the tracks the training episodes run on.
 
 use crate::config::{Check, ConfigError, Validate};
-use crate::env::{EnvConfig, RewardConfig, Shared};
-use crate::ppo::PpoConfig;
+use crate::env::{EnvConfig, ObservationKind, RewardConfig, Shared};
+use crate::ppo::{CriticKind, PpoConfig};
 use crate::sim::SimConfig;
 use crate::track::Track;
 use crate::track::generate::{GenerateOptions, generate};
@@ -55,6 +55,12 @@ impl Validate for RunFile {
         self.reward.validate(file)?;
         self.ppo.validate(file)?;
         let ck = Check { file };
+        if self.ppo.critic == CriticKind::State && self.env.observation != ObservationKind::Pixels {
+            return Err(ck.fail(
+                "ppo.critic",
+                "\"state\" is the asymmetric critic of a pixel policy: expected env.observation = \"pixels\" (the state-vector MLPs' critic sees the state already)",
+            ));
+        }
         match &self.tracks {
             None => Ok(()),
             Some(t) if t.every_updates() == 0 => {
@@ -87,7 +93,9 @@ impl RunFile {
         let track = Arc::new(Track::load(&self.env.track)?);
         let car = CarSpec::load(&self.env.car)?;
         let sim = SimConfig::load(&self.env.sim)?;
-        Ok(Shared::new(track, car, sim, self.env.clone(), self.reward.clone()))
+        let env =
+            EnvConfig { critic_state: self.ppo.critic == CriticKind::State, ..self.env.clone() };
+        Ok(Shared::new(track, car, sim, env, self.reward.clone()))
     }
 
     /// Which of `[tracks]`'s tracks the training episodes of PPO update `update` (0-based) run on:

@@ -175,6 +175,9 @@ fn collect_rollout(
             match o {
                 Observation::Pixels(p) => buf.store_pixels(t * n_envs + e, p),
                 Observation::State(v) => buf.store_state(t * n_envs + e, v),
+                Observation::PixelsAndState(p, v) => {
+                    buf.store_pixels_and_state(t * n_envs + e, p, v)
+                }
             }
         }
         let t0 = Instant::now();
@@ -329,7 +332,12 @@ pub fn train_with_budget(
     progress.set_position(state.global_step);
     let t_start = Instant::now();
     let wall0 = state.wall_s;
-    let mut buf = RolloutBuffer::new(matches!(obs[0], Observation::Pixels(_)), batch, obs_dim);
+    let (pixels, state_dim) = match &obs[0] {
+        Observation::Pixels(_) => (true, 0),
+        Observation::State(_) => (false, 0),
+        Observation::PixelsAndState(_, v) => (true, v.len()),
+    };
+    let mut buf = RolloutBuffer::new(pixels, state_dim, batch, obs_dim);
 
     let start_step = state.global_step;
     while state.update < num_updates
