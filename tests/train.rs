@@ -56,6 +56,21 @@ fn untimed(r: &ProgressRow) -> String {
     )
 }
 
+/// `griplimit train` (with `--resume`, and `--max-steps` when given) into `out`; asserts it succeeded.
+fn train_ok(cfg: &Path, out: &Path, resume: bool, max_steps: Option<u64>) {
+    let mut cmd = bin();
+    cmd.arg("train");
+    if resume {
+        cmd.arg("--resume");
+    }
+    cmd.arg("--config").arg(cfg).arg("--out").arg(out);
+    if let Some(n) = max_steps {
+        cmd.args(["--max-steps", &n.to_string()]);
+    }
+    let o = cmd.output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 /// The final checkpoints of two runs hold the same model, byte for byte. (The optimiser's file is
 /// not compared: burn writes its entries in hash-map order, which changes from process to process;
 /// the updates after a resume give the same model only if its Adam moments came back the same.)
@@ -404,11 +419,8 @@ fn a_pixel_run_trains_and_reproduces() {
     .unwrap();
     let mut arows = Vec::new();
     for name in ["c", "d"] {
-        let p = dir.join(name);
-        let out =
-            bin().args(["train", "--config"]).arg(&asym).arg("--out").arg(&p).output().unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        arows.push(rows(&p));
+        train_ok(&asym, &dir.join(name), false, None);
+        arows.push(rows(&dir.join(name)));
     }
     assert_eq!(arows[0].len(), 2);
     assert_ne!(arows[0][0].value_loss.0, runs[0][0].value_loss.0);
@@ -478,19 +490,9 @@ fn training_on_generated_tracks_changes_track_every_few_updates_and_reproduces()
     // stopped after updates 1 and 2 (mid-track, then just before a track change) and resumed:
     // the same numbers again
     let c = dir.join("c");
-    for (resume, steps) in [(false, Some("64")), (true, Some("64")), (true, None)] {
-        let mut cmd = bin();
-        cmd.arg("train");
-        if resume {
-            cmd.arg("--resume");
-        }
-        cmd.arg("--config").arg(&cfg).arg("--out").arg(&c);
-        if let Some(s) = steps {
-            cmd.args(["--max-steps", s]);
-        }
-        let out = cmd.output().unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    }
+    train_ok(&cfg, &c, false, Some(64));
+    train_ok(&cfg, &c, true, Some(64));
+    train_ok(&cfg, &c, true, None);
     assert_eq!(
         ra.iter().map(untimed).collect::<Vec<_>>(),
         rows(&c).iter().map(untimed).collect::<Vec<_>>()
@@ -561,18 +563,9 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
     child.wait().unwrap();
     let before = rows(&run).len();
     assert!(before < 16, "killed before the end: {before} rows");
-    let out = bin()
-        .args(["train", "--resume", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&run)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    train_ok(&cfg, &run, true, None);
     let straight = dir.join("straight");
-    let out =
-        bin().args(["train", "--config"]).arg(&cfg).arg("--out").arg(&straight).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    train_ok(&cfg, &straight, false, None);
     let (a, b) = (rows(&run), rows(&straight));
     assert_eq!(a.len(), 16);
     assert_eq!(a.len(), b.len());
@@ -585,15 +578,7 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
     let text = std::fs::read_to_string(&cfg).unwrap();
     std::fs::write(&plain, text.replace("\"return_std\"", "\"none\"")).unwrap();
     let p = dir.join("unscaled");
-    let out = bin()
-        .args(["train", "--config"])
-        .arg(&plain)
-        .arg("--out")
-        .arg(&p)
-        .args(["--max-steps", "64"])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    train_ok(&plain, &p, false, Some(64));
     assert_ne!(rows(&p)[0].value_loss.0, b[0].value_loss.0);
     assert_eq!(
         rows(&p)[0].mean_return.0.to_bits(),
