@@ -587,3 +587,39 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The fastest test lap's policy is kept in `best_lap/`, which `eval --checkpoint` reads.
+#[test]
+fn the_fastest_test_lap_keeps_its_policy() {
+    let dir = std::env::temp_dir().join(format!("griplimit-best-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = tiny_config(&dir, 4);
+    // a "lap" of 5 m of the 677 m oval, so the tiny run's test episodes finish
+    let text = std::fs::read_to_string(&cfg)
+        .unwrap()
+        .replace("finish_margin_m = 5.0", "finish_margin_m = 672.0");
+    assert!(text.contains("672.0"));
+    std::fs::write(&cfg, text).unwrap();
+    let run = dir.join("run");
+    train_ok(&cfg, &run, false, None);
+    let laps: Vec<f64> =
+        rows(&run).iter().map(|r| r.test_lap_time_s.0).filter(|t| t.is_finite()).collect();
+    assert!(!laps.is_empty(), "no test lap finished");
+    let best = laps.iter().cloned().fold(f64::INFINITY, f64::min);
+    let state: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/state.json")).unwrap())
+            .unwrap();
+    assert_eq!(state["best_lap_s"].as_f64(), Some(best));
+    assert!(run.join("best_lap/model.bpk").exists());
+    let out = bin()
+        .args(["eval", "--checkpoint"])
+        .arg(run.join("best_lap"))
+        .args(["--episodes", "1"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // its first episode is the test episode's start and seed: the same lap again
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains(&format!("lap time {best:.2} s")), "{text}");
+    std::fs::remove_dir_all(&dir).ok();
+}

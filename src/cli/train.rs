@@ -61,12 +61,16 @@ pub fn train(a: TrainArgs) -> Result<()> {
         train_with_budget(&run, &text, learner.as_mut(), &a.out, a.resume, &stop, a.max_steps)?;
     griplimit::plot::laps::learning(&a.out, &a.out.join("learning.png"))?;
     println!(
-        "{} steps in {} updates, {:.0} s; best test distance {:.0} m; first full lap: {}",
+        "{} steps in {} updates, {:.0} s; best test distance {:.0} m; first full lap: {}; fastest: {}",
         state.global_step,
         state.update,
         state.wall_s,
         state.best_test_distance_m,
-        state.first_lap_step.map(|s| format!("at {s} steps")).unwrap_or_else(|| "not yet".into())
+        state.first_lap_step.map(|s| format!("at {s} steps")).unwrap_or_else(|| "not yet".into()),
+        match (state.best_lap_s, state.best_lap_step) {
+            (Some(t), Some(s)) => format!("{t:.2} s at {s} steps (policy in best_lap/)"),
+            _ => "none".into(),
+        }
     );
     println!("wrote {} (progress.csv, events, tests/, checkpoint/, learning.png)", a.out.display());
     Ok(())

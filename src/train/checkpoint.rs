@@ -27,6 +27,12 @@ pub struct TrainState {
     pub episodes: u64,
     pub best_test_distance_m: f64,
     pub first_lap_step: Option<u64>,
+    /// The fastest test lap so far, s, and the step it was driven at (its policy is kept in
+    /// `best_lap/`, a checkpoint folder `eval --checkpoint` reads).
+    #[serde(default)]
+    pub best_lap_s: Option<f64>,
+    #[serde(default)]
+    pub best_lap_step: Option<u64>,
     pub first_lap_wall_s: Option<f64>,
     pub wall_s: f64,
     /// Lengths of `progress.csv` and of the TensorBoard event file when the checkpoint was taken,
@@ -69,6 +75,8 @@ impl TrainState {
             episodes: 0,
             best_test_distance_m: 0.0,
             first_lap_step: None,
+            best_lap_s: None,
+            best_lap_step: None,
             first_lap_wall_s: None,
             wall_s: 0.0,
             progress_bytes: 0,

@@ -420,6 +420,14 @@ pub fn train_with_budget(
                     &out.join("test_lap.png"),
                 )?;
             }
+            // the fastest lap's policy, for `eval --checkpoint runs/NAME/best_lap`
+            if let Some(t) = ep.lap_time_s
+                && state.best_lap_s.is_none_or(|b| t < b)
+            {
+                state.best_lap_s = Some(t);
+                state.best_lap_step = Some(state.global_step);
+                checkpoint(learner, &venv.snapshot(), &state, &rng, &out.join("best_lap"))?;
+            }
             state.last_test = Some(TestRecord { summary: test.summary, metrics: test.metrics });
             while state.next_test_step <= state.global_step {
                 state.next_test_step += cfg.test_every_steps;
