@@ -260,6 +260,7 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("episode 0: distance"), "{text}");
     assert!(text.contains("full throttle") && text.contains("of the friction ellipse"), "{text}");
+    assert!(text.contains("finished 0 of 1 episodes; the others ended at lap distance "), "{text}");
 
     // the same seed and config give the same training: two uninterrupted runs agree bit for bit,
     // and with the interrupted one throughout (the resume goes on with the episodes that were in

@@ -20,7 +20,7 @@ def test_mlp_policy_on_the_oval_state_env_improves_its_distance():
         gamma=0.99, ent_coef=0.0, seed=3, device="cpu", verbose=0,
     )
     before = deterministic_episode(model, max_steps=600, **kw)
-    model.learn(total_timesteps=24_576)
+    model.learn(total_timesteps=49_152)
     after = deterministic_episode(model, max_steps=600, **kw)
     episodes = [e for e in model.ep_info_buffer]
     assert episodes, "SB3 saw finished episodes through the adapter's infos"

@@ -95,6 +95,7 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     // the reference of the time lost per corner: the QSS lap on the minimum-curvature line
     let qss = qss_laps(&shared.track, &shared.car, shared.sim.gravity_mps2);
     let reference = qss.line_trace(&shared.track);
+    let (mut laps, mut ends) = (Vec::new(), Vec::new());
     for k in 0..a.episodes {
         let test = test_episode(
             learner.as_mut(),
@@ -113,6 +114,10 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             ep.end_name()
         );
         println!("  {m}");
+        match ep.lap_time_s {
+            Some(t) => laps.push(t),
+            None => ends.push(test.samples.last().map_or(f64::NAN, |x| x.s_m)),
+        }
         if ep.lap_time_s.is_some() {
             let losses = corner_losses(&test.samples, &shared.track, &reference);
             let cells: Vec<String> =
@@ -124,6 +129,19 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             );
         }
     }
+    let fastest = laps.iter().cloned().fold(f64::INFINITY, f64::min);
+    println!(
+        "finished {} of {} episodes{}{}",
+        laps.len(),
+        a.episodes,
+        if laps.is_empty() { String::new() } else { format!(", fastest lap {fastest:.2} s") },
+        if ends.is_empty() {
+            String::new()
+        } else {
+            let at: Vec<String> = ends.iter().map(|s| format!("{s:.0}")).collect();
+            format!("; the others ended at lap distance {} m", at.join(", "))
+        }
+    );
     println!("telemetry in {}", dir.display());
     Ok(())
 }
