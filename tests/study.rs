@@ -87,6 +87,34 @@ fn qss_cornering_speed_is_the_analytic_one() {
 }
 
 #[test]
+fn qss_sees_the_load_a_crest_takes() {
+    let c = car();
+    let env = Envelope { car: &c, road_friction: 1.1, g: 9.81 };
+    // N = m·(g + v²·κv) + c·v²: at 25 m/s over a crest of 1/500 m the tires carry 1.25 m/s² less
+    let (m, v, kv) = (c.total_mass_kg(), 25.0, -1.0 / 500.0);
+    let n = m * (9.81 + v * v * kv) + env.c_down() * v * v;
+    let want = c.tire.pacejka.peak_mu_y(n / 4.0, 1.1) * n / m;
+    assert!((env.ay_max_on(v, 0.0, kv) - want).abs() < 1e-9);
+    assert!(env.ay_max_on(v, 0.0, kv) < env.ay_max(v, 0.0));
+    assert!(
+        env.corner_speed(1.0 / 60.0, 0.0, kv, 100.0)
+            < env.corner_speed(1.0 / 60.0, 0.0, 0.0, 100.0)
+    );
+    // Brondehach's hairpin curve73–75 sits over a crest: the grade goes from +4 % to −9 %, so the
+    // grade angle turns by about −0.13 rad between 560 m and 690 m
+    let t = track("brondehach");
+    let p = path::centreline(&t, 2.5);
+    let turn: f64 = (0..p.s_m.len())
+        .filter(|&i| (560.0..690.0).contains(&p.track_s_m[i]))
+        .map(|i| p.vertical_curvature_1pm[i] * p.step_m(i))
+        .sum();
+    assert!((turn - ((-0.09f64).atan() - 0.04f64.atan())).abs() < 0.02, "{turn}");
+    // and over the whole (closed) lap it turns back to where it started, to the sampling's rounding
+    let lap: f64 = (0..p.s_m.len()).map(|i| p.vertical_curvature_1pm[i] * p.step_m(i)).sum();
+    assert!(lap.abs() < 0.02, "{lap}");
+}
+
+#[test]
 fn racing_line_is_faster_and_stays_on_the_road() {
     let t = track("brondehach");
     let c = car();

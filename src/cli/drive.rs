@@ -16,7 +16,7 @@ pub struct DriveArgs {
     #[arg(long, value_enum, default_value_t = DriverKind::Baseline)]
     driver: DriverKind,
     /// The driver's grip margin: the fraction of the tire's peak friction (baseline, default 0.8)
-    /// or the lateral friction (racing, default 0.85) its speed profile is planned with.
+    /// or the lateral friction (racing, default 0.90) its speed profile is planned with.
     #[arg(long)]
     grip_fraction: Option<f64>,
     #[arg(long, default_value_t = 1)]

@@ -54,7 +54,7 @@ pub struct RacingConfig {
 impl Default for RacingConfig {
     fn default() -> Self {
         Self {
-            grip_fraction: 0.85,
+            grip_fraction: 0.90,
             longitudinal_grip_fraction: 0.70,
             edge_margin_m: 0.3,
             line_step_m: 5.0,

@@ -911,7 +911,7 @@ fn qss_report(
     map.series.push(Series::line("racing line", 1, rl.xy_m.iter().map(|p| (p[0], p[1])).collect()));
     save(&out.join("qss.png"), 1600, 600, 1, 2, &[speed, map])?;
     rep.line(format!(
-        "Point mass of {:.0} kg, the tire layer's peak μ at the mean wheel load (road friction {}), downforce {:.2}·v² N, drag {:.2}·v² N, the engine's best gear, top speed {:.1} km/h; forward and backward passes on the friction ellipse (Heilmeier et al. 2019; Lenzo & Rossi 2020).",
+        "Point mass of {:.0} kg, the tire layer's peak μ at the mean wheel load (road friction {}), the load a crest takes (v² times the road's vertical curvature), downforce {:.2}·v² N, drag {:.2}·v² N, the engine's best gear, top speed {:.1} km/h; forward and backward passes on the friction ellipse (Heilmeier et al. 2019; Lenzo & Rossi 2020).",
         car.total_mass_kg(),
         track.spec.surfaces.road.friction,
         env.c_down(),

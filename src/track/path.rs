@@ -19,6 +19,9 @@ pub struct TrackPath {
     pub offset_m: Vec<f64>,
     pub curvature_1pm: Vec<f64>,
     pub slope: Vec<f64>,
+    /// Vertical curvature of the road along the path, 1/m: dθ/ds of the grade angle θ, negative over
+    /// a crest (which unloads the tires at v²·|κ_v|), positive in a dip.
+    pub vertical_curvature_1pm: Vec<f64>,
     pub length_m: f64,
 }
 
@@ -57,10 +60,15 @@ fn build_path(track: &Track, n: usize, offsets: &[f64]) -> TrackPath {
             super::wrap_angle(h1 - h0) / (0.5 * (l0 + l1)).max(1e-6)
         })
         .collect();
-    let slope = (0..n)
+    let m = track.samples.len();
+    let sample = |i: usize| ((i as f64 * ds / track.ds_m).round() as usize) % m;
+    let slope = (0..n).map(|i| track.samples[sample(i)].slope).collect();
+    // central differences of the grade angle over the track's samples
+    let vertical_curvature_1pm = (0..n)
         .map(|i| {
-            track.samples[((i as f64 * ds / track.ds_m).round() as usize) % track.samples.len()]
-                .slope
+            let j = sample(i);
+            let (a, b) = (track.samples[(j + m - 1) % m].slope, track.samples[(j + 1) % m].slope);
+            (b.atan() - a.atan()) / (2.0 * track.ds_m)
         })
         .collect();
     TrackPath {
@@ -70,6 +78,7 @@ fn build_path(track: &Track, n: usize, offsets: &[f64]) -> TrackPath {
         offset_m: offsets.to_vec(),
         curvature_1pm: curvature,
         slope,
+        vertical_curvature_1pm,
         length_m: length,
     }
 }

@@ -1,9 +1,10 @@
 //! Quasi-steady-state (QSS) minimum lap time: a point mass with the car's grip envelope on a path.
 //!
 //! On a path sampled every `ds` (Heilmeier et al. 2019; Lenzo & Rossi 2020):
-//! 1. the cornering limit v²·|κ| = a_y,max(v) with a_y,max = μ_y(F̄z)·(m·g·cos θ + ½ρ·ClA·v²)/m,
-//!    μ_y from the tire layer at the mean wheel load F̄z (load sensitivity) times the road friction,
-//!    solved by fixed-point iteration;
+//! 1. the cornering limit v²·|κ| = a_y,max(v) with
+//!    a_y,max = μ_y(F̄z)·(m·(g·cos θ + v²·κ_v) + ½ρ·ClA·v²)/m, μ_y from the tire layer at the mean
+//!    wheel load F̄z (load sensitivity) times the road friction, κ_v the road's vertical curvature
+//!    (a crest, κ_v < 0, unloads the tires), solved by fixed-point iteration;
 //! 2. a forward pass accelerating with what the friction ellipse leaves after the lateral demand,
 //!    limited by the engine (the best gear's wheel force at each speed, launch clutch slip below the
 //!    launch speed), less drag, rolling resistance and the grade;
@@ -41,17 +42,28 @@ impl Envelope<'_> {
         0.5 * self.car.aero.air_density_kg_m3
             * (self.car.aero.downforce_area_front_m2 + self.car.aero.downforce_area_rear_m2)
     }
-    fn normal_n(&self, v: f64, slope: f64) -> f64 {
-        self.mass() * self.g * (1.0 + slope * slope).sqrt().recip() + self.c_down() * v * v
+    /// The road's normal force on the car at speed `v` on grade `slope` with vertical curvature
+    /// `kv` (1/m), N.
+    fn normal_n(&self, v: f64, slope: f64, kv: f64) -> f64 {
+        let weight = self.g * (1.0 + slope * slope).sqrt().recip() + v * v * kv;
+        (self.mass() * weight + self.c_down() * v * v).max(0.0)
     }
     /// Largest lateral acceleration at speed `v`, m/s².
     pub fn ay_max(&self, v: f64, slope: f64) -> f64 {
-        let n = self.normal_n(v, slope);
+        self.ay_max_on(v, slope, 0.0)
+    }
+    /// [`Envelope::ay_max`] where the road has vertical curvature `kv`, 1/m.
+    pub fn ay_max_on(&self, v: f64, slope: f64, kv: f64) -> f64 {
+        let n = self.normal_n(v, slope, kv);
         self.car.tire.pacejka.peak_mu_y(n / 4.0, self.road_friction) * n / self.mass()
     }
     /// Largest longitudinal (braking) acceleration from the tires at speed `v`, m/s².
     pub fn ax_max(&self, v: f64, slope: f64) -> f64 {
-        let n = self.normal_n(v, slope);
+        self.ax_max_on(v, slope, 0.0)
+    }
+    /// [`Envelope::ax_max`] where the road has vertical curvature `kv`, 1/m.
+    pub fn ax_max_on(&self, v: f64, slope: f64, kv: f64) -> f64 {
+        let n = self.normal_n(v, slope, kv);
         self.car.tire.pacejka.peak_mu_x(n / 4.0, self.road_friction) * n / self.mass()
     }
     /// Best wheel force of the engine at speed `v`, N.
@@ -69,20 +81,22 @@ impl Envelope<'_> {
             })
             .fold(0.0, f64::max)
     }
-    /// Drag plus rolling resistance at speed `v`, N.
+    /// Drag plus rolling resistance at speed `v`, N (the rolling part without the vertical
+    /// curvature's share of the load: a fraction of a per cent of it).
     pub fn resistance_n(&self, v: f64, slope: f64) -> f64 {
         0.5 * self.car.aero.air_density_kg_m3 * self.car.aero.drag_area_m2 * v * v
-            + self.car.tire.rolling_resistance * self.normal_n(v, slope)
+            + self.car.tire.rolling_resistance * self.normal_n(v, slope, 0.0)
     }
-    /// The cornering speed limit for curvature `k` (fixed point of v² = a_y,max(v)/|k|), m/s.
-    pub fn corner_speed(&self, k: f64, slope: f64, v_cap: f64) -> f64 {
+    /// The cornering speed limit for curvature `k` on grade `slope` with vertical curvature `kv`
+    /// (fixed point of v² = a_y,max(v)/|k|), m/s.
+    pub fn corner_speed(&self, k: f64, slope: f64, kv: f64, v_cap: f64) -> f64 {
         let k = k.abs();
         if k < 1e-9 {
             return v_cap;
         }
         let mut v = v_cap;
         for _ in 0..100 {
-            let next = (self.ay_max(v, slope) / k).sqrt().min(v_cap);
+            let next = (self.ay_max_on(v, slope, kv) / k).sqrt().min(v_cap);
             if (next - v).abs() < 1e-9 {
                 break;
             }
@@ -97,8 +111,10 @@ pub fn solve(path: &TrackPath, env: &Envelope, v_cap: f64) -> QssResult {
     let n = path.s_m.len();
     let m = env.car.total_mass_kg();
     let ds = |i: usize| path.step_m(i);
-    let vc: Vec<f64> =
-        (0..n).map(|i| env.corner_speed(path.curvature_1pm[i], path.slope[i], v_cap)).collect();
+    let kv = &path.vertical_curvature_1pm;
+    let vc: Vec<f64> = (0..n)
+        .map(|i| env.corner_speed(path.curvature_1pm[i], path.slope[i], kv[i], v_cap))
+        .collect();
     let mut v = vc.clone();
     let ellipse = |a_max: f64, v: f64, k: f64, ay_max: f64| {
         let ay = v * v * k.abs();
@@ -112,10 +128,10 @@ pub fn solve(path: &TrackPath, env: &Envelope, v_cap: f64) -> QssResult {
             let k = (i + 1) % n;
             let (vi, sl, kk) = (v[i], path.slope[i], path.curvature_1pm[i]);
             let drive = (env.engine_force_n(vi) / m).min(ellipse(
-                env.ax_max(vi, sl),
+                env.ax_max_on(vi, sl, kv[i]),
                 vi,
                 kk,
-                env.ay_max(vi, sl),
+                env.ay_max_on(vi, sl, kv[i]),
             ));
             let a = drive - env.resistance_n(vi, sl) / m - env.g * sl;
             v[k] = v[k].min((vi * vi + 2.0 * a * ds(i)).max(0.0).sqrt());
@@ -124,7 +140,7 @@ pub fn solve(path: &TrackPath, env: &Envelope, v_cap: f64) -> QssResult {
             let k = (start + n - j) % n;
             let i = (k + n - 1) % n;
             let (vk, sl, kk) = (v[k], path.slope[i], path.curvature_1pm[i]);
-            let brake = ellipse(env.ax_max(vk, sl), vk, kk, env.ay_max(vk, sl))
+            let brake = ellipse(env.ax_max_on(vk, sl, kv[i]), vk, kk, env.ay_max_on(vk, sl, kv[i]))
                 + env.resistance_n(vk, sl) / m
                 + env.g * sl;
             v[i] = v[i].min((vk * vk + 2.0 * brake.max(0.0) * ds(i)).sqrt());
