@@ -479,7 +479,11 @@ fn a_pixel_run_trains_and_reproduces() {
 fn training_on_generated_tracks_changes_track_every_few_updates_and_reproduces() {
     let dir = std::env::temp_dir().join(format!("griplimit-train-gen-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let base = std::fs::read_to_string(tiny_config(&dir, 3)).unwrap();
+    // with reward scaling: a resume at a track change drops the abandoned episodes' returns too
+    let base = std::fs::read_to_string(tiny_config(&dir, 3))
+        .unwrap()
+        .replace("reward_scaling = \"none\"", "reward_scaling = \"return_std\"");
+    assert!(base.contains("return_std"));
     let text = format!(
         "{base}\n[tracks]\nkind = \"generated\"\nseed = 40\nlength_m = 1500.0\ndifficulty = 0.3\nevery_updates = 2\n"
     );

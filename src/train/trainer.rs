@@ -308,18 +308,27 @@ pub fn train_with_budget(
     // an exact resume: the episodes in flight at the checkpoint go on where they were (unless the
     // schedule moves to another track at this update: then fresh episodes, as without a break)
     let same_track = state.update == 0 || run.training_track_index(state.update - 1) == track_index;
+    let mut restored = false;
     if resume && same_track {
         match load_envs(&ck_dir)? {
             Some(snap) => {
                 obs = venv.restore(&snap).with_context(|| {
                     format!("--resume: {}", ck_dir.join(super::checkpoint::ENVS_FILE).display())
-                })?
+                })?;
+                restored = true;
             }
             None => eprintln!(
                 "warning: --resume: {} holds no environment state (an older checkpoint): the training episodes start afresh",
                 ck_dir.display()
             ),
         }
+    }
+    if resume
+        && !restored
+        && let Some(s) = state.reward_scaler.as_mut()
+    {
+        // fresh episodes: the discounted returns of those in flight go with them
+        s.returns.iter_mut().for_each(|g| *g = 0.0);
     }
     let mut rng = state.rng();
     let obs_dim = super::obs_dim(run);
