@@ -30,6 +30,23 @@ pub enum Observation {
 }
 
 impl Observation {
+    /// Pixels `p`, with the critic's state `critic` when there is one.
+    pub fn pixels(p: Vec<u8>, critic: Option<Vec<f32>>) -> Observation {
+        match critic {
+            Some(v) => Observation::PixelsAndState(p, v),
+            None => Observation::Pixels(p),
+        }
+    }
+
+    /// Its pixels and its reals.
+    pub fn dims(&self) -> (usize, usize) {
+        match self {
+            Observation::Pixels(p) => (p.len(), 0),
+            Observation::State(v) => (0, v.len()),
+            Observation::PixelsAndState(p, v) => (p.len(), v.len()),
+        }
+    }
+
     /// The part the policy sees (the pixels of [`Observation::PixelsAndState`]).
     pub fn for_policy(self) -> Observation {
         match self {
@@ -381,19 +398,15 @@ impl EnvCore {
                 for f in &self.frames {
                     v.extend_from_slice(f);
                 }
-                self.with_critic_state(v)
+                Observation::pixels(v, self.critic_state())
             }
             ObservationKind::State => Observation::State(state_vector(&self.sim).to_vec()),
         }
     }
 
-    /// Pixels `v` as the observation: with the state vector now when `env.critic_state`.
-    pub fn with_critic_state(&self, v: Vec<u8>) -> Observation {
-        if self.shared.env.critic_state {
-            Observation::PixelsAndState(v, state_vector(&self.sim).to_vec())
-        } else {
-            Observation::Pixels(v)
-        }
+    /// The state vector now for the critic of pixel observations (`env.critic_state`), else none.
+    pub fn critic_state(&self) -> Option<Vec<f32>> {
+        self.shared.env.critic_state.then(|| state_vector(&self.sim).to_vec())
     }
 
     /// The instance's state now (see [`EnvSnapshot`]).

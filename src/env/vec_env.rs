@@ -302,11 +302,10 @@ impl VecEnv {
                         match s.ended_frames.take() {
                             // the finished episode's final observation: its stack moved on by its last view
                             Some(stack) => {
-                                let p = super::env::stack_with(stack, view);
-                                s.final_state = Some(match s.final_critic_state.take() {
-                                    Some(v) => Observation::PixelsAndState(p, v),
-                                    None => Observation::Pixels(p),
-                                });
+                                s.final_state = Some(Observation::pixels(
+                                    super::env::stack_with(stack, view),
+                                    s.final_critic_state.take(),
+                                ));
                                 c.push_frame(views.next().expect("a restart view follows"));
                             }
                             None => c.push_frame(view),
@@ -405,9 +404,7 @@ fn physics_phase(
     }
     if pixels {
         slot.ended_frames = Some(core.take_frames());
-        if let Observation::PixelsAndState(_, v) = core.with_critic_state(Vec::new()) {
-            slot.final_critic_state = Some(v);
-        }
+        slot.final_critic_state = core.critic_state();
     } else {
         slot.final_state = Some(core.observation());
     }

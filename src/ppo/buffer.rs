@@ -63,18 +63,19 @@ pub struct RolloutBuffer {
 }
 
 impl RolloutBuffer {
-    /// A buffer of `len` samples of `obs_dim` values: pixels, reals, or (`state_dim` > 0 with
-    /// `pixels`) pixels followed by `state_dim` reals.
-    pub fn new(pixels: bool, state_dim: usize, len: usize, obs_dim: usize) -> Self {
-        let obs = match (pixels, state_dim) {
-            (true, 0) => ObsRows::Pixels(vec![0; len * obs_dim]),
-            (true, sd) => ObsRows::PixelsAndState {
-                pixels: vec![0; len * (obs_dim - sd)],
-                state: vec![0.0; len * sd],
-                state_dim: sd,
+    /// A buffer of `len` samples of `pixels` pixels and `state` reals each (a row is the pixels,
+    /// then the reals).
+    pub fn new(pixels: usize, state: usize, len: usize) -> Self {
+        let obs = match (pixels, state) {
+            (p, 0) if p > 0 => ObsRows::Pixels(vec![0; len * p]),
+            (0, s) => ObsRows::State(vec![0.0; len * s]),
+            (p, s) => ObsRows::PixelsAndState {
+                pixels: vec![0; len * p],
+                state: vec![0.0; len * s],
+                state_dim: s,
             },
-            (false, _) => ObsRows::State(vec![0.0; len * obs_dim]),
         };
+        let obs_dim = pixels + state;
         Self {
             obs_dim,
             obs,

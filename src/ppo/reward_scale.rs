@@ -61,6 +61,11 @@ impl RewardScaler {
         Self { gamma, clip, returns: vec![0.0; instances], stats: RunningMeanStd::default() }
     }
 
+    /// Forgets the episodes in flight (they are abandoned, and fresh ones start).
+    pub fn drop_episodes(&mut self) {
+        self.returns.iter_mut().for_each(|g| *g = 0.0);
+    }
+
     /// The scaled rewards of one vector step (`rewards[e]` of instance e, `done[e]` when its
     /// episode ended in it).
     pub fn scale(&mut self, rewards: &[f64], done: &[bool]) -> Vec<f64> {

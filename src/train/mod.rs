@@ -30,12 +30,10 @@ pub fn make_learner(run: &RunFile, backend: BackendKind) -> anyhow::Result<Box<d
                 CnnPolicy::new(f, h, w, p.init_log_std, backend.prefers_space_to_depth(), d)
             };
             match p.critic {
-                CriticKind::Shared => Box::new(BurnLearner::new(p, backend, f * h * w, cnn)?),
-                CriticKind::State => {
-                    Box::new(BurnLearner::new(p, backend, f * h * w + STATE_LEN, |d| {
-                        CnnStateCritic::new(cnn(d), STATE_LEN, &p.mlp_hidden, d)
-                    })?)
-                }
+                CriticKind::Shared => Box::new(BurnLearner::new(p, backend, obs_dim(run), cnn)?),
+                CriticKind::State => Box::new(BurnLearner::new(p, backend, obs_dim(run), |d| {
+                    CnnStateCritic::new(cnn(d), STATE_LEN, &p.mlp_hidden, d)
+                })?),
             }
         }
         ObservationKind::State => Box::new(BurnLearner::new(p, backend, STATE_LEN, |d| {

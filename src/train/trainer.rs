@@ -328,10 +328,9 @@ pub fn train_with_budget(
         && let Some(s) = state.reward_scaler.as_mut()
     {
         // fresh episodes: the discounted returns of those in flight go with them
-        s.returns.iter_mut().for_each(|g| *g = 0.0);
+        s.drop_episodes();
     }
     let mut rng = state.rng();
-    let obs_dim = super::obs_dim(run);
     let batch = cfg.n_steps * n_envs;
     let num_updates = cfg.total_steps.div_ceil(batch as u64);
     let mut logs = RunLogs::open(out)?;
@@ -341,12 +340,8 @@ pub fn train_with_budget(
     progress.set_position(state.global_step);
     let t_start = Instant::now();
     let wall0 = state.wall_s;
-    let (pixels, state_dim) = match &obs[0] {
-        Observation::Pixels(_) => (true, 0),
-        Observation::State(_) => (false, 0),
-        Observation::PixelsAndState(_, v) => (true, v.len()),
-    };
-    let mut buf = RolloutBuffer::new(pixels, state_dim, batch, obs_dim);
+    let (pixels, reals) = obs[0].dims();
+    let mut buf = RolloutBuffer::new(pixels, reals, batch);
 
     let start_step = state.global_step;
     while state.update < num_updates
@@ -361,7 +356,7 @@ pub fn train_with_budget(
             (venv, obs) = training_envs(run, &shared, track_index, out, envs_seed(state.update))?;
             // the abandoned episodes' discounted returns go with them
             if let Some(s) = state.reward_scaler.as_mut() {
-                s.returns.iter_mut().for_each(|g| *g = 0.0);
+                s.drop_episodes();
             }
         }
 
@@ -378,7 +373,7 @@ pub fn train_with_budget(
         )?;
         state.global_step += batch as u64;
         state.episodes += roll.episodes;
-        let mut flat = Vec::with_capacity(n_envs * obs_dim);
+        let mut flat = Vec::with_capacity(n_envs * buf.obs_dim);
         for o in &obs {
             obs_to_f32(o, &mut flat);
         }
