@@ -76,6 +76,13 @@ fn train_ok_with(cfg: &Path, out: &Path, resume: bool, max_steps: Option<u64>, e
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
+/// `griplimit train` into `out` that must fail; its stderr.
+fn train_err(cfg: &Path, out: &Path) -> String {
+    let o = bin().args(["train", "--config"]).arg(cfg).arg("--out").arg(out).output().unwrap();
+    assert!(!o.status.success(), "expected a failure");
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 /// A resumed run's rows against an uninterrupted one's: bit for bit on flex; on libtorch to float
 /// rounding (after a checkpoint is loaded its CPU kernels round the last bit differently, so the two
 /// drift apart by ~1e-7 per update; docs/limitations.md), every number within 1e-4 relative.
@@ -463,15 +470,8 @@ fn a_pixel_run_trains_and_reproduces() {
         .unwrap()
         .replace("observation = \"pixels\"", "observation = \"state\"");
     std::fs::write(&bad, text).unwrap();
-    let out = bin()
-        .args(["train", "--config"])
-        .arg(&bad)
-        .arg("--out")
-        .arg(dir.join("e"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("ppo.critic"), "{err}");
+    let err = train_err(&bad, &dir.join("e"));
+    assert!(err.contains("ppo.critic"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -538,15 +538,8 @@ fn training_on_generated_tracks_changes_track_every_few_updates_and_reproduces()
     assert!(a.join("eval_skidpad").is_dir());
     // a bad schedule names its field
     std::fs::write(&cfg, text.replace("every_updates = 2", "every_updates = 0")).unwrap();
-    let out = bin()
-        .args(["train", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(dir.join("c"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("tracks.every_updates"), "{err}");
+    let err = train_err(&cfg, &dir.join("bad"));
+    assert!(err.contains("tracks.every_updates"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
