@@ -4,7 +4,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use griplimit::ppo::BackendKind;
 use griplimit::study::manoeuvres::qss_laps;
-use griplimit::telemetry::corner_losses;
+use griplimit::telemetry::{corner_losses, lap_start_m};
 use griplimit::train::{RunFile, make_learner, test_episode, train_with_budget};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -122,9 +122,11 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             let losses = corner_losses(&test.samples, &shared.track, &reference);
             let cells: Vec<String> =
                 losses.iter().map(|c| format!("{} {:+.2} s", c.corner, c.loss_s)).collect();
+            let start_m = lap_start_m(&test.samples, shared.track.length_m).unwrap_or(0.0);
             println!(
-                "  time lost per corner against the QSS lap on the line ({:.2} s, flying; this lap starts standing): {}",
+                "  time lost per corner against the QSS lap on the line ({:.2} s, flying; this lap starts at {start_m:.0} m, {:.1} m/s after its first step): {}",
                 qss.line_lap.lap_time_s,
+                test.samples.first().map_or(0.0, |x| x.speed_mps),
                 cells.join(", ")
             );
         }

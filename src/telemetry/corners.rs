@@ -99,9 +99,26 @@ fn sector_time(trace: &[(f64, f64)], s: &Sector, length_m: f64) -> f64 {
     }
 }
 
-/// The losses per corner of one lap (`samples`: its control steps, lap distance rising from the
-/// start line to the lap's end) against `reference` ((lap distance, time) pairs of the reference
-/// lap from 0 to `length_m`, the time at `length_m` its lap time).
+/// Where a lap's samples start: the lap distance of the episode's start point (m, from the first
+/// sample's lap distance less the distance driven to it) and the distance driven to the first
+/// sample (m).
+fn lap_origin(first: &Sample, length_m: f64) -> (f64, f64) {
+    let driven = first.distance_m.rem_euclid(length_m);
+    ((first.s_m - first.distance_m).rem_euclid(length_m), driven)
+}
+
+/// The lap distance (m) at which a lap given by its control steps starts: the start line for a
+/// lap from the line or a flying lap, anywhere for an episode with a random start.
+pub fn lap_start_m(samples: &[Sample], length_m: f64) -> Option<f64> {
+    samples.first().map(|f| lap_origin(f, length_m).0)
+}
+
+/// The losses per corner of one lap against `reference` ((lap distance, time) pairs of the
+/// reference lap from 0 to `length_m`, the time at `length_m` its lap time). `samples` are the
+/// lap's control steps in driving order: from the start line (a flying lap or one from the line)
+/// or from anywhere on the track (an episode with a random start), one lap of distance driven
+/// (`Sample::distance_m`). The lap is cut where it started: the sector holding its start point
+/// gets the lap's last metres and its first ones.
 pub fn corner_losses(
     samples: &[Sample],
     track: &Track,
@@ -110,27 +127,37 @@ pub fn corner_losses(
     if samples.len() < 2 || reference.len() < 2 {
         return Vec::new();
     }
-    // the lap runs 0 … length: the times it crossed the line, from its first and last samples at
-    // their speeds
+    let length_m = track.length_m;
     let (first, last) = (&samples[0], &samples[samples.len() - 1]);
-    let t0 = first.time_s - first.s_m / first.speed_mps.max(1.0);
-    let t_end = last.time_s + (track.length_m - last.s_m).max(0.0) / last.speed_mps.max(1.0);
+    // distance driven from the start point (0) to the lap's end (length_m), and the times the lap
+    // passed both, from the first and last samples at their speeds
+    let (origin_m, first_driven_m) = lap_origin(first, length_m);
+    let driven = |s: &Sample| first_driven_m + (s.distance_m - first.distance_m);
+    let t0 = first.time_s - first_driven_m / first.speed_mps.max(1.0);
+    let t_end = last.time_s + (length_m - driven(last)).max(0.0) / last.speed_mps.max(1.0);
     let mut lap: Vec<(f64, f64)> = Vec::with_capacity(samples.len() + 2);
     lap.push((0.0, 0.0));
     let mut far = 0.0_f64;
     for s in samples {
         // keep the distance monotone (a car that rolls back a little re-crosses nothing)
-        if s.s_m > far && s.s_m < track.length_m {
-            far = s.s_m;
-            lap.push((s.s_m, s.time_s - t0));
+        let d = driven(s);
+        if d > far && d < length_m {
+            far = d;
+            lap.push((d, s.time_s - t0));
         }
     }
-    lap.push((track.length_m, t_end - t0));
+    lap.push((length_m, t_end - t0));
     corner_sectors(track)
         .into_iter()
         .map(|s| {
-            let time_s = sector_time(&lap, &s, track.length_m);
-            let reference_s = sector_time(reference, &s, track.length_m);
+            // the sector in distance driven from the lap's start point
+            let from_start = Sector {
+                name: String::new(),
+                start_m: (s.start_m - origin_m).rem_euclid(length_m),
+                end_m: (s.end_m - origin_m).rem_euclid(length_m),
+            };
+            let time_s = sector_time(&lap, &from_start, length_m);
+            let reference_s = sector_time(reference, &s, length_m);
             CornerLoss {
                 corner: s.name,
                 start_m: s.start_m,
@@ -194,13 +221,12 @@ mod tests {
             .map(|time_s| Sample {
                 time_s: time_s + 0.03,
                 s_m: 20.0 * time_s + 0.6,
+                distance_m: 20.0 * time_s + 0.6,
                 speed_mps: 20.0,
                 ..Default::default()
             })
             .collect();
-        let reference: Vec<(f64, f64)> =
-            (0..=100).map(|i| i as f64 * t.length_m / 100.0).map(|x| (x, x / 25.0)).collect();
-        let l = corner_losses(&samples, &t, &reference);
+        let l = corner_losses(&samples, &t, &constant_speed_reference(&t));
         assert_eq!(l.len(), 2);
         for c in &l {
             let d = (c.end_m - c.start_m).rem_euclid(t.length_m);
@@ -209,5 +235,42 @@ mod tests {
         }
         let total: f64 = l.iter().map(|c| c.loss_s).sum();
         assert!((total - (t.length_m / 20.0 - t.length_m / 25.0)).abs() < 1e-6);
+    }
+
+    /// A reference lap at 25 m/s as (lap distance, time) pairs.
+    fn constant_speed_reference(t: &Track) -> Vec<(f64, f64)> {
+        (0..=100).map(|i| i as f64 * t.length_m / 100.0).map(|x| (x, x / 25.0)).collect()
+    }
+
+    #[test]
+    fn a_lap_from_a_random_start_loses_the_same_per_corner_and_adds_up_to_the_lap() {
+        let t = oval();
+        // an episode started 180 m into the lap (in the first turn) at 20 m/s, over the start
+        // line, ending 0.5 m short of where it started, sampled every 0.05 s
+        let start_m = 180.0;
+        let samples: Vec<Sample> = (1..)
+            .map(|k| k as f64 * 0.05)
+            .take_while(|&time_s| 20.0 * time_s < t.length_m - 0.5)
+            .map(|time_s| Sample {
+                time_s,
+                s_m: (start_m + 20.0 * time_s).rem_euclid(t.length_m),
+                distance_m: 20.0 * time_s,
+                speed_mps: 20.0,
+                ..Default::default()
+            })
+            .collect();
+        assert_eq!(
+            lap_start_m(&samples, t.length_m).map(|x| (x - start_m).abs() < 1e-6),
+            Some(true)
+        );
+        let l = corner_losses(&samples, &t, &constant_speed_reference(&t));
+        assert_eq!(l.len(), 2);
+        for c in &l {
+            let d = (c.end_m - c.start_m).rem_euclid(t.length_m);
+            assert!((c.time_s - d / 20.0).abs() < 1e-6, "{c:?} (sector {d} m)");
+            assert!((c.loss_s - d / 100.0).abs() < 1e-6, "{c:?} (sector {d} m)");
+        }
+        let total: f64 = l.iter().map(|c| c.time_s).sum();
+        assert!((total - t.length_m / 20.0).abs() < 1e-6, "{total}");
     }
 }
