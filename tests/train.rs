@@ -635,6 +635,45 @@ fn the_fastest_test_lap_keeps_its_policy() {
             .unwrap();
     assert_eq!(state["best_lap_s"].as_f64(), Some(best));
     assert!(run.join("best_lap/model.bpk").exists());
+    // every finished test lap has its time lost per corner, against the QSS lap on the line
+    let mut finished = 0;
+    for e in std::fs::read_dir(run.join("tests")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "json") {
+            continue;
+        }
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        let corners =
+            p.with_file_name(format!("{}_corners.csv", p.file_stem().unwrap().to_string_lossy()));
+        if summary["termination"] != "finished" {
+            assert!(!corners.exists(), "{}", corners.display());
+            continue;
+        }
+        finished += 1;
+        let mut rd = csv::Reader::from_path(&corners).unwrap();
+        let rows: Vec<(String, f64, f64, f64)> = rd
+            .records()
+            .map(|r| {
+                let r = r.unwrap();
+                let f = |i: usize| r[i].parse::<f64>().unwrap();
+                (r[0].to_string(), f(3), f(4), f(5))
+            })
+            .collect();
+        assert_eq!(
+            rows.iter().map(|r| r.0.as_str()).collect::<Vec<_>>(),
+            ["turn1", "turn2"],
+            "{}",
+            corners.display()
+        );
+        let reference: f64 = rows.iter().map(|r| r.2).sum();
+        assert!((8.0..30.0).contains(&reference), "the oval's QSS line lap: {reference} s");
+        for (name, time_s, reference_s, loss_s) in &rows {
+            assert!(time_s.is_finite() && *time_s > 0.0, "{name}: {time_s}");
+            assert!((loss_s - (time_s - reference_s)).abs() < 1e-9, "{name}");
+        }
+    }
+    assert!(finished >= 1);
     let out = bin()
         .args(["eval", "--checkpoint"])
         .arg(run.join("best_lap"))

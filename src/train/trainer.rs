@@ -15,7 +15,8 @@ use crate::ppo::update::{explained_variance, optimise};
 use crate::ppo::{Learner, Phase, PpoConfig, UpdateStats};
 use crate::progress::Progress;
 use crate::sim::Sample;
-use crate::telemetry::{CsvF64, DrivingMetrics, driving_metrics};
+use crate::study::manoeuvres::qss_laps;
+use crate::telemetry::{CornerLoss, CsvF64, DrivingMetrics, corner_losses, driving_metrics};
 use anyhow::{Context, Result};
 use chacha20::ChaCha8Rng;
 use rand::SeedableRng;
@@ -71,6 +72,17 @@ pub fn test_episode(
     anyhow::bail!(
         "test episode did not end in {max_steps} steps (max_steps of the env is larger than test_max_steps)"
     )
+}
+
+/// Writes a lap's time lost per corner (`telemetry::CornerLoss` rows: corner, sector start and
+/// end in m, the lap's and the reference's time in it and the loss in s) as CSV, atomically.
+fn write_corner_losses(path: &Path, losses: &[CornerLoss]) -> Result<()> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for l in losses {
+        w.serialize(l)?;
+    }
+    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    write_atomic(path, &bytes).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Trains as the run file says, into `out`; with `resume` continues from `out/checkpoint`.
@@ -279,6 +291,9 @@ pub fn train_with_budget(
     let mut state = open_run(out, run_text, cfg, run.env.instances, learner, resume)?;
     let ck_dir = out.join("checkpoint");
     let shared = run.shared()?;
+    // the reference of a finished test lap's time lost per corner: the QSS lap on the
+    // minimum-curvature line of the test track (solved at the first finished test lap)
+    let mut qss_reference: Option<Vec<(f64, f64)>> = None;
     let n_envs = run.env.instances;
     let threads = run.env.worker_threads();
     let backend = learner.backend();
@@ -422,6 +437,18 @@ pub fn train_with_budget(
                     &shared.track,
                     shared.car.tire.radius_m,
                     &out.join("test_lap.png"),
+                )?;
+            }
+            // a finished lap's time lost per corner against the QSS lap on the line
+            if ep.lap_time_s.is_some() {
+                let reference = qss_reference.get_or_insert_with(|| {
+                    qss_laps(&shared.track, &shared.car, shared.sim.gravity_mps2)
+                        .line_trace(&shared.track)
+                });
+                let losses = corner_losses(&test.samples, &shared.track, reference);
+                write_corner_losses(
+                    &tests_dir.join(format!("test_{:010}_corners.csv", state.global_step)),
+                    &losses,
                 )?;
             }
             // the fastest lap's policy, for `eval --checkpoint runs/NAME/best_lap`
