@@ -19,6 +19,16 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
+/// Writes `rows` to `path` as CSV (the header is the row struct's field names), atomically.
+pub fn write_csv_atomic<R: serde::Serialize>(path: &Path, rows: &[R]) -> std::io::Result<()> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).map_err(std::io::Error::other)?;
+    }
+    let bytes = w.into_inner().map_err(|e| std::io::Error::other(e.to_string()))?;
+    write_atomic(path, &bytes)
+}
+
 /// Creates the parent folder of `path` and returns `path` with `.tmp` appended: where a file is
 /// written before it is renamed into place.
 pub fn temp_beside(path: &Path) -> std::io::Result<PathBuf> {

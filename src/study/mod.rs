@@ -13,7 +13,7 @@ pub mod manoeuvres;
 pub mod rows;
 pub mod tire;
 
-use crate::files::write_atomic;
+use crate::files::{write_atomic, write_csv_atomic};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -34,12 +34,7 @@ impl Report {
 
     /// Writes `rows` as a CSV (the header is the row struct's field names), atomically.
     pub fn csv<R: serde::Serialize>(&self, name: &str, rows: &[R]) -> std::io::Result<()> {
-        let mut w = csv::Writer::from_writer(Vec::new());
-        for r in rows {
-            w.serialize(r).map_err(std::io::Error::other)?;
-        }
-        let bytes = w.into_inner().map_err(|e| std::io::Error::other(e.to_string()))?;
-        write_atomic(&self.dir.join(name), &bytes)
+        write_csv_atomic(&self.dir.join(name), rows)
     }
 
     pub fn line(&mut self, text: impl AsRef<str>) {

@@ -7,7 +7,7 @@ use super::run_file::TrainingTrack;
 use super::{RunFile, obs_to_f32};
 use crate::env::workers::available_cores;
 use crate::env::{Env, EpisodeSummary, Observation, Shared, VecEnv};
-use crate::files::write_atomic;
+use crate::files::{write_atomic, write_csv_atomic};
 use crate::ppo::buffer::RolloutBuffer;
 use crate::ppo::gae::gae;
 use crate::ppo::reward_scale::RewardScaler;
@@ -16,7 +16,7 @@ use crate::ppo::{Learner, Phase, PpoConfig, UpdateStats};
 use crate::progress::Progress;
 use crate::sim::Sample;
 use crate::study::manoeuvres::qss_laps;
-use crate::telemetry::{CornerLoss, CsvF64, DrivingMetrics, corner_losses, driving_metrics};
+use crate::telemetry::{CsvF64, DrivingMetrics, corner_losses, driving_metrics};
 use anyhow::{Context, Result};
 use chacha20::ChaCha8Rng;
 use rand::SeedableRng;
@@ -72,17 +72,6 @@ pub fn test_episode(
     anyhow::bail!(
         "test episode did not end in {max_steps} steps (max_steps of the env is larger than test_max_steps)"
     )
-}
-
-/// Writes a lap's time lost per corner (`telemetry::CornerLoss` rows: corner, sector start and
-/// end in m, the lap's and the reference's time in it and the loss in s) as CSV, atomically.
-fn write_corner_losses(path: &Path, losses: &[CornerLoss]) -> Result<()> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for l in losses {
-        w.serialize(l)?;
-    }
-    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    write_atomic(path, &bytes).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Trains as the run file says, into `out`; with `resume` continues from `out/checkpoint`.
@@ -446,10 +435,9 @@ pub fn train_with_budget(
                         .line_trace(&shared.track)
                 });
                 let losses = corner_losses(&test.samples, &shared.track, reference);
-                write_corner_losses(
-                    &tests_dir.join(format!("test_{:010}_corners.csv", state.global_step)),
-                    &losses,
-                )?;
+                let path = tests_dir.join(format!("test_{:010}_corners.csv", state.global_step));
+                write_csv_atomic(&path, &losses)
+                    .with_context(|| format!("cannot write {}", path.display()))?;
             }
             // the fastest lap's policy, for `eval --checkpoint runs/NAME/best_lap`
             if let Some(t) = ep.lap_time_s
