@@ -330,3 +330,59 @@ fn track_generate_import_and_export_write_files_that_load() {
     assert!(!ok && text.contains("expected --track FILE or a subcommand"), "{text}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn drive_racing_practises_saves_its_margins_and_drives_them_again() {
+    let dir = std::env::temp_dir().join(format!("griplimit-cli-practice-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let margins = dir.join("margins.csv");
+    let run = |extra: &[&str]| {
+        let out = bin()
+            .args(["drive", "--track", "tracks/oval.toml", "--driver", "racing", "--laps", "2"])
+            .args(extra)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        (out.status.success(), text, String::from_utf8_lossy(&out.stderr).to_string())
+    };
+    let m = margins.to_str().unwrap();
+    let (ok, out, err) = run(&["--practice", "6", "--save-margins", m]);
+    assert!(ok, "{out}\n{err}");
+    assert!(out.contains("practice: ") && out.contains("kept run"), "{out}");
+    assert!(err.contains("practice: run 1: laps ["), "{err}");
+    let lap2 = |out: &str| out.lines().find(|l| l.starts_with("lap 2 time")).unwrap().to_string();
+    // the saved margins drive the same laps
+    let (ok, again, err) = run(&["--corner-margins", m]);
+    assert!(ok, "{again}\n{err}");
+    assert_eq!(lap2(&out), lap2(&again));
+    // the baseline driver has no margins; practice and a margins file exclude each other
+    let out = bin()
+        .args(["drive", "--track", "tracks/oval.toml", "--driver", "baseline", "--practice", "3"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--practice: only the racing driver"));
+    let (ok, _, err) = run(&["--practice", "3", "--corner-margins", m]);
+    assert!(!ok && err.contains("give one of them"), "{err}");
+    // margins of another track are refused with the file's name
+    let other = bin()
+        .args([
+            "drive",
+            "--track",
+            "tracks/brondehach.toml",
+            "--driver",
+            "racing",
+            "--corner-margins",
+        ])
+        .arg(&margins)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        !other.status.success()
+            && e.contains("margins.csv")
+            && e.contains("expected one per corner"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -157,3 +157,143 @@ fn driving_metrics_of_a_scripted_lap_match_the_hand_computed_ones() {
     assert!(close(d.peak_lateral_mps2, 0.5 * ay_max), "{d:?}");
     assert!(close(d.wheel_lock_s, 0.05) && close(d.wheel_spin_s, 0.05), "{d:?}");
 }
+
+#[test]
+fn practice_keeps_its_fastest_held_run_and_its_margins_reproduce_the_lap() {
+    use griplimit::driver::{CornerMargins, PracticeConfig, practise};
+    let (t, spec) = (track("oval"), car());
+    let racing = RacingConfig::default();
+    let cfg = PracticeConfig::default();
+    let mut seen = Vec::new();
+    let p = practise(&t, &spec, &SimConfig::default(), &racing, &cfg, |k, r| {
+        seen.push((k, r.flying_lap_s))
+    })
+    .unwrap();
+    assert!(!p.runs.is_empty() && p.runs.len() <= cfg.max_runs);
+    assert_eq!(seen.len(), p.runs.len());
+    // the first run is the driver's uniform margins, and the oval holds it
+    let uniform =
+        CornerMargins::uniform(&t, racing.grip_fraction, racing.longitudinal_grip_fraction);
+    assert_eq!(p.runs[0].margins, uniform);
+    assert!(p.runs[0].held, "{:?}", p.runs[0]);
+    // the kept run is held and no held run is faster
+    let best = p.best_run();
+    assert!(best.held && best.kept);
+    for r in p.runs.iter().filter(|r| r.held) {
+        assert!(r.objective_s() >= best.objective_s());
+    }
+    // a run that was not held has a corner not held, and practice moved on from its margins
+    for (k, r) in p.runs.iter().enumerate().filter(|(_, r)| !r.held) {
+        assert!(r.corners_held.iter().any(|h| !h) || r.end != DriveEnd::LapsDone, "{r:?}");
+        if let Some(next) = p.runs.get(k + 1) {
+            assert_ne!(next.margins, r.margins, "run {k} was not held, run {} repeats it", k + 1);
+        }
+    }
+    // the sector times add up to the flying lap, which lies within a control step of its own
+    let t_fly = best.flying_lap_s.unwrap();
+    assert!((best.sector_times_s.iter().sum::<f64>() - t_fly).abs() < 1e-9);
+    assert!(
+        (t_fly - best.lap_times_s[1]).abs() <= 0.05 + 1e-9,
+        "{t_fly} against {:?}",
+        best.lap_times_s
+    );
+    // the kept margins, driven again, give the same laps (deterministic)
+    let line = RacingDriver::plan_line(&t, &spec, &racing);
+    let mut d = RacingDriver::on_line(&t, &spec, racing, 9.81, line, &best.margins);
+    let mut sim = Sim::new(t.clone(), &spec, SimConfig::default(), StartState::at(0.0));
+    let limits = DriveLimits { laps: 2, max_lap_time_s: 300.0 };
+    let s = drive(&mut sim, &mut d, &limits, None, |_, _| {}).unwrap();
+    assert_eq!(s.lap_times_s, best.lap_times_s);
+    assert!(s.clean());
+}
+
+#[test]
+fn higher_margins_in_one_corner_raise_the_plan_there_and_only_there() {
+    use griplimit::driver::CornerMargins;
+    let (t, spec) = (track("oval"), car());
+    let racing = RacingConfig::default();
+    let line = RacingDriver::plan_line(&t, &spec, &racing);
+    let uniform =
+        CornerMargins::uniform(&t, racing.grip_fraction, racing.longitudinal_grip_fraction);
+    let mut bolder = uniform.clone();
+    bolder.corners[0].lateral_fraction = 1.0;
+    let a = RacingDriver::on_line(&t, &spec, racing.clone(), 9.81, line.clone(), &uniform);
+    let b = RacingDriver::on_line(&t, &spec, racing.clone(), 9.81, line.clone(), &bolder);
+    // the uniform margins are what RacingDriver::new plans with
+    let c = RacingDriver::new(&t, &spec, racing, 9.81);
+    assert_eq!(a.plan.v_mps, c.plan.v_mps);
+    assert!(b.plan.lap_time_s < a.plan.lap_time_s);
+    let first = &uniform.corners[0];
+    let sector = griplimit::telemetry::Sector {
+        name: String::new(),
+        start_m: first.start_m,
+        end_m: first.end_m,
+    };
+    for i in 0..line.s_m.len() {
+        let (va, vb) = (a.plan.v_corner_mps[i], b.plan.v_corner_mps[i]);
+        if sector.contains(line.track_s_m[i]) {
+            assert!(vb >= va, "point {i}: {vb} below {va}");
+        } else {
+            assert_eq!(vb, va, "point {i} outside the corner's sector");
+        }
+    }
+    // and the cornering limit in the corner's apex rises with the square root of the fraction
+    let apex = (0..line.s_m.len())
+        .filter(|&i| sector.contains(line.track_s_m[i]))
+        .min_by(|&i, &j| a.plan.v_corner_mps[i].total_cmp(&a.plan.v_corner_mps[j]))
+        .unwrap();
+    let ratio = b.plan.v_corner_mps[apex] / a.plan.v_corner_mps[apex];
+    // v² ∝ fraction with the load's rise with v² (downforce) making it a little more
+    assert!(ratio >= (1.0f64 / 0.9).sqrt() - 1e-9 && ratio < 1.1, "{ratio}");
+}
+
+#[test]
+fn corner_margins_survive_a_file_and_a_bad_file_names_row_and_field() {
+    use griplimit::driver::CornerMargins;
+    let t = track("oval");
+    let dir = std::env::temp_dir().join(format!("griplimit-margins-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut m = CornerMargins::uniform(&t, 0.9, 0.7);
+    m.corners[1].lateral_fraction = 0.95;
+    let p = dir.join("m.csv");
+    m.save(&p).unwrap();
+    assert_eq!(CornerMargins::load(&p, &t).unwrap(), m);
+    let text = std::fs::read_to_string(&p).unwrap();
+    let bad = |name: &str, body: String| {
+        let q = dir.join(name);
+        std::fs::write(&q, body).unwrap();
+        CornerMargins::load(&q, &t).unwrap_err().to_string()
+    };
+    let e = bad("neg.csv", text.replacen("0.95", "-0.2", 1));
+    assert!(
+        e.contains("neg.csv") && e.contains("row 3 lateral_fraction") && e.contains("(0, 1.5]"),
+        "{e}"
+    );
+    let e = bad("name.csv", text.replacen("turn2", "turn9", 1));
+    assert!(e.contains("row 3 corner") && e.contains("expected corner turn2"), "{e}");
+    let one_row: String = text.lines().take(2).map(|l| format!("{l}\n")).collect();
+    let e = bad("short.csv", one_row);
+    assert!(e.contains("1 rows, expected one per corner") && e.contains("(2)"), "{e}");
+    let e = bad("text.csv", text.replacen("0.95", "fast", 1));
+    assert!(e.contains("text.csv") && e.contains("expected a number"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn practice_from_cautious_margins_raises_them_and_laps_faster() {
+    use griplimit::driver::{PracticeConfig, practise};
+    let (t, spec) = (track("oval"), car());
+    let racing = RacingConfig { grip_fraction: 0.8, ..RacingConfig::default() };
+    let cfg = PracticeConfig::default();
+    let p = practise(&t, &spec, &SimConfig::default(), &racing, &cfg, |_, _| {}).unwrap();
+    let (first, best) = (&p.runs[0], p.best_run());
+    assert!(first.held && best.held);
+    assert!(best.objective_s() < first.objective_s() - 0.05, "{:?} against {:?}", best, first);
+    // every corner's margin rose, by whole steps, and none beyond the cap
+    for (b, f) in best.margins.corners.iter().zip(&first.margins.corners) {
+        let steps = (b.lateral_fraction - f.lateral_fraction) / cfg.lateral_step;
+        assert!(steps > 0.5 && (steps - steps.round()).abs() < 1e-6, "{b:?}");
+        assert!(b.lateral_fraction <= cfg.max_fraction + 1e-12);
+        assert_eq!(b.longitudinal_fraction, f.longitudinal_fraction);
+    }
+}

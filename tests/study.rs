@@ -41,7 +41,7 @@ fn skidpad_maximum_agrees_with_the_tire_layer() {
 fn braking_deceleration_agrees_with_the_tire_layer() {
     let t = track("dragstrip");
     let c = car();
-    let env = Envelope { car: &c, road_friction: 1.1, g: 9.81 };
+    let env = Envelope::new(&c, 1.1, 9.81);
     for kmh in [100.0, 200.0] {
         let v0 = kmh / 3.6;
         let abs = stop(t.clone(), &c, &SimConfig::default(), v0, true);
@@ -65,7 +65,7 @@ fn braking_deceleration_agrees_with_the_tire_layer() {
 #[test]
 fn qss_cornering_speed_is_the_analytic_one() {
     let c = car();
-    let env = Envelope { car: &c, road_friction: 1.1, g: 9.81 };
+    let env = Envelope::new(&c, 1.1, 9.81);
     let path = path::centreline(&track("skidpad"), 2.5);
     let res = qss::solve(&path, &env, 100.0);
     // on a constant radius of 100 m the QSS speed is where v²/R = μy(Fz(v))·(g + c·v²/m)
@@ -89,7 +89,7 @@ fn qss_cornering_speed_is_the_analytic_one() {
 #[test]
 fn qss_sees_the_load_a_crest_takes() {
     let c = car();
-    let env = Envelope { car: &c, road_friction: 1.1, g: 9.81 };
+    let env = Envelope::new(&c, 1.1, 9.81);
     // N = m·(g + v²·κv) + c·v²: at 25 m/s over a crest of 1/500 m the tires carry 1.25 m/s² less
     let (m, v, kv) = (c.total_mass_kg(), 25.0, -1.0 / 500.0);
     let n = m * (9.81 + v * v * kv) + env.c_down() * v * v;
@@ -118,7 +118,7 @@ fn qss_sees_the_load_a_crest_takes() {
 fn racing_line_is_faster_and_stays_on_the_road() {
     let t = track("brondehach");
     let c = car();
-    let env = Envelope { car: &c, road_friction: 1.1, g: 9.81 };
+    let env = Envelope::new(&c, 1.1, 9.81);
     let vcap = qss::top_speed(&env);
     let cl = qss::solve(&path::centreline(&t, 2.5), &env, vcap);
     let line = path::min_curvature_line(&t, 5.0, 1.25, 20_000);
@@ -262,6 +262,7 @@ fn study_command_writes_csv_png_and_summary() {
 
 #[test]
 fn lap_study_on_the_oval_laps_clean_and_its_corner_losses_add_up_to_the_lap() {
+    // (three drivers: the baseline, the racing driver, and the racing driver after practice)
     let dir = std::env::temp_dir().join(format!("griplimit-lap-{}", std::process::id()));
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_griplimit"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -290,11 +291,11 @@ fn lap_study_on_the_oval_laps_clean_and_its_corner_losses_add_up_to_the_lap() {
             (r[0].to_string(), r[1].to_string(), f(4), f(5), f(6))
         })
         .collect();
-    assert_eq!(rows.len(), 4, "two corners for each of two drivers: {rows:?}");
+    assert_eq!(rows.len(), 6, "two corners for each of three drivers: {rows:?}");
     let sum = |d: &str, i: usize| -> f64 {
         rows.iter().filter(|r| r.0 == d).map(|r| [r.2, r.3, r.4][i]).sum()
     };
-    for d in ["baseline", "racing"] {
+    for d in ["baseline", "racing", "practised racing"] {
         let (t, _) = lap(d);
         assert!(
             (sum(d, 0) - t).abs() < 0.1,
@@ -307,5 +308,112 @@ fn lap_study_on_the_oval_laps_clean_and_its_corner_losses_add_up_to_the_lap() {
     assert!((sum("baseline", 1) - sum("racing", 1)).abs() < 1e-9, "one reference");
     assert!(sum("racing", 2) < sum("baseline", 2), "the racing driver loses less");
     assert!(lap("racing").1 && lap("baseline").1, "both laps of the oval are clean");
+    // practice keeps the uniform margins' lap unless it found a faster held one
+    assert!(lap("practised racing").1 && lap("practised racing").0 <= lap("racing").0);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn qss_with_axle_loads_matches_hand_computed_load_transfer_and_equivalent_mass() {
+    use griplimit::vehicle::qss::QssModel;
+    let c = car();
+    let (g, road) = (9.81, 1.1);
+    let pm = Envelope::new(&c, road, g);
+    let al = Envelope { model: QssModel::AxleLoads, ..Envelope::new(&c, road, g) };
+    let m = c.total_mass_kg();
+    let p = &c.tire.pacejka;
+    // at 30 m/s on the flat, the axle loads from the weight distribution and the downforce areas
+    let v = 30.0;
+    let q = 0.5 * c.aero.air_density_kg_m3 * v * v;
+    let wf = c.body.weight_front_fraction;
+    let loads = [
+        m * g * wf + q * c.aero.downforce_area_front_m2,
+        m * g * (1.0 - wf) + q * c.aero.downforce_area_rear_m2,
+    ];
+    // roll stiffness per axle: springs k·t²/2 and the anti-roll bar k·t²
+    let (f, r) = (&c.suspension.front, &c.suspension.rear);
+    let kf = f.spring_n_per_m * f.track_m.powi(2) / 2.0 + f.anti_roll_n_per_m * f.track_m.powi(2);
+    let kr = r.spring_n_per_m * r.track_m.powi(2) / 2.0 + r.anti_roll_n_per_m * r.track_m.powi(2);
+    // scan a_y upwards in small steps until an axle cannot carry its share m·a_y·(b or a)/L
+    let holds = |ay: f64| {
+        let moment = m * ay * c.body.cg_height_m;
+        let axle = |n: f64, share: f64, t: f64, need: f64| {
+            let d = (moment * share / t).min(n / 2.0);
+            let (fi, fo) = (n / 2.0 - d, n / 2.0 + d);
+            let cap = |fz: f64| if fz > 0.0 { p.peak_mu_y(fz, road) * fz } else { 0.0 };
+            cap(fi) + cap(fo) >= need
+        };
+        axle(loads[0], kf / (kf + kr), f.track_m, m * ay * wf)
+            && axle(loads[1], kr / (kf + kr), r.track_m, m * ay * (1.0 - wf))
+    };
+    let mut ay = 0.0;
+    while holds(ay + 1e-4) {
+        ay += 1e-4;
+    }
+    let got = al.ay_max(v, 0.0);
+    assert!((got - ay).abs() < 2e-4, "lateral limit {got} against the scan's {ay}");
+    // load transfer onto a tire whose μ falls with load costs grip: a few per cent here
+    let loss = 1.0 - got / pm.ay_max(v, 0.0);
+    assert!(loss > 0.02 && loss < 0.15, "{loss}");
+    // braking: m·a_x·h/L moves onto the front axle, each wheel at its own peak
+    let mut ax = 0.0;
+    let brakes = |ax: f64| {
+        let shift = m * ax * c.body.cg_height_m / c.body.wheelbase_m;
+        let cap = |fz: f64| p.peak_mu_x(fz, road) * fz;
+        2.0 * cap((loads[0] + shift) / 2.0) + 2.0 * cap((loads[1] - shift) / 2.0) >= m * ax
+    };
+    while brakes(ax + 1e-4) {
+        ax += 1e-4;
+    }
+    assert!((al.ax_max(v, 0.0) - ax).abs() < 2e-4, "{} against {ax}", al.ax_max(v, 0.0));
+    assert!(al.ax_max(v, 0.0) < pm.ax_max(v, 0.0));
+    // the engine's acceleration in each gear over the mass plus the rotating parts' equivalent
+    // mass (4·I_w/r² + I_e·(gear·final)²/r²); at 30 m/s the best gear
+    let (e, gb, rad) = (&c.engine, &c.gearbox, c.tire.radius_m);
+    let best = gb
+        .ratios
+        .iter()
+        .map(|gear| gear * gb.final_drive)
+        .filter(|ratio| v / rad * ratio * 60.0 / std::f64::consts::TAU < e.rev_limit_rpm)
+        .map(|ratio| {
+            let rpm = v / rad * ratio * 60.0 / std::f64::consts::TAU;
+            let torque = griplimit::vehicle::powertrain::full_torque_nm(&c, rpm.max(e.launch_rpm));
+            let m_eff = m
+                + 4.0 * c.tire.spin_inertia_kgm2 / (rad * rad)
+                + e.inertia_kgm2 * ratio * ratio / (rad * rad);
+            torque * ratio * gb.efficiency / rad / m_eff
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        (al.drive_accel_mps2(v) - best).abs() < 1e-9,
+        "{} against {best}",
+        al.drive_accel_mps2(v)
+    );
+    assert!(al.drive_accel_mps2(v) < pm.drive_accel_mps2(v));
+    assert!((pm.drive_accel_mps2(v) - pm.engine_force_n(v) / m).abs() < 1e-12);
+    // without a CG height, rotating parts or load sensitivity, and with the downforce split like
+    // the weight, the axle-load model is the point mass again
+    let mut flat = c.clone();
+    flat.body.cg_height_m = 0.0;
+    flat.tire.spin_inertia_kgm2 = 0.0;
+    flat.engine.inertia_kgm2 = 0.0;
+    flat.tire.pacejka.pdy2 = 0.0;
+    flat.tire.pacejka.pdx2 = 0.0;
+    let total = flat.aero.downforce_area_front_m2 + flat.aero.downforce_area_rear_m2;
+    flat.aero.downforce_area_front_m2 = total * wf;
+    flat.aero.downforce_area_rear_m2 = total * (1.0 - wf);
+    let pm = Envelope::new(&flat, road, g);
+    let al = Envelope { model: QssModel::AxleLoads, ..Envelope::new(&flat, road, g) };
+    for v in [10.0, 40.0, 70.0] {
+        assert!((al.ay_max(v, 0.0) / pm.ay_max(v, 0.0) - 1.0).abs() < 1e-6, "{v}");
+        assert!((al.ax_max(v, 0.0) / pm.ax_max(v, 0.0) - 1.0).abs() < 1e-6, "{v}");
+        assert!((al.drive_accel_mps2(v) / pm.drive_accel_mps2(v) - 1.0).abs() < 1e-9, "{v}");
+    }
+    // on Brondehach's line the lap is slower than the point mass's
+    let t = track("brondehach");
+    let line = path::min_curvature_line(&t, 5.0, 0.5 * c.body.size_m[1] + 0.3, 20_000);
+    let pm = Envelope::new(&c, road, g);
+    let al = Envelope { model: QssModel::AxleLoads, ..Envelope::new(&c, road, g) };
+    let (a, b) = (qss::solve(&line, &pm, 100.0), qss::solve(&line, &al, 100.0));
+    assert!(b.lap_time_s > a.lap_time_s && b.lap_time_s < 1.1 * a.lap_time_s);
 }

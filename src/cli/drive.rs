@@ -3,11 +3,18 @@
 use super::Files;
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use griplimit::driver::{DriveLimits, DriverKind, drive};
+use griplimit::driver::{
+    CornerMargins, DriveLimits, Driver, DriverKind, PracticeConfig, RacingConfig, RacingDriver,
+    drive, practise,
+};
 use griplimit::progress::Progress;
+use griplimit::sim::SimConfig;
 use griplimit::sim::{Sim, StartState};
 use griplimit::telemetry::{Recorder, driving_metrics};
+use griplimit::track::Track;
+use griplimit::vehicle::CarSpec;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 #[derive(Args)]
 pub struct DriveArgs {
@@ -27,6 +34,17 @@ pub struct DriveArgs {
     /// Give up after this much simulated time per lap, s.
     #[arg(long, default_value_t = 300.0)]
     max_lap_time_s: f64,
+    /// Racing driver: practise first, at most this many runs (a lap from a standing start and a
+    /// flying lap each), learning its margins corner by corner, and drive with the margins of the
+    /// fastest flying lap that stayed within |track_pos| 0.9.
+    #[arg(long)]
+    practice: Option<usize>,
+    /// Racing driver: its margins corner by corner from this CSV (as `--save-margins` writes).
+    #[arg(long)]
+    corner_margins: Option<PathBuf>,
+    /// Racing driver: write the margins it drives with to this CSV.
+    #[arg(long)]
+    save_margins: Option<PathBuf>,
 }
 
 pub fn run(a: DriveArgs) -> Result<()> {
@@ -39,7 +57,19 @@ pub fn run(a: DriveArgs) -> Result<()> {
     {
         bail!("--grip-fraction: expected a fraction in (0, 1.5], got {f}");
     }
-    let mut driver = a.driver.make(&track, &car, a.grip_fraction, sim_cfg.gravity_mps2);
+    let racing_only = [
+        ("--practice", a.practice.is_some()),
+        ("--corner-margins", a.corner_margins.is_some()),
+        ("--save-margins", a.save_margins.is_some()),
+    ];
+    let mut driver = if a.driver == DriverKind::Racing {
+        racing_driver(&a, &track, &car, &sim_cfg)?
+    } else {
+        if let Some((flag, _)) = racing_only.iter().find(|f| f.1) {
+            bail!("{flag}: only the racing driver has corner margins (--driver racing)");
+        }
+        a.driver.make(&track, &car, a.grip_fraction, sim_cfg.gravity_mps2)
+    };
     let mut sim = Sim::new(track.clone(), &car, sim_cfg, StartState::at(0.0));
     let mut recorder = match &a.telemetry {
         Some(p) => Some(
@@ -83,4 +113,62 @@ pub fn run(a: DriveArgs) -> Result<()> {
         bail!("{f}");
     }
     Ok(())
+}
+
+/// The racing driver with its margins: uniform, read from `--corner-margins`, or learnt in
+/// `--practice` runs; written to `--save-margins` when asked.
+fn racing_driver(
+    a: &DriveArgs,
+    track: &Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+) -> Result<Box<dyn Driver + Send>> {
+    let mut racing = RacingConfig::default();
+    if let Some(f) = a.grip_fraction {
+        racing.grip_fraction = f;
+    }
+    let g = sim_cfg.gravity_mps2;
+    let margins = match (a.practice, &a.corner_margins) {
+        (Some(_), Some(_)) => bail!("--practice and --corner-margins: give one of them"),
+        (Some(0), None) => bail!("--practice: expected at least 1 run"),
+        (Some(runs), None) => {
+            let cfg = PracticeConfig { max_runs: runs, ..PracticeConfig::default() };
+            let mut progress = Progress::new("practice", runs as u64, "runs");
+            let p = practise(track, car, sim_cfg, &racing, &cfg, |r, run| {
+                let laps: Vec<String> =
+                    run.lap_times_s.iter().map(|t| format!("{t:.3} s")).collect();
+                progress.println(&format!(
+                    "run {}: laps [{}], flying {}, max |track_pos| {:.2}, {}{}",
+                    r + 1,
+                    laps.join(", "),
+                    run.flying_lap_s.map_or("-".into(), |t| format!("{t:.3} s")),
+                    run.max_abs_track_pos,
+                    if run.held { "held" } else { "not held" },
+                    if run.kept { ", kept" } else { "" }
+                ));
+                progress.set_position(r as u64 + 1);
+            })?;
+            progress.finish();
+            let best = p.best_run();
+            println!(
+                "practice: {} runs; kept run {}: flying lap {}",
+                p.runs.len(),
+                p.best + 1,
+                best.flying_lap_s.map_or("not held".into(), |t| format!("{t:.3} s"))
+            );
+            best.margins.clone()
+        }
+        (None, Some(path)) => CornerMargins::load(path, track)?,
+        (None, None) => {
+            CornerMargins::uniform(track, racing.grip_fraction, racing.longitudinal_grip_fraction)
+        }
+    };
+    if let Some(p) = &a.save_margins {
+        margins
+            .save(p)
+            .with_context(|| format!("cannot write corner margins to {}", p.display()))?;
+        println!("corner margins: {}", p.display());
+    }
+    let line = RacingDriver::plan_line(track, car, &racing);
+    Ok(Box::new(RacingDriver::on_line(track, car, racing, g, line, &margins)))
 }

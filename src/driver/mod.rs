@@ -2,11 +2,15 @@
 //! that lets one drive laps.
 
 mod baseline;
+mod corner_margins;
 mod drive;
+mod practice;
 mod racing;
 
 pub use baseline::{BaselineConfig, BaselineDriver, pure_pursuit, steer_towards};
+pub use corner_margins::{CornerMargin, CornerMargins, MAX_FRACTION};
 pub use drive::{DriveEnd, DriveLimits, DriveSummary, LEFT_TRACK_POS, drive};
+pub use practice::{Practice, PracticeConfig, PracticeRun, practise};
 pub use racing::{RacingConfig, RacingDriver};
 
 use crate::sim::Sim;

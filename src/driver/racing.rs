@@ -4,7 +4,8 @@
 //! `edge_margin_m` beyond the car's half width from the road edges, and the QSS speed profile on
 //! it ([`crate::vehicle::qss`]: the car's own tire layer on the friction ellipse, the engine's best
 //! gear, drag and grade) with the tire's lateral and longitudinal peak friction scaled by the
-//! driver's margins `grip_fraction` and `longitudinal_grip_fraction`.
+//! driver's margins: `grip_fraction` and `longitudinal_grip_fraction` everywhere, or per corner
+//! ([`CornerMargins`], as [`super::practise`] learns them).
 //! Control each step:
 //! - longitudinal: the pedal the plan's acceleration needs at the car's speed (feed-forward: the
 //!   force m·a plus drag, rolling resistance and grade, over the engine's best-gear force or the
@@ -17,6 +18,7 @@
 
 use super::Driver;
 use super::baseline::steer_towards;
+use super::corner_margins::CornerMargins;
 use crate::sim::Sim;
 use crate::track::{Track, TrackPath, path};
 use crate::vehicle::qss::{self, Envelope, QssResult};
@@ -76,7 +78,7 @@ pub struct RacingDriver {
     pub config: RacingConfig,
     /// The line it follows, sampled evenly in lap distance (`track_s_m`).
     pub line: TrackPath,
-    /// The QSS solution on the line with the tire's friction scaled by the two grip fractions.
+    /// The QSS solution on the line with the tire's friction scaled by the margins of each corner.
     pub plan: QssResult,
     /// The plan's longitudinal acceleration at each point of the line, m/s².
     pub plan_accel_mps2: Vec<f64>,
@@ -91,16 +93,34 @@ pub struct RacingDriver {
 }
 
 impl RacingDriver {
+    /// The driver with the config's margins in every corner.
     pub fn new(track: &Track, car: &CarSpec, config: RacingConfig, g: f64) -> Self {
+        let margins =
+            CornerMargins::uniform(track, config.grip_fraction, config.longitudinal_grip_fraction);
+        let line = Self::plan_line(track, car, &config);
+        Self::on_line(track, car, config, g, line, &margins)
+    }
+
+    /// The minimum-curvature line the driver follows (the costly part of its plan, m).
+    pub fn plan_line(track: &Track, car: &CarSpec, config: &RacingConfig) -> TrackPath {
         let margin = 0.5 * car.body.size_m[1] + config.edge_margin_m;
-        let line =
-            path::min_curvature_line(track, config.line_step_m, margin, config.line_iterations);
-        // the plan's car: the tire's peak friction scaled by the driver's margins
-        let mut planned = car.clone();
-        planned.tire.pacejka.pdy1 *= config.grip_fraction;
-        planned.tire.pacejka.pdx1 *= config.longitudinal_grip_fraction;
-        let env = Envelope { car: &planned, road_friction: track.spec.surfaces.road.friction, g };
-        let plan = qss::solve(&line, &env, qss::top_speed(&env));
+        path::min_curvature_line(track, config.line_step_m, margin, config.line_iterations)
+    }
+
+    /// The driver on `line` (from [`RacingDriver::plan_line`]) with its margins corner by corner
+    /// (`config`'s two grip fractions are then not used).
+    pub fn on_line(
+        track: &Track,
+        car: &CarSpec,
+        config: RacingConfig,
+        g: f64,
+        line: TrackPath,
+        margins: &CornerMargins,
+    ) -> Self {
+        let env = Envelope::new(car, track.spec.surfaces.road.friction, g);
+        let (lateral, longitudinal) = margins.per_point(&line.track_s_m);
+        let plan =
+            qss::solve_with_margins(&line, &env, qss::top_speed(&env), &lateral, &longitudinal);
         let n = line.s_m.len();
         let plan_accel_mps2 = (0..n)
             .map(|i| {
@@ -148,11 +168,7 @@ impl RacingDriver {
     /// The feed-forward pedal for the plan's acceleration at lap distance `s` and speed `v`.
     fn pedal_feed_forward(&self, sim: &Sim, s: f64, v: f64) -> f64 {
         let (i, _, _) = self.locate(s);
-        let env = Envelope {
-            car: &sim.car.spec,
-            road_friction: self.road_friction,
-            g: sim.config.gravity_mps2,
-        };
+        let env = Envelope::new(&sim.car.spec, self.road_friction, sim.config.gravity_mps2);
         let slope = self.line.slope[i];
         let force =
             self.mass_kg * (self.plan_accel_mps2[i] + env.g * slope) + env.resistance_n(v, slope);

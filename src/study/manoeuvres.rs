@@ -5,14 +5,17 @@ use super::rows::{
     SkidpadRow, StepSteerRow,
 };
 use super::{Report, StudyKind, fit_line};
-use crate::driver::{BaselineConfig, BaselineDriver, DriveLimits, DriverKind, drive, pure_pursuit};
+use crate::driver::{
+    BaselineConfig, BaselineDriver, DriveLimits, Driver, DriverKind, PracticeConfig, RacingConfig,
+    RacingDriver, drive, practise, pure_pursuit,
+};
 use crate::plot::{Panel, Series, save};
 use crate::sim::{Sample, Sim, SimConfig, StartState};
 use crate::telemetry::CsvF64 as F;
 use crate::telemetry::{CornerLoss, corner_losses, driving_metrics};
 use crate::track::path;
 use crate::track::{Track, TrackPath};
-use crate::vehicle::qss::{self, Envelope, QssResult};
+use crate::vehicle::qss::{self, Envelope, QssModel, QssResult};
 use crate::vehicle::{CarSpec, Controls};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -52,8 +55,7 @@ pub fn skidpad(track: Arc<Track>, car: &CarSpec, sim_cfg: &SimConfig) -> Vec<Ski
         sim_cfg.clone(),
         StartState { speed_mps: 8.0, ..StartState::at(0.0) },
     );
-    let env =
-        Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
+    let env = Envelope::new(car, track.spec.surfaces.road.friction, sim_cfg.gravity_mps2);
     let mut out = Vec::new();
     let mut target = 8.0;
     loop {
@@ -272,8 +274,7 @@ fn braking_report(
     out: &Path,
 ) -> Result<PathBuf> {
     let mut rep = Report::new(out, &format!("Straight-line braking: {}", car.name))?;
-    let env =
-        Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
+    let env = Envelope::new(car, track.spec.surfaces.road.friction, sim_cfg.gravity_mps2);
     let mut rows = Vec::new();
     let mut table = Vec::new();
     let mut panel =
@@ -392,8 +393,7 @@ fn acceleration_report(
 ) -> Result<PathBuf> {
     let straight = track.segments[0].length_m;
     let mut rep = Report::new(out, &format!("Acceleration: {}", car.name))?;
-    let env =
-        Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
+    let env = Envelope::new(car, track.spec.surfaces.road.friction, sim_cfg.gravity_mps2);
     let mut rows = Vec::new();
     let mut table = Vec::new();
     let mut speed = Panel::new("Speed from a standing start", "time (s)", "speed (km/h)");
@@ -783,6 +783,8 @@ pub struct QssLaps {
     pub centreline_lap: QssResult,
     pub line: TrackPath,
     pub line_lap: QssResult,
+    /// The line's lap with [`QssModel::AxleLoads`]: load transfer and rotating inertia.
+    pub line_lap_axle_loads: QssResult,
 }
 
 impl QssLaps {
@@ -794,14 +796,16 @@ impl QssLaps {
 
 /// Solves both QSS laps of `car` on `track` (gravity `g`, m/s²).
 pub fn qss_laps(track: &Track, car: &CarSpec, g: f64) -> QssLaps {
-    let env = Envelope { car, road_friction: track.spec.surfaces.road.friction, g };
+    let env = Envelope::new(car, track.spec.surfaces.road.friction, g);
     let vcap = qss::top_speed(&env);
     let margin = 0.5 * car.body.size_m[1] + 0.3;
     let centreline = path::centreline(track, 2.5);
     let line = path::min_curvature_line(track, 5.0, margin, 20_000);
     let centreline_lap = qss::solve(&centreline, &env, vcap);
     let line_lap = qss::solve(&line, &env, vcap);
-    QssLaps { centreline, centreline_lap, line, line_lap }
+    let axle_loads = Envelope { model: QssModel::AxleLoads, ..env };
+    let line_lap_axle_loads = qss::solve(&line, &axle_loads, vcap);
+    QssLaps { centreline, centreline_lap, line, line_lap, line_lap_axle_loads }
 }
 
 fn qss_report(
@@ -811,11 +815,15 @@ fn qss_report(
     out: &Path,
     laps: &[FlyingLap],
 ) -> Result<PathBuf> {
-    let env =
-        Envelope { car, road_friction: track.spec.surfaces.road.friction, g: sim_cfg.gravity_mps2 };
+    let env = Envelope::new(car, track.spec.surfaces.road.friction, sim_cfg.gravity_mps2);
     let vcap = qss::top_speed(&env);
-    let QssLaps { centreline: cl, centreline_lap: a, line: rl, line_lap: b } =
-        qss_laps(&track, car, sim_cfg.gravity_mps2);
+    let QssLaps {
+        centreline: cl,
+        centreline_lap: a,
+        line: rl,
+        line_lap: b,
+        line_lap_axle_loads: c,
+    } = qss_laps(&track, car, sim_cfg.gravity_mps2);
     let title = if !laps.is_empty() {
         "Classical drivers' laps against the QSS limit"
     } else {
@@ -868,26 +876,29 @@ fn qss_report(
             format!("{:.2} s", b.lap_time_s),
             format!("{:.1} m", rl.length_m),
         ],
+        vec![
+            "QSS with load transfer and rotating inertia, on the line (flying lap)".into(),
+            format!("{:.2} s", c.lap_time_s),
+            format!("{:.1} m", rl.length_m),
+        ],
     ];
     for (k, lap) in laps.iter().enumerate() {
         let t = lap.lap_time_s;
         speed.series.push(Series::line(
-            format!("{} driver {t:.2} s", lap.driver.name()),
+            format!("{} driver {t:.2} s", lap.name),
             2 + k,
             lap.trace.iter().map(|s| (s.s_m, s.speed_mps * 3.6)).collect(),
         ));
         rows.push(vec![
-            format!("{} driver, second (flying) lap", lap.driver.name()),
+            format!("{} driver, second (flying) lap", lap.name),
             format!(
-                "{t:.2} s ({:.3} × the centreline limit, {:.3} × the line's; {})",
+                "{t:.2} s ({:.3} × the centreline limit, {:.3} × the line's, {:.3} × the line's with load transfer; {})",
                 t / a.lap_time_s,
                 t / b.lap_time_s,
+                t / c.lap_time_s,
                 if lap.clean { "clean" } else { "not clean" }
             ),
-            match lap.driver {
-                DriverKind::Baseline => "centreline".into(),
-                DriverKind::Racing => "minimum-curvature line".into(),
-            },
+            lap.path.into(),
         ]);
     }
     let mut map = Panel::new("Minimum-curvature line", "x (m)", "y (m)");
@@ -927,7 +938,7 @@ fn qss_report(
             .map(|l| {
                 let m = driving_metrics(&l.trace, car, road, sim_cfg.gravity_mps2);
                 vec![
-                    l.driver.name().into(),
+                    l.name.clone(),
                     format!("{:.0} %", 100.0 * m.full_throttle_share),
                     format!("{:.0} %", 100.0 * m.braking_share),
                     format!(
@@ -965,7 +976,7 @@ fn qss_report(
             .zip(&losses)
             .flat_map(|(l, ls)| {
                 ls.iter().map(|c| CornerLossRow {
-                    driver: l.driver.name(),
+                    driver: l.name.clone(),
                     corner: c.corner.clone(),
                     start_m: F(c.start_m),
                     end_m: F(c.end_m),
@@ -977,7 +988,7 @@ fn qss_report(
             .collect();
         rep.csv("corner_losses.csv", &csv)?;
         let mut header = vec!["corner (sector from mid-straight to mid-straight)", "QSS line"];
-        header.extend(laps.iter().map(|l| l.driver.name()));
+        header.extend(laps.iter().map(|l| l.name.as_str()));
         let mut rows: Vec<Vec<String>> = (0..losses[0].len())
             .map(|k| {
                 let c = &losses[0][k];
@@ -1005,7 +1016,10 @@ fn qss_report(
 
 /// A classical driver's second lap (a flying lap from a standing start at s = 0).
 pub struct FlyingLap {
-    pub driver: DriverKind,
+    /// The driver, as the report names it.
+    pub name: String,
+    /// The path it follows, in words.
+    pub path: &'static str,
     /// Every control step of the lap.
     pub trace: Vec<Sample>,
     pub lap_time_s: f64,
@@ -1020,20 +1034,59 @@ pub fn flying_lap(
     sim_cfg: &SimConfig,
     driver: DriverKind,
 ) -> Result<FlyingLap> {
-    let mut sim = Sim::new(track.clone(), car, sim_cfg.clone(), StartState::at(0.0));
     let mut d = driver.make(&track, car, None, sim_cfg.gravity_mps2);
+    let path = match driver {
+        DriverKind::Baseline => "centreline",
+        DriverKind::Racing => "minimum-curvature line",
+    };
+    second_lap(track, car, sim_cfg, d.as_mut(), driver.name().into(), path)
+}
+
+/// The racing driver's flying lap after practice ([`practise`], its default settings) with the
+/// margins practice kept, and how many runs it took.
+pub fn practised_flying_lap(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+) -> Result<(FlyingLap, usize)> {
+    let racing = RacingConfig::default();
+    let p = practise(&track, car, sim_cfg, &racing, &PracticeConfig::default(), |_, _| {})?;
+    let line = RacingDriver::plan_line(&track, car, &racing);
+    let mut d = RacingDriver::on_line(
+        &track,
+        car,
+        racing,
+        sim_cfg.gravity_mps2,
+        line,
+        &p.best_run().margins,
+    );
+    let name = "practised racing".to_string();
+    let lap = second_lap(track, car, sim_cfg, &mut d, name, "minimum-curvature line")?;
+    Ok((lap, p.runs.len()))
+}
+
+/// Drives two laps with `driver` from a standing start at s = 0; the second one.
+fn second_lap(
+    track: Arc<Track>,
+    car: &CarSpec,
+    sim_cfg: &SimConfig,
+    driver: &mut dyn Driver,
+    name: String,
+    path: &'static str,
+) -> Result<FlyingLap> {
+    let mut sim = Sim::new(track.clone(), car, sim_cfg.clone(), StartState::at(0.0));
     let limits = DriveLimits { laps: 2, max_lap_time_s: 300.0 };
     let mut trace = Vec::new();
-    let summary = drive(&mut sim, d.as_mut(), &limits, None, |s, _| {
+    let summary = drive(&mut sim, driver, &limits, None, |s, _| {
         if s.lap == 2 {
             trace.push(*s);
         }
     })?;
     if let Some(why) = summary.failure(&limits) {
-        anyhow::bail!("the {} driver did not complete two laps: {why}", driver.name());
+        anyhow::bail!("the {name} driver did not complete two laps: {why}");
     }
     let clean = trace.iter().all(|s| s.track_pos.abs() <= 1.0) && summary.damage == 0.0;
-    Ok(FlyingLap { driver, trace, lap_time_s: summary.lap_times_s[1], clean })
+    Ok(FlyingLap { name, path, trace, lap_time_s: summary.lap_times_s[1], clean })
 }
 
 /// Runs the named study; returns the path of its summary.
@@ -1073,10 +1126,11 @@ pub fn run(
         }
         StudyKind::Lap => {
             let t = need(track, "tracks/brondehach.toml")?;
-            let laps = [DriverKind::Baseline, DriverKind::Racing]
+            let mut laps = [DriverKind::Baseline, DriverKind::Racing]
                 .map(|d| flying_lap(t.clone(), car, sim_cfg, d))
                 .into_iter()
                 .collect::<Result<Vec<_>>>()?;
+            laps.push(practised_flying_lap(t.clone(), car, sim_cfg)?.0);
             qss_report(t, car, sim_cfg, out, &laps)
         }
     }

@@ -113,7 +113,7 @@ pub struct QssRacingLineRow {
 /// per corner sector (lap distances in m).
 #[derive(Serialize)]
 pub struct CornerLossRow {
-    pub driver: &'static str,
+    pub driver: String,
     pub corner: String,
     pub start_m: CsvF64,
     pub end_m: CsvF64,

@@ -17,6 +17,17 @@ pub struct Sector {
     pub end_m: f64,
 }
 
+impl Sector {
+    /// Whether lap distance `s_m` (m, in [0, track length)) lies in the sector.
+    pub fn contains(&self, s_m: f64) -> bool {
+        if self.start_m <= self.end_m {
+            (self.start_m..self.end_m).contains(&s_m)
+        } else {
+            s_m >= self.start_m || s_m < self.end_m
+        }
+    }
+}
+
 /// The time of a lap in one sector against the reference's.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CornerLoss {
@@ -124,7 +135,30 @@ pub fn corner_losses(
     track: &Track,
     reference: &[(f64, f64)],
 ) -> Vec<CornerLoss> {
-    if samples.len() < 2 || reference.len() < 2 {
+    if reference.len() < 2 {
+        return Vec::new();
+    }
+    sector_times(samples, track)
+        .into_iter()
+        .map(|(s, time_s)| {
+            let reference_s = sector_time(reference, &s, track.length_m);
+            CornerLoss {
+                corner: s.name,
+                start_m: s.start_m,
+                end_m: s.end_m,
+                time_s,
+                reference_s,
+                loss_s: time_s - reference_s,
+            }
+        })
+        .collect()
+}
+
+/// The time one lap (its control steps, as for [`corner_losses`]) spent in each corner's sector,
+/// s, in the order of [`corner_sectors`]; times between samples are interpolated, so they add up
+/// to the lap time without the control step's rounding. Empty for fewer than two samples.
+pub fn sector_times(samples: &[Sample], track: &Track) -> Vec<(Sector, f64)> {
+    if samples.len() < 2 {
         return Vec::new();
     }
     let length_m = track.length_m;
@@ -134,19 +168,28 @@ pub fn corner_losses(
     let (origin_m, first_driven_m) = lap_origin(first, length_m);
     let driven = |s: &Sample| first_driven_m + (s.distance_m - first.distance_m);
     let t0 = first.time_s - first_driven_m / first.speed_mps.max(1.0);
-    let t_end = last.time_s + (length_m - driven(last)).max(0.0) / last.speed_mps.max(1.0);
     let mut lap: Vec<(f64, f64)> = Vec::with_capacity(samples.len() + 2);
     lap.push((0.0, 0.0));
     let mut far = 0.0_f64;
     for s in samples {
         // keep the distance monotone (a car that rolls back a little re-crosses nothing)
         let d = driven(s);
-        if d > far && d < length_m {
+        if d > far {
             far = d;
             lap.push((d, s.time_s - t0));
         }
+        if d >= length_m {
+            break;
+        }
     }
-    lap.push((length_m, t_end - t0));
+    // the lap's end: between the samples either side of it, or after the last one at its speed
+    let end_s = if far >= length_m {
+        time_at(&lap, length_m)
+    } else {
+        last.time_s - t0 + (length_m - driven(last)).max(0.0) / last.speed_mps.max(1.0)
+    };
+    lap.retain(|p| p.0 < length_m);
+    lap.push((length_m, end_s));
     corner_sectors(track)
         .into_iter()
         .map(|s| {
@@ -156,16 +199,8 @@ pub fn corner_losses(
                 start_m: (s.start_m - origin_m).rem_euclid(length_m),
                 end_m: (s.end_m - origin_m).rem_euclid(length_m),
             };
-            let time_s = sector_time(&lap, &from_start, length_m);
-            let reference_s = sector_time(reference, &s, length_m);
-            CornerLoss {
-                corner: s.name,
-                start_m: s.start_m,
-                end_m: s.end_m,
-                time_s,
-                reference_s,
-                loss_s: time_s - reference_s,
-            }
+            let t = sector_time(&lap, &from_start, length_m);
+            (s, t)
         })
         .collect()
 }
@@ -235,6 +270,33 @@ mod tests {
         }
         let total: f64 = l.iter().map(|c| c.loss_s).sum();
         assert!((total - (t.length_m / 20.0 - t.length_m / 25.0)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn sector_times_end_the_lap_between_the_samples_either_side_of_the_line() {
+        let t = oval();
+        // a flying lap at 20 m/s whose samples run 1.3 m past the line at the end: its sectors add
+        // up to length / 20 exactly, not to the time of the first sample past the line
+        let samples: Vec<Sample> = (0..)
+            .map(|k| k as f64 * 0.05)
+            .map(|time_s| Sample {
+                time_s,
+                s_m: (20.0 * time_s + 0.4).rem_euclid(t.length_m),
+                distance_m: 20.0 * time_s + 0.4,
+                speed_mps: 20.0,
+                ..Default::default()
+            })
+            .take_while(|s| s.distance_m < t.length_m + 1.3)
+            .collect();
+        assert!(samples.last().unwrap().distance_m > t.length_m);
+        let times = sector_times(&samples, &t);
+        let total: f64 = times.iter().map(|(_, x)| x).sum();
+        assert!((total - t.length_m / 20.0).abs() < 1e-9, "{total}");
+        for (sector, x) in &times {
+            let d = (sector.end_m - sector.start_m).rem_euclid(t.length_m);
+            assert!((x - d / 20.0).abs() < 1e-9, "{sector:?}: {x}");
+        }
+        assert!(sector_times(&samples[..1], &t).is_empty());
     }
 
     /// A reference lap at 25 m/s as (lap distance, time) pairs.

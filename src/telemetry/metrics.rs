@@ -73,7 +73,7 @@ pub fn driving_metrics(
     road_friction: f64,
     g: f64,
 ) -> DrivingMetrics {
-    let env = Envelope { car, road_friction, g };
+    let env = Envelope::new(car, road_friction, g);
     let r = car.tire.radius_m;
     let mut m = DrivingMetrics::default();
     let (mut braking_t, mut braking_sum) = (0.0, 0.0);

@@ -7,7 +7,7 @@
 
 pub mod corners;
 pub mod metrics;
-pub use corners::{CornerLoss, corner_losses, corner_sectors, lap_start_m};
+pub use corners::{CornerLoss, Sector, corner_losses, corner_sectors, lap_start_m, sector_times};
 pub use metrics::{DrivingMetrics, driving_metrics};
 
 use crate::config::ConfigError;

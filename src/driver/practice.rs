@@ -1,0 +1,253 @@
+//! Practice: the racing driver learns its lateral margin corner by corner from laps it drives, as
+//! a driver learns a track. A practice run is a lap from a standing start and a flying lap with one
+//! set of margins ([`CornerMargins`]); a corner is held when, in its sector, |track_pos| stays
+//! within `track_pos_limit`, the car takes no damage and the run does not end there; the run is
+//! held when both laps are done and every corner is held. From the config's uniform margins, after
+//! a held run every corner still open is planned with `lateral_step` more of the tire's lateral
+//! friction; after a run that was not held, each corner it was not held in goes back to its margin
+//! of the last held run and stays there (one already back there goes a step lower). Practice ends when every corner is fixed (or at
+//! `max_fraction`) or after `max_runs`; it keeps the margins of the fastest held flying lap,
+//! timed between samples ([`crate::telemetry::sector_times`]). Runs are deterministic, so the kept
+//! margins reproduce their lap. (A car at the limit is chaotic: a change in one corner moves the
+//! lap by ±0.1–0.2 s through the trajectory after it, which is why corner-by-corner search on the
+//! lap time did no better.)
+
+use super::corner_margins::CornerMargins;
+use super::drive::{DriveEnd, DriveLimits, drive};
+use super::racing::{RacingConfig, RacingDriver};
+use crate::sim::{Sample, Sim, SimConfig, StartState};
+use crate::telemetry::sector_times;
+use crate::track::{Track, TrackPath};
+use crate::vehicle::CarSpec;
+use std::sync::Arc;
+
+/// How the driver practises (fractions of the tire's peak friction).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PracticeConfig {
+    /// Most practice runs (each a lap from a standing start and a flying lap).
+    pub max_runs: usize,
+    /// Rise of an open corner's lateral fraction after a held run.
+    pub lateral_step: f64,
+    /// |track_pos| the car may reach in a corner's sector for the corner to count as held.
+    pub track_pos_limit: f64,
+    /// A corner whose flying-lap sector time is this much slower than in the fastest run goes
+    /// back to that run's margin and stays there, s.
+    pub sector_tolerance_s: f64,
+    /// Bounds of a corner's fractions.
+    pub min_fraction: f64,
+    pub max_fraction: f64,
+    /// Simulated time after which an unfinished lap ends a run, s.
+    pub max_lap_time_s: f64,
+}
+
+impl Default for PracticeConfig {
+    fn default() -> Self {
+        Self {
+            max_runs: 40,
+            lateral_step: 0.02,
+            track_pos_limit: 0.9,
+            sector_tolerance_s: 0.05,
+            min_fraction: 0.5,
+            max_fraction: 1.0,
+            max_lap_time_s: 300.0,
+        }
+    }
+}
+
+/// One practice run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PracticeRun {
+    /// The margins it was driven with.
+    pub margins: CornerMargins,
+    pub end: DriveEnd,
+    /// The lap from the standing start and the flying lap, s, as far as they were driven.
+    pub lap_times_s: Vec<f64>,
+    /// The largest |track_pos| of the run.
+    pub max_abs_track_pos: f64,
+    /// Both laps done and every corner held.
+    pub held: bool,
+    /// Per corner: |track_pos| within the practice's limit in its sector, no damage taken there,
+    /// and the run did not end there (true for corners not reached).
+    pub corners_held: Vec<bool>,
+    /// The flying lap's time between samples (the sum of its sector times), s, where it was
+    /// driven.
+    pub flying_lap_s: Option<f64>,
+    /// The flying lap's time in each corner's sector, s (empty where it was not driven).
+    pub sector_times_s: Vec<f64>,
+    /// Whether the search kept these margins (the best so far).
+    pub kept: bool,
+}
+
+impl PracticeRun {
+    /// What the search minimises: the flying lap's time where the run was held, else infinity.
+    pub fn objective_s(&self) -> f64 {
+        match (self.held, self.flying_lap_s) {
+            (true, Some(t)) => t,
+            _ => f64::INFINITY,
+        }
+    }
+}
+
+/// The runs of a practice and the one whose margins it keeps.
+#[derive(Debug, Clone)]
+pub struct Practice {
+    pub runs: Vec<PracticeRun>,
+    /// The kept run: the fastest held flying lap (the first run when none was held).
+    pub best: usize,
+}
+
+impl Practice {
+    pub fn best_run(&self) -> &PracticeRun {
+        &self.runs[self.best]
+    }
+}
+
+/// One driven set of margins.
+struct Runner<'a> {
+    track: &'a Arc<Track>,
+    car: &'a CarSpec,
+    sim_config: &'a SimConfig,
+    racing: &'a RacingConfig,
+    practice: &'a PracticeConfig,
+    line: TrackPath,
+}
+
+impl Runner<'_> {
+    fn run(&self, margins: &CornerMargins) -> std::io::Result<PracticeRun> {
+        let g = self.sim_config.gravity_mps2;
+        let mut driver = RacingDriver::on_line(
+            self.track,
+            self.car,
+            self.racing.clone(),
+            g,
+            self.line.clone(),
+            margins,
+        );
+        let mut sim =
+            Sim::new(self.track.clone(), self.car, self.sim_config.clone(), StartState::at(0.0));
+        let limits = DriveLimits { laps: 2, max_lap_time_s: self.practice.max_lap_time_s };
+        let mut flying: Vec<Sample> = Vec::new();
+        let mut laps_done = 0;
+        let mut corners_held = vec![true; margins.corners.len()];
+        let mut last_damage = 0.0;
+        let summary = drive(&mut sim, &mut driver, &limits, None, |s, lap| {
+            let k = margins.corner_at(s.s_m);
+            if s.track_pos.abs() > self.practice.track_pos_limit || s.damage > last_damage {
+                corners_held[k] = false;
+            }
+            last_damage = s.damage;
+            if laps_done == 1 {
+                flying.push(*s);
+            }
+            if let Some(l) = lap {
+                laps_done = l.lap;
+                if laps_done == 1 {
+                    flying.push(*s);
+                }
+            }
+        })?;
+        let done = summary.end == DriveEnd::LapsDone;
+        if !done {
+            corners_held[margins.corner_at(summary.end_s_m)] = false;
+        }
+        let sector_times_s: Vec<f64> = if done && flying.len() > 1 {
+            sector_times(&flying, self.track).into_iter().map(|(_, t)| t).collect()
+        } else {
+            Vec::new()
+        };
+        let flying_lap_s = (!sector_times_s.is_empty()).then(|| sector_times_s.iter().sum());
+        Ok(PracticeRun {
+            margins: margins.clone(),
+            end: summary.end,
+            lap_times_s: summary.lap_times_s.clone(),
+            max_abs_track_pos: summary.max_abs_track_pos,
+            held: done && corners_held.iter().all(|&h| h),
+            corners_held,
+            flying_lap_s,
+            sector_times_s,
+            kept: false,
+        })
+    }
+}
+
+/// Practises the racing driver on `track` with `car` (see the module doc); `on_run` sees each run
+/// as it ends, with its number from 0.
+pub fn practise(
+    track: &Arc<Track>,
+    car: &CarSpec,
+    sim_config: &SimConfig,
+    racing: &RacingConfig,
+    practice: &PracticeConfig,
+    mut on_run: impl FnMut(usize, &PracticeRun),
+) -> std::io::Result<Practice> {
+    let line = RacingDriver::plan_line(track, car, racing);
+    let runner = Runner { track, car, sim_config, racing, practice, line };
+    let mut margins =
+        CornerMargins::uniform(track, racing.grip_fraction, racing.longitudinal_grip_fraction);
+    let n = margins.corners.len();
+    let mut frozen = vec![false; n];
+    let mut held_margins: Option<CornerMargins> = None;
+    let mut runs: Vec<PracticeRun> = Vec::new();
+    let mut best = 0;
+    while runs.len() < practice.max_runs {
+        let mut run = runner.run(&margins)?;
+        run.kept = runs.get(best).is_none_or(|b| run.objective_s() < b.objective_s());
+        if run.kept {
+            best = runs.len();
+        }
+        on_run(runs.len(), &run);
+        if run.held {
+            held_margins = Some(margins.clone());
+            for k in 0..n {
+                if frozen[k] {
+                    continue;
+                }
+                // a corner slower than in the fastest run goes back to that run's margin
+                let b = if run.kept { None } else { Some(&runs[best]) };
+                if let Some(b) = b
+                    && run.sector_times_s[k] > b.sector_times_s[k] + practice.sector_tolerance_s
+                {
+                    margins.corners[k].lateral_fraction = b.margins.corners[k].lateral_fraction;
+                    frozen[k] = true;
+                    continue;
+                }
+                let c = &mut margins.corners[k];
+                c.lateral_fraction =
+                    tidy(c.lateral_fraction + practice.lateral_step).min(practice.max_fraction);
+                frozen[k] = c.lateral_fraction >= practice.max_fraction;
+            }
+        } else {
+            // the corners it was not held in go back to the last held margins and stay there
+            // (one already back there, or with no held run yet, goes a step lower)
+            for k in (0..n).filter(|&k| !run.corners_held[k]) {
+                let f = margins.corners[k].lateral_fraction;
+                margins.corners[k].lateral_fraction = match &held_margins {
+                    Some(h) if !frozen[k] => h.corners[k].lateral_fraction,
+                    _ => tidy(f - practice.lateral_step),
+                }
+                .max(practice.min_fraction);
+                frozen[k] = true;
+            }
+        }
+        runs.push(run);
+        if frozen.iter().all(|&f| f) {
+            // one last run to time the final margins, unless it was just driven
+            if runs.last().is_some_and(|r| r.margins != margins) && runs.len() < practice.max_runs {
+                let mut run = runner.run(&margins)?;
+                run.kept = run.objective_s() < runs[best].objective_s();
+                if run.kept {
+                    best = runs.len();
+                }
+                on_run(runs.len(), &run);
+                runs.push(run);
+            }
+            break;
+        }
+    }
+    Ok(Practice { runs, best })
+}
+
+/// A fraction rounded to 1e-9, so that sums of steps read as written (0.98, not 0.9800000000000001).
+fn tidy(x: f64) -> f64 {
+    (x * 1e9).round() / 1e9
+}
