@@ -494,3 +494,65 @@ fn a_restored_vec_env_continues_exactly_like_the_original() {
     let e = c.restore(&snap).unwrap_err().to_string();
     assert!(e.contains("3 instances saved, the run has 2"), "{e}");
 }
+
+#[test]
+fn the_state_vector_previews_the_road_ahead_where_asked() {
+    let preview =
+        |t: String| state(t).replace("threads = 0", "threads = 0\nstate_preview_m = [50.0, 200.0]");
+    let plain = shared(state);
+    let sh = shared(preview);
+    assert_eq!(plain.observation_space().shape, vec![28]);
+    assert_eq!(sh.observation_space().shape, vec![32]);
+    let obs = |sh: &Arc<Shared>, s_m: f64| {
+        let mut core = griplimit::env::EnvCore::new(sh.clone(), 1);
+        core.begin_episode(Some(1)).unwrap();
+        core.sim.reset(griplimit::sim::StartState::at(s_m));
+        match core.observation() {
+            Observation::State(v) => v,
+            o => panic!("{o:?}"),
+        }
+    };
+    // 20 m into the main straight: 50 m ahead still straight, 200 m ahead in the 60 m left turn
+    // (curvature 1/60 m, × 50 m); the oval is flat
+    let (a, b) = (obs(&plain, 20.0), obs(&sh, 20.0));
+    assert_eq!(&b[..28], &a[..], "the first 28 values are the SCR-like ones");
+    assert!(b[28].abs() < 1e-3, "{b:?}");
+    assert!((b[30] - 50.0 / 60.0).abs() < 0.02, "{b:?}");
+    assert!(b[29].abs() < 1e-6 && b[31].abs() < 1e-6, "{b:?}");
+    // a bad distance names the field
+    let e = RunFile::from_toml_str(
+        &state(paper()).replace("threads = 0", "threads = 0\nstate_preview_m = [50.0, -3.0]"),
+        Path::new("configs/train/bad.toml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("bad.toml") && e.contains("env.state_preview_m[1]") && e.contains("(0, 1000]"),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_preview_sees_brondehach_crests() {
+    let sh = shared(|t| {
+        state(t)
+            .replace("tracks/oval.toml", "tracks/brondehach.toml")
+            .replace("threads = 0", "threads = 0\nstate_preview_m = [0.001]")
+    });
+    // along the lap the preview's vertical curvature takes both signs (crests and dips) and is
+    // the road's own: the centreline path's value where the car is
+    let c = griplimit::track::path::centreline(&sh.track, 2.5);
+    let mut seen = (0.0f32, 0.0f32);
+    for k in 0..40 {
+        let s = k as f64 * sh.track.length_m / 40.0;
+        let mut core = griplimit::env::EnvCore::new(sh.clone(), 1);
+        core.begin_episode(Some(1)).unwrap();
+        core.sim.reset(griplimit::sim::StartState::at(s));
+        let Observation::State(v) = core.observation() else { panic!() };
+        let i = ((core.sim.odometer.s_m / sh.track.length_m * c.s_m.len() as f64).round() as usize)
+            % c.s_m.len();
+        assert!((v[29] as f64 - 500.0 * c.vertical_curvature_1pm[i]).abs() < 1e-4, "{s}: {v:?}");
+        seen = (seen.0.min(v[29]), seen.1.max(v[29]));
+    }
+    assert!(seen.0 < -0.1 && seen.1 > 0.1, "{seen:?}");
+}

@@ -1,5 +1,6 @@
 //! The environment's configuration: the `[env]` and `[reward]` tables of `configs/train/*.toml`.
 
+use super::observation::STATE_LEN;
 use crate::config::{Check, ConfigError};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -56,6 +57,11 @@ pub struct EnvConfig {
     pub instances: usize,
     /// Worker threads that step the instances (0: one per core).
     pub threads: usize,
+    /// State vectors: distances ahead along the centreline, m, at which the vector also carries
+    /// the road's curvature and vertical curvature (see `observation.rs`); empty (the default):
+    /// the 28 SCR-like values only.
+    #[serde(default)]
+    pub state_preview_m: Vec<f64>,
 }
 
 /// Which per-step progress signal the reward uses.
@@ -107,6 +113,11 @@ pub struct RewardConfig {
 }
 
 impl EnvConfig {
+    /// Values in a state vector: the 28 SCR-like ones and two per preview distance.
+    pub fn state_len(&self) -> usize {
+        STATE_LEN + 2 * self.state_preview_m.len()
+    }
+
     /// The worker threads to use: `threads`, or one per core when it is 0.
     pub fn worker_threads(&self) -> usize {
         if self.threads == 0 { super::workers::available_cores() } else { self.threads }
@@ -135,6 +146,20 @@ impl EnvConfig {
         ck.non_negative("env.start_s_m", self.start_s_m)?;
         ck.range("env.start_speed_mps", self.start_speed_mps, 0.0, 100.0)?;
         ck.non_negative("env.finish_margin_m", self.finish_margin_m)?;
+        if self.state_preview_m.len() > 16 {
+            return Err(ck.fail(
+                "env.state_preview_m",
+                format!("expected at most 16 distances, got {}", self.state_preview_m.len()),
+            ));
+        }
+        for (i, &d) in self.state_preview_m.iter().enumerate() {
+            if !(d > 0.0 && d <= 1000.0) {
+                return Err(ck.fail(
+                    &format!("env.state_preview_m[{i}]"),
+                    format!("expected a distance ahead in (0, 1000] m, got {d}"),
+                ));
+            }
+        }
         if self.threads > 1024 {
             return Err(ck.fail(
                 "env.threads",

@@ -2,7 +2,7 @@
 
 use super::config::{EnvConfig, ObservationKind, RewardConfig, RewardKind, StartKind};
 use super::episode::EpisodeSummary;
-use super::observation::{BoxSpace, STATE_LEN, state_vector};
+use super::observation::{BoxSpace, RoadAhead, state_vector};
 use super::reward::{StepFacts, StepReward, Termination, progress_term, step_reward};
 use crate::driver::{BaselineConfig, BaselineDriver};
 use crate::render::{CameraPose, RenderConfig, Renderer, camera_pose};
@@ -111,6 +111,8 @@ pub struct Shared {
     pub baseline: BaselineDriver,
     /// Reference lap time at every track sample, s (from the baseline speed profile).
     pub reference_time_s: Vec<f64>,
+    /// The state vector's preview of the road ahead (`env.state_preview_m`).
+    pub road_ahead: RoadAhead,
 }
 
 impl Shared {
@@ -129,7 +131,8 @@ impl Shared {
             let v = 0.5 * (baseline.profile_mps[i - 1] + baseline.profile_mps[i]);
             t[i] = t[i - 1] + track.ds_m / v.max(1.0);
         }
-        Arc::new(Self { track, car, sim, env, reward, baseline, reference_time_s: t })
+        let road_ahead = RoadAhead::new(&track, &env.state_preview_m);
+        Arc::new(Self { track, car, sim, env, reward, baseline, reference_time_s: t, road_ahead })
     }
 
     /// Reference time at distance `x` along the loop from the start line (laps unwrapped, so
@@ -177,7 +180,7 @@ impl Shared {
                 dtype: "u8",
             },
             ObservationKind::State => BoxSpace {
-                shape: vec![STATE_LEN],
+                shape: vec![self.env.state_len()],
                 low: -f64::INFINITY,
                 high: f64::INFINITY,
                 dtype: "f32",
@@ -400,13 +403,15 @@ impl EnvCore {
                 }
                 Observation::pixels(v, self.critic_state())
             }
-            ObservationKind::State => Observation::State(state_vector(&self.sim).to_vec()),
+            ObservationKind::State => {
+                Observation::State(state_vector(&self.sim, &self.shared.road_ahead))
+            }
         }
     }
 
     /// The state vector now for the critic of pixel observations (`env.critic_state`), else none.
     pub fn critic_state(&self) -> Option<Vec<f32>> {
-        self.shared.env.critic_state.then(|| state_vector(&self.sim).to_vec())
+        self.shared.env.critic_state.then(|| state_vector(&self.sim, &self.shared.road_ahead))
     }
 
     /// The instance's state now (see [`EnvSnapshot`]).

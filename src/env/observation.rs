@@ -8,10 +8,17 @@
 //! - heading error (track direction minus yaw), / π;
 //! - track_pos;
 //! - four wheel spin speeds, / 150 rad/s;
-//! - engine speed, / 10 000 rpm.
+//! - engine speed, / 10 000 rpm;
+//!
+//! then, for each distance d of `env.state_preview_m` (none by default), the road d ahead of the
+//! car along the centreline: its curvature × 50 m (1 for a 50 m radius, + left) and its vertical
+//! curvature × 500 m (−1 over a crest of 500 m radius, which unloads the tires by v²/500). Range
+//! finders see neither a crest nor a corner beyond 200 m; the preview is the course information
+//! racing agents are commonly given (Fuchs et al. 2021, "Super-human performance in Gran Turismo
+//! Sport using deep reinforcement learning", course points ahead).
 
 use crate::sim::Sim;
-use crate::track::Track;
+use crate::track::{Track, TrackPath, path};
 
 /// Range-finder angles, degrees (SCR's default set).
 pub const RANGE_ANGLES_DEG: [f64; 19] = [
@@ -56,9 +63,40 @@ pub fn range_to_edge(track: &Track, p: [f64; 3], hint_s: f64, angle: f64) -> f64
     t.min(RANGE_MAX_M)
 }
 
-/// The state vector of `sim` (see the module documentation).
-pub fn state_vector(sim: &Sim) -> [f32; STATE_LEN] {
-    let mut out = [0f32; STATE_LEN];
+/// Spacing of the centreline samples the preview reads, m.
+const PREVIEW_STEP_M: f64 = 2.5;
+
+/// The road ahead for the state vector's preview: the centreline's curvature and vertical
+/// curvature every [`PREVIEW_STEP_M`], and the distances ahead to read them at.
+#[derive(Debug, Clone)]
+pub struct RoadAhead {
+    distances_m: Vec<f64>,
+    /// Empty when there are no distances.
+    centreline: Option<TrackPath>,
+}
+
+impl RoadAhead {
+    pub fn new(track: &Track, distances_m: &[f64]) -> Self {
+        let centreline = (!distances_m.is_empty()).then(|| path::centreline(track, PREVIEW_STEP_M));
+        Self { distances_m: distances_m.to_vec(), centreline }
+    }
+
+    /// Appends the preview at lap distance `s_m` (m) to `out`.
+    fn extend(&self, track_length_m: f64, s_m: f64, out: &mut Vec<f32>) {
+        let Some(c) = &self.centreline else { return };
+        let n = c.s_m.len();
+        for d in &self.distances_m {
+            let u = (s_m + d).rem_euclid(track_length_m) / track_length_m * n as f64;
+            let i = (u.round() as usize) % n;
+            out.push((c.curvature_1pm[i] * 50.0) as f32);
+            out.push((c.vertical_curvature_1pm[i] * 500.0) as f32);
+        }
+    }
+}
+
+/// The state vector of `sim` with the preview of `ahead` (see the module documentation).
+pub fn state_vector(sim: &Sim, ahead: &RoadAhead) -> Vec<f32> {
+    let mut out = vec![0f32; STATE_LEN];
     let p = sim.position();
     let yaw = sim.yaw_rad();
     let smp = sim.sample();
@@ -79,5 +117,6 @@ pub fn state_vector(sim: &Sim) -> [f32; STATE_LEN] {
         out[23 + k] = (smp.wheel_radps[k] / 150.0) as f32;
     }
     out[27] = (smp.rpm / 10_000.0) as f32;
+    ahead.extend(sim.track.length_m, sim.odometer.s_m, &mut out);
     out
 }

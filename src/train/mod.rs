@@ -12,7 +12,7 @@ pub use checkpoint::TrainState;
 pub use run_file::{RunFile, TrackSchedule};
 pub use trainer::{TestEpisode, test_episode, train, train_with_budget};
 
-use crate::env::{Observation, ObservationKind, STATE_LEN};
+use crate::env::{Observation, ObservationKind};
 use crate::ppo::buffer::pixel_to_f32;
 use crate::ppo::model::{BurnLearner, CnnPolicy, CnnStateCritic, MlpPolicy};
 use crate::ppo::{BackendKind, CriticKind, Learner};
@@ -23,6 +23,7 @@ use crate::ppo::{BackendKind, CriticKind, Learner};
 pub fn make_learner(run: &RunFile, backend: BackendKind) -> anyhow::Result<Box<dyn Learner>> {
     let p = &run.ppo;
     let backend = backend.resolve()?;
+    let state_len = run.env.state_len();
     Ok(match run.env.observation {
         ObservationKind::Pixels => {
             let (f, h, w) = (run.env.frame_stack, run.env.height as usize, run.env.width as usize);
@@ -32,12 +33,12 @@ pub fn make_learner(run: &RunFile, backend: BackendKind) -> anyhow::Result<Box<d
             match p.critic {
                 CriticKind::Shared => Box::new(BurnLearner::new(p, backend, obs_dim(run), cnn)?),
                 CriticKind::State => Box::new(BurnLearner::new(p, backend, obs_dim(run), |d| {
-                    CnnStateCritic::new(cnn(d), STATE_LEN, &p.mlp_hidden, d)
+                    CnnStateCritic::new(cnn(d), state_len, &p.mlp_hidden, d)
                 })?),
             }
         }
-        ObservationKind::State => Box::new(BurnLearner::new(p, backend, STATE_LEN, |d| {
-            MlpPolicy::new(STATE_LEN, &p.mlp_hidden, p.init_log_std, d)
+        ObservationKind::State => Box::new(BurnLearner::new(p, backend, state_len, |d| {
+            MlpPolicy::new(state_len, &p.mlp_hidden, p.init_log_std, d)
         })?),
     })
 }
@@ -47,9 +48,9 @@ pub fn obs_dim(run: &RunFile) -> usize {
     match run.env.observation {
         ObservationKind::Pixels => {
             run.env.frame_stack * (run.env.width * run.env.height) as usize
-                + if run.ppo.critic == CriticKind::State { STATE_LEN } else { 0 }
+                + if run.ppo.critic == CriticKind::State { run.env.state_len() } else { 0 }
         }
-        ObservationKind::State => STATE_LEN,
+        ObservationKind::State => run.env.state_len(),
     }
 }
 
