@@ -178,41 +178,31 @@ impl<'a> Envelope<'a> {
         match self.model {
             QssModel::PointMass => self.engine_force_n(v) / self.mass(),
             QssModel::AxleLoads => {
-                let (e, g) = (&self.car.engine, &self.car.gearbox);
                 let r = self.car.tire.radius_m;
                 let wheels = 4.0 * self.car.tire.spin_inertia_kgm2 / (r * r);
-                g.ratios
-                    .iter()
-                    .filter_map(|gear| {
-                        let ratio = gear * g.final_drive;
-                        let rpm = v / r * ratio * 60.0 / std::f64::consts::TAU;
-                        (rpm < e.rev_limit_rpm).then(|| {
-                            let force = full_torque_nm(self.car, rpm.max(e.launch_rpm))
-                                * ratio
-                                * g.efficiency
-                                / r;
-                            let engine = e.inertia_kgm2 * ratio * ratio / (r * r);
-                            force / (self.mass() + wheels + engine)
-                        })
-                    })
+                let engine = |ratio: f64| self.car.engine.inertia_kgm2 * ratio * ratio / (r * r);
+                self.gear_forces(v)
+                    .map(|(ratio, force)| force / (self.mass() + wheels + engine(ratio)))
                     .fold(0.0, f64::max)
             }
         }
     }
     /// Best wheel force of the engine at speed `v`, N.
     pub fn engine_force_n(&self, v: f64) -> f64 {
+        self.gear_forces(v).map(|(_, force)| force).fold(0.0, f64::max)
+    }
+    /// The engine's full-throttle wheel force at speed `v` in each gear below the rev limit:
+    /// (overall ratio gear·final, force in N).
+    fn gear_forces(&self, v: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
         let (e, g) = (&self.car.engine, &self.car.gearbox);
         let r = self.car.tire.radius_m;
-        g.ratios
-            .iter()
-            .filter_map(|gear| {
-                let ratio = gear * g.final_drive;
-                let rpm = v / r * ratio * 60.0 / std::f64::consts::TAU;
-                (rpm < e.rev_limit_rpm).then(|| {
-                    full_torque_nm(self.car, rpm.max(e.launch_rpm)) * ratio * g.efficiency / r
-                })
+        g.ratios.iter().filter_map(move |gear| {
+            let ratio = gear * g.final_drive;
+            let rpm = v / r * ratio * 60.0 / std::f64::consts::TAU;
+            (rpm < e.rev_limit_rpm).then(|| {
+                (ratio, full_torque_nm(self.car, rpm.max(e.launch_rpm)) * ratio * g.efficiency / r)
             })
-            .fold(0.0, f64::max)
+        })
     }
     /// Drag plus rolling resistance at speed `v`, N (the rolling part without the vertical
     /// curvature's share of the load: a fraction of a per cent of it).
