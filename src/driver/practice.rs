@@ -2,15 +2,19 @@
 //! a driver learns a track. A practice run is a lap from a standing start and a flying lap with one
 //! set of margins ([`CornerMargins`]); a corner is held when, in its sector, |track_pos| stays
 //! within `track_pos_limit`, the car takes no damage and the run does not end there; the run is
-//! held when both laps are done and every corner is held. From the config's uniform margins, after
-//! a held run every corner still open is planned with `lateral_step` more of the tire's lateral
-//! friction; after a run that was not held, each corner it was not held in goes back to its margin
-//! of the last held run and stays there (one already back there goes a step lower). Practice ends when every corner is fixed (or at
-//! `max_fraction`) or after `max_runs`; it keeps the margins of the fastest held flying lap,
-//! timed between samples ([`crate::telemetry::sector_times`]). Runs are deterministic, so the kept
-//! margins reproduce their lap. (A car at the limit is chaotic: a change in one corner moves the
-//! lap by ±0.1–0.2 s through the trajectory after it, which is why corner-by-corner search on the
-//! lap time did no better.)
+//! held when both laps are done and every corner is held. From the config's uniform margins:
+//! - after a held run, a corner whose flying-lap sector is more than `sector_tolerance_s` slower
+//!   than in the fastest run goes back to that run's margin and is fixed there; every other open
+//!   corner is planned with `lateral_step` more of the tire's lateral friction (fixed once at
+//!   `max_fraction`);
+//! - after a run that was not held, each corner it was not held in goes back to its margin of the
+//!   last held run and is fixed there (one already fixed goes a step lower).
+//!
+//! Practice ends when every corner is fixed or after `max_runs`; it keeps the margins of the
+//! fastest held flying lap, timed between samples ([`crate::telemetry::sector_times`]). Runs are
+//! deterministic, so the kept margins reproduce their lap. (A car at the limit is chaotic: a change
+//! in one corner moves the lap by ±0.1–0.2 s through the trajectory after it, which is why a search
+//! corner by corner on the lap time did no better.)
 
 use super::corner_margins::CornerMargins;
 use super::drive::{DriveEnd, DriveLimits, drive};
