@@ -128,6 +128,8 @@ fn racing_driver(
         racing.grip_fraction = f;
     }
     let g = sim_cfg.gravity_mps2;
+    // practice plans the line once; the other ways plan it below
+    let mut line = None;
     let margins = match (a.practice, &a.corner_margins) {
         (Some(_), Some(_)) => bail!("--practice and --corner-margins: give one of them"),
         (Some(0), None) => bail!("--practice: expected at least 1 run"),
@@ -156,7 +158,9 @@ fn racing_driver(
                 p.best + 1,
                 best.flying_lap_s.map_or("not held".into(), |t| format!("{t:.3} s"))
             );
-            best.margins.clone()
+            let margins = best.margins.clone();
+            line = Some(p.line);
+            margins
         }
         (None, Some(path)) => CornerMargins::load(path, track)?,
         (None, None) => {
@@ -169,6 +173,6 @@ fn racing_driver(
             .with_context(|| format!("cannot write corner margins to {}", p.display()))?;
         println!("corner margins: {}", p.display());
     }
-    let line = RacingDriver::plan_line(track, car, &racing);
+    let line = line.unwrap_or_else(|| RacingDriver::plan_line(track, car, &racing));
     Ok(Box::new(RacingDriver::on_line(track, car, racing, g, line, &margins)))
 }

@@ -98,11 +98,25 @@ pub struct Practice {
     pub runs: Vec<PracticeRun>,
     /// The kept run: the fastest held flying lap (the first run when none was held).
     pub best: usize,
+    /// The line every run followed ([`RacingDriver::plan_line`]).
+    pub line: TrackPath,
 }
 
 impl Practice {
     pub fn best_run(&self) -> &PracticeRun {
         &self.runs[self.best]
+    }
+
+    /// The racing driver on the practice's line with the kept run's margins (`racing` as
+    /// practised with).
+    pub fn driver(
+        &self,
+        track: &Track,
+        car: &CarSpec,
+        racing: RacingConfig,
+        g: f64,
+    ) -> RacingDriver {
+        RacingDriver::on_line(track, car, racing, g, self.line.clone(), &self.best_run().margins)
     }
 }
 
@@ -190,9 +204,10 @@ pub fn practise(
         CornerMargins::uniform(track, racing.grip_fraction, racing.longitudinal_grip_fraction);
     let n = margins.corners.len();
     let mut frozen = vec![false; n];
-    let mut held_margins: Option<CornerMargins> = None;
     let mut runs: Vec<PracticeRun> = Vec::new();
     let mut best = 0;
+    // set once every corner is fixed: the run after it times the final margins and ends practice
+    let mut last = false;
     while runs.len() < practice.max_runs {
         let mut run = runner.run(&margins)?;
         run.kept = runs.get(best).is_none_or(|b| run.objective_s() < b.objective_s());
@@ -200,8 +215,11 @@ pub fn practise(
             best = runs.len();
         }
         on_run(runs.len(), &run);
+        if last {
+            runs.push(run);
+            break;
+        }
         if run.held {
-            held_margins = Some(margins.clone());
             for k in 0..n {
                 if frozen[k] {
                     continue;
@@ -223,9 +241,10 @@ pub fn practise(
         } else {
             // the corners it was not held in go back to the last held margins and stay there
             // (one already back there, or with no held run yet, goes a step lower)
+            let held_margins = runs.iter().rev().find(|r| r.held).map(|r| &r.margins);
             for k in (0..n).filter(|&k| !run.corners_held[k]) {
                 let f = margins.corners[k].lateral_fraction;
-                margins.corners[k].lateral_fraction = match &held_margins {
+                margins.corners[k].lateral_fraction = match held_margins {
                     Some(h) if !frozen[k] => h.corners[k].lateral_fraction,
                     _ => tidy(f - practice.lateral_step),
                 }
@@ -233,22 +252,17 @@ pub fn practise(
                 frozen[k] = true;
             }
         }
+        let unchanged = run.margins == margins;
         runs.push(run);
         if frozen.iter().all(|&f| f) {
-            // one last run to time the final margins, unless it was just driven
-            if runs.last().is_some_and(|r| r.margins != margins) && runs.len() < practice.max_runs {
-                let mut run = runner.run(&margins)?;
-                run.kept = run.objective_s() < runs[best].objective_s();
-                if run.kept {
-                    best = runs.len();
-                }
-                on_run(runs.len(), &run);
-                runs.push(run);
+            // one last run to time the final margins, unless they were just driven
+            if unchanged {
+                break;
             }
-            break;
+            last = true;
         }
     }
-    Ok(Practice { runs, best })
+    Ok(Practice { runs, best, line: runner.line })
 }
 
 /// A fraction rounded to 1e-9, so that sums of steps read as written (0.98, not 0.9800000000000001).

@@ -7,7 +7,7 @@ use super::rows::{
 use super::{Report, StudyKind, fit_line};
 use crate::driver::{
     BaselineConfig, BaselineDriver, DriveLimits, Driver, DriverKind, PracticeConfig, RacingConfig,
-    RacingDriver, drive, practise, pure_pursuit,
+    drive, practise, pure_pursuit,
 };
 use crate::plot::{Panel, Series, save};
 use crate::sim::{Sample, Sim, SimConfig, StartState};
@@ -1043,26 +1043,17 @@ pub fn flying_lap(
 }
 
 /// The racing driver's flying lap after practice ([`practise`], its default settings) with the
-/// margins practice kept, and how many runs it took.
+/// margins practice kept.
 pub fn practised_flying_lap(
     track: Arc<Track>,
     car: &CarSpec,
     sim_cfg: &SimConfig,
-) -> Result<(FlyingLap, usize)> {
+) -> Result<FlyingLap> {
     let racing = RacingConfig::default();
     let p = practise(&track, car, sim_cfg, &racing, &PracticeConfig::default(), |_, _| {})?;
-    let line = RacingDriver::plan_line(&track, car, &racing);
-    let mut d = RacingDriver::on_line(
-        &track,
-        car,
-        racing,
-        sim_cfg.gravity_mps2,
-        line,
-        &p.best_run().margins,
-    );
+    let mut d = p.driver(&track, car, racing, sim_cfg.gravity_mps2);
     let name = "practised racing".to_string();
-    let lap = second_lap(track, car, sim_cfg, &mut d, name, "minimum-curvature line")?;
-    Ok((lap, p.runs.len()))
+    second_lap(track, car, sim_cfg, &mut d, name, "minimum-curvature line")
 }
 
 /// Drives two laps with `driver` from a standing start at s = 0; the second one.
@@ -1130,7 +1121,7 @@ pub fn run(
                 .map(|d| flying_lap(t.clone(), car, sim_cfg, d))
                 .into_iter()
                 .collect::<Result<Vec<_>>>()?;
-            laps.push(practised_flying_lap(t.clone(), car, sim_cfg)?.0);
+            laps.push(practised_flying_lap(t.clone(), car, sim_cfg)?);
             qss_report(t, car, sim_cfg, out, &laps)
         }
     }
