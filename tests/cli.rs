@@ -13,7 +13,8 @@ fn bin() -> Command {
 #[test]
 fn drive_oval_prints_the_lap_and_writes_telemetry() {
     let dir = std::env::temp_dir().join(format!("griplimit-cli-{}", std::process::id()));
-    let csv = dir.join("oval.csv");
+    // a name with a dot before the extension is kept as given (the summary beside it)
+    let csv = dir.join("oval.0.8.csv");
     let out = bin()
         .args([
             "drive",
@@ -77,9 +78,9 @@ fn drive_oval_prints_the_lap_and_writes_telemetry() {
     assert!(rows.iter().all(|r| r.len() == header.len()));
     // time advances by the control period
     assert!((rows[1][0] - rows[0][0] - 0.05).abs() < 1e-9);
-    assert!(!dir.join("oval.csv.tmp").exists(), "the temporary file is renamed away");
+    assert!(!dir.join("oval.0.8.csv.tmp").exists(), "the temporary file is renamed away");
     let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("oval.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("oval.0.8.json")).unwrap()).unwrap();
     assert_eq!(summary["end"], "laps_done");
     assert!(summary["lap_times_s"][0].as_f64().unwrap() > 15.0);
     std::fs::remove_dir_all(&dir).ok();

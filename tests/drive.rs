@@ -17,7 +17,7 @@ fn the_baseline_driver_laps_the_oval_clean_and_the_drive_is_recorded() {
     let mut sim = Sim::new(t.clone(), &spec, SimConfig::default(), StartState::at(0.0));
     let mut driver = BaselineDriver::new(&t, &spec, BaselineConfig::default(), 9.81);
     let dir = std::env::temp_dir().join(format!("griplimit-drive-{}", std::process::id()));
-    let mut rec = Recorder::create(&dir.join("lap")).unwrap();
+    let mut rec = Recorder::create(&dir.join("lap.csv")).unwrap();
     let limits = DriveLimits { laps: 1, max_lap_time_s: 300.0 };
     let mut steps = 0u64;
     let mut laps = Vec::new();

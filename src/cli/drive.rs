@@ -73,7 +73,7 @@ pub fn run(a: DriveArgs) -> Result<()> {
     let mut sim = Sim::new(track.clone(), &car, sim_cfg, StartState::at(0.0));
     let mut recorder = match &a.telemetry {
         Some(p) => Some(
-            Recorder::create(&p.with_extension(""))
+            Recorder::create(p)
                 .with_context(|| format!("cannot write telemetry to {}", p.display()))?,
         ),
         None => None,

@@ -291,7 +291,9 @@ impl EnvCore {
         self.slow_steps = 0;
         self.frames.clear();
         self.recorder = match &self.record_dir {
-            Some(d) => Some(Recorder::create(&d.join(format!("episode_{:05}", self.episodes)))?),
+            Some(d) => {
+                Some(Recorder::create(&d.join(format!("episode_{:05}.csv", self.episodes)))?)
+            }
             None => None,
         };
         self.episodes += 1;

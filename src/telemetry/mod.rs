@@ -205,8 +205,8 @@ pub fn read_csv(path: &Path) -> Result<Vec<Sample>, ConfigError> {
     Ok(rows.iter().map(TelemetryRow::sample).collect())
 }
 
-/// Records an episode: one [`TelemetryRow`] per step to `PREFIX.csv` (via `PREFIX.csv.tmp`) and,
-/// on finish, a JSON summary to `PREFIX.json` (atomic). `griplimit drive`, the environment and the
+/// Records an episode: one [`TelemetryRow`] per step to a CSV (via a temporary file beside it)
+/// and, on finish, a JSON summary beside it with the extension `json` (atomic). `griplimit drive`, the environment and the
 /// trainer's test episodes all use it.
 pub struct Recorder {
     csv: csv::Writer<BufWriter<File>>,
@@ -216,12 +216,13 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// Writes `PREFIX.csv` and, on finish, `PREFIX.json`.
-    pub fn create(prefix: &Path) -> std::io::Result<Self> {
-        let path = prefix.with_extension("csv");
+    /// Writes the CSV at `csv_path` exactly as given and, on finish, the summary at
+    /// `csv_path` with its extension replaced by `json` (`lap.0.8.csv` → `lap.0.8.json`).
+    pub fn create(csv_path: &Path) -> std::io::Result<Self> {
+        let path = csv_path.to_path_buf();
         let tmp = temp_beside(&path)?;
         let csv = csv::Writer::from_writer(BufWriter::new(File::create(&tmp)?));
-        Ok(Self { csv, tmp, path, json: prefix.with_extension("json") })
+        Ok(Self { csv, tmp, json: path.with_extension("json"), path })
     }
 
     pub fn record(&mut self, s: &Sample, raw_action: [f64; 2], reward: f64) -> std::io::Result<()> {
