@@ -359,6 +359,102 @@ fn run_file_errors_name_the_field() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("lidar"), "{e}");
+    let e = RunFile::from_toml_str(
+        &random_start(paper())
+            .replace("instances = 24", "instances = 24\nfailure_start_fraction = 1.5"),
+        Path::new("x.toml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("env.failure_start_fraction") && e.contains("[0, 1]"), "{e}");
+    let e = RunFile::from_toml_str(
+        &paper().replace("instances = 24", "instances = 24\nfailure_start_fraction = 0.5"),
+        Path::new("x.toml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("env.failure_start_fraction") && e.contains("random"), "{e}");
+}
+
+/// State vectors, random starts on the oval, and `fraction` of the starts before recent failures
+/// (up to 60 m).
+fn failure_starts(fraction: f64) -> Arc<Shared> {
+    shared(move |t| {
+        state(random_start(t)).replace(
+            "instances = 24",
+            &format!(
+                "instances = 24\nfailure_start_fraction = {fraction}\nfailure_start_lead_m = 60.0"
+            ),
+        )
+    })
+}
+
+#[test]
+fn failure_starts_begin_shortly_before_where_recent_episodes_failed() {
+    let sh = failure_starts(1.0);
+    let length = sh.track.length_m;
+    let mut env = Env::new(sh.clone(), 0).unwrap();
+    env.reset(Some(5)).unwrap();
+    let mut failed = Vec::new();
+    for _ in 0..4 {
+        // full throttle, full left: off the road within seconds
+        let (_, info, terminated) = run(&mut env, 2000, |_, _| [1.0, 1.0]);
+        assert!(terminated && info.termination != Some(Termination::Finished));
+        failed.push(info.sample.s_m);
+        assert_eq!(env.core.failures_s_m().collect::<Vec<_>>(), failed);
+        let (_, start) = env.reset(None).unwrap();
+        // every start lies up to 60 m before one of the failures
+        let before = |f: f64| (f - start.sample.s_m).rem_euclid(length);
+        assert!(
+            failed.iter().any(|&f| before(f) <= 60.0 + 1e-6),
+            "start {} m, failures {failed:?}",
+            start.sample.s_m
+        );
+    }
+    // a seeded reset forgets them and starts as a fresh instance does
+    let (_, a) = env.reset(Some(9)).unwrap();
+    assert_eq!(env.core.failures_s_m().count(), 0);
+    let (_, b) = Env::new(sh, 0).unwrap().reset(Some(9)).unwrap();
+    assert_eq!(a.sample.s_m, b.sample.s_m);
+    // without the option nothing is remembered
+    let mut off = Env::new(failure_starts(0.0), 0).unwrap();
+    off.reset(Some(5)).unwrap();
+    run(&mut off, 2000, |_, _| [1.0, 1.0]);
+    assert_eq!(off.core.failures_s_m().count(), 0);
+}
+
+#[test]
+fn a_restored_vec_env_keeps_its_failure_places() {
+    let sh = failure_starts(0.5);
+    // each instance steers hard one way for a while, so episodes fail on both sides of the snapshot
+    let act = |t: usize, k: usize| [1.0, if (t / 30 + k).is_multiple_of(3) { 0.0 } else { 1.0 }];
+    let mut a = VecEnv::new(sh.clone(), 3, 2).unwrap();
+    a.reset(4).unwrap();
+    for t in 0..300 {
+        a.step(&(0..3).map(|k| act(t, k)).collect::<Vec<_>>()).unwrap();
+    }
+    let snap = a.snapshot();
+    assert!(
+        snap.instances.iter().any(|e| !e.failures_s_m.is_empty()),
+        "failures before the snapshot"
+    );
+    let bytes = rmp_serde::to_vec_named(&snap).unwrap();
+    let mut b = VecEnv::new(sh.clone(), 3, 1).unwrap();
+    b.restore(&rmp_serde::from_slice(&bytes).unwrap()).unwrap();
+    let mut ended = 0;
+    for t in 300..600 {
+        let acts: Vec<_> = (0..3).map(|k| act(t, k)).collect();
+        let (ra, rb) = (a.step(&acts).unwrap(), b.step(&acts).unwrap());
+        ended += ra.iter().filter(|r| r.info.episode.is_some()).count();
+        assert_eq!(ra, rb, "step {t}");
+    }
+    assert!(ended >= 3, "episodes ended after the snapshot: {ended}");
+    assert_eq!(a.snapshot(), b.snapshot());
+    // a saved failure place off the track is refused
+    let mut bad = snap.clone();
+    bad.instances[0].failures_s_m = vec![-5.0];
+    let e = VecEnv::new(sh, 3, 1).unwrap().restore(&bad).unwrap_err().to_string();
+    assert!(e.contains("failure places"), "{e}");
 }
 
 #[test]

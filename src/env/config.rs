@@ -62,6 +62,21 @@ pub struct EnvConfig {
     /// the 28 SCR-like values only.
     #[serde(default)]
     pub state_preview_m: Vec<f64>,
+    /// Random starts, beyond the paper (default 0: off): the share of starts placed up to
+    /// `failure_start_lead_m` before where one of the instance's last
+    /// [`super::env::FAILURES_KEPT`] episodes failed (any end but a finished lap or truncation),
+    /// so the corners the agent leaves the road in are practised more often (a start
+    /// distribution after the failures, in the spirit of Florensa et al. 2017, "Reverse
+    /// curriculum generation"). The other starts stay uniform along the track.
+    #[serde(default)]
+    pub failure_start_fraction: f64,
+    /// How far before a failure such a start lies, drawn uniformly from [0, this], m.
+    #[serde(default = "default_failure_start_lead_m")]
+    pub failure_start_lead_m: f64,
+}
+
+fn default_failure_start_lead_m() -> f64 {
+    300.0
 }
 
 /// Which per-step progress signal the reward uses.
@@ -146,6 +161,14 @@ impl EnvConfig {
         ck.non_negative("env.start_s_m", self.start_s_m)?;
         ck.range("env.start_speed_mps", self.start_speed_mps, 0.0, 100.0)?;
         ck.non_negative("env.finish_margin_m", self.finish_margin_m)?;
+        ck.range("env.failure_start_fraction", self.failure_start_fraction, 0.0, 1.0)?;
+        ck.range("env.failure_start_lead_m", self.failure_start_lead_m, 0.0, 10_000.0)?;
+        if self.failure_start_fraction > 0.0 && self.start != StartKind::Random {
+            return Err(ck.fail(
+                "env.failure_start_fraction",
+                "expected 0 unless env.start = \"random\" (a line start has one place to start)",
+            ));
+        }
         if self.state_preview_m.len() > 16 {
             return Err(ck.fail(
                 "env.state_preview_m",

@@ -195,6 +195,10 @@ impl Shared {
     }
 }
 
+/// Failures an instance remembers for its failure starts (`env.failure_start_fraction`): enough
+/// to cover the few corners a policy fails in at once, few enough to follow it as it learns.
+pub const FAILURES_KEPT: usize = 32;
+
 /// One instance without its renderer (a VecEnv renders each worker's run of instances in one batch).
 pub struct EnvCore {
     pub shared: Arc<Shared>,
@@ -214,11 +218,15 @@ pub struct EnvCore {
     episode_rng: ([u8; 32], u128),
     /// The current episode's raw actions, in order: with `episode_rng` they rebuild it exactly.
     actions: Vec<[f64; 2]>,
+    /// Lap distances where the instance's last episodes failed, oldest first (at most
+    /// [`FAILURES_KEPT`]), m.
+    failures_s_m: VecDeque<f64>,
 }
 
 /// An instance's state between two steps, small enough for a checkpoint: the episode in flight is
 /// kept as where it began and the actions taken since, and [`EnvCore::restore`] replays them (the
-/// physics is deterministic and a reset does not depend on earlier episodes), so a resumed run
+/// physics is deterministic, and a reset depends on earlier episodes only through the failure
+/// places, which are kept and change only as an episode ends), so a resumed run
 /// continues exactly where an uninterrupted one would. The Rapier world itself is not stored.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -232,6 +240,9 @@ pub struct EnvSnapshot {
     pub actions: Vec<[f64; 2]>,
     /// The frame stack, oldest first (pixel observations; empty for the state vector).
     pub frames: Vec<serde_bytes::ByteBuf>,
+    /// Where the last episodes failed, oldest first, m (see `env.failure_start_fraction`).
+    #[serde(default)]
+    pub failures_s_m: Vec<f64>,
 }
 
 impl EnvCore {
@@ -248,6 +259,7 @@ impl EnvCore {
             sim,
             episode_rng: (rng.get_seed(), rng.get_word_pos()),
             actions: Vec::new(),
+            failures_s_m: VecDeque::new(),
             rng,
             steps: 0,
             episode_return: 0.0,
@@ -266,18 +278,20 @@ impl EnvCore {
     }
 
     /// Starts a new episode (the physics part of `reset`). With `seed` the random generator is
-    /// re-seeded first.
+    /// re-seeded first and the failure places are forgotten, so a seeded reset starts as in a
+    /// fresh instance.
     pub fn begin_episode(&mut self, seed: Option<u64>) -> std::io::Result<()> {
         if let Some(s) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(s);
+            self.failures_s_m.clear();
         }
         self.episode_rng = (self.rng.get_seed(), self.rng.get_word_pos());
         self.actions.clear();
-        let sh = &self.shared;
+        let sh = self.shared.clone();
         let start = match sh.env.start {
             StartKind::Line => StartState::at(sh.env.start_s_m),
             StartKind::Random => {
-                let s = self.rng.random_range(0.0..sh.track.length_m);
+                let s = self.random_start_s_m();
                 StartState {
                     speed_mps: sh.env.start_speed_mps.min(sh.baseline.target_speed(s)),
                     ..StartState::at(s)
@@ -298,6 +312,29 @@ impl EnvCore {
         };
         self.episodes += 1;
         Ok(())
+    }
+
+    /// A random start's lap distance: uniform along the track, or, for the share
+    /// `env.failure_start_fraction` once the instance has failed, up to `env.failure_start_lead_m`
+    /// before one of its recent failures (the generator is drawn from for this only once the
+    /// instance has failed, so runs without the share, and test episodes, start where they
+    /// always did), m.
+    fn random_start_s_m(&mut self) -> f64 {
+        let (env, length) = (&self.shared.env, self.shared.track.length_m);
+        if env.failure_start_fraction > 0.0
+            && !self.failures_s_m.is_empty()
+            && self.rng.random::<f64>() < env.failure_start_fraction
+        {
+            let failure = self.failures_s_m[self.rng.random_range(0..self.failures_s_m.len())];
+            let lead = self.rng.random::<f64>() * env.failure_start_lead_m;
+            return (failure - lead).rem_euclid(length);
+        }
+        self.rng.random_range(0.0..length)
+    }
+
+    /// Where the instance's last episodes failed, oldest first, m.
+    pub fn failures_s_m(&self) -> impl Iterator<Item = f64> + '_ {
+        self.failures_s_m.iter().copied()
     }
 
     /// The physics part of `step`: applies the (clipped) action for one control step, computes the
@@ -359,6 +396,12 @@ impl EnvCore {
             && let Some(r) = self.recorder.take()
         {
             r.finish(ep)?;
+        }
+        if term.is_some_and(|t| t != Termination::Finished) && sh.env.failure_start_fraction > 0.0 {
+            if self.failures_s_m.len() == FAILURES_KEPT {
+                self.failures_s_m.pop_front();
+            }
+            self.failures_s_m.push_back(sample.s_m);
         }
         let info = Info {
             sample,
@@ -424,6 +467,7 @@ impl EnvCore {
             episodes: self.episodes,
             actions: self.actions.clone(),
             frames: self.frames.iter().map(|f| serde_bytes::ByteBuf::from(f.clone())).collect(),
+            failures_s_m: self.failures_s_m.iter().copied().collect(),
         }
     }
 
@@ -450,6 +494,16 @@ impl EnvCore {
                 self.shared.env.max_steps
             )));
         }
+        let length = self.shared.track.length_m;
+        if snap.failures_s_m.len() > FAILURES_KEPT
+            || snap.failures_s_m.iter().any(|s| !(0.0..=length).contains(s))
+        {
+            return Err(bad(format!(
+                "environment state: expected at most {FAILURES_KEPT} failure places in [0, {length}] m, got {:?}",
+                snap.failures_s_m
+            )));
+        }
+        self.failures_s_m = snap.failures_s_m.iter().copied().collect();
         let record_dir = self.record_dir.take();
         let mut rng = ChaCha8Rng::from_seed(snap.rng_seed);
         rng.set_word_pos(snap.rng_word_pos);
