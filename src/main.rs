@@ -36,7 +36,8 @@ enum Command {
     /// episodes, checkpoints, plots). Ctrl-C checkpoints and stops; --resume continues.
     Train(cli::train::TrainArgs),
     /// Run test episodes with the mean action of a checkpoint; prints distance and lap times and
-    /// records telemetry next to the checkpoint (eval/episode_NNNNN.csv/json).
+    /// records telemetry next to the checkpoint (eval/test_NNNNNNNNNN.csv/json for the run's
+    /// checkpoint/, eval_best_lap/ for best_lap/).
     Eval(cli::train::EvalArgs),
     /// Serve the SCR protocol (TORCS's scr_server) over UDP: gym_torcs and the championship's
     /// clients drive the cars.

@@ -684,5 +684,7 @@ fn the_fastest_test_lap_keeps_its_policy() {
     // its first episode is the test episode's start and seed: the same lap again
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains(&format!("lap time {best:.2} s")), "{text}");
+    // recorded beside the run's own eval/, not over it
+    assert!(run.join("eval_best_lap/test_0000000000.json").is_file());
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -85,13 +85,20 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     let mut learner = make_learner(&run, a.backend)?;
     learner.load(&a.checkpoint)?;
     let shared = run.shared()?;
-    let dir = match &a.track {
-        None => run_dir.join("eval"),
-        Some(t) => run_dir.join(format!(
-            "eval_{}",
-            t.file_stem().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default()
-        )),
+    // eval/ for the run's checkpoint/, eval_NAME/ for another policy folder (best_lap/), so one
+    // policy's episodes never overwrite another's; _TRACK appended for --track
+    let stem = |p: &std::path::Path| {
+        p.file_name().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default()
     };
+    let mut name = match stem(&a.checkpoint) {
+        c if c == "checkpoint" => "eval".to_string(),
+        c => format!("eval_{c}"),
+    };
+    if let Some(t) = &a.track {
+        name.push('_');
+        name.push_str(&t.file_stem().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default());
+    }
+    let dir = run_dir.join(name);
     // the reference of the time lost per corner: the QSS lap on the minimum-curvature line
     let qss = qss_laps(&shared.track, &shared.car, shared.sim.gravity_mps2);
     let reference = qss.line_trace(&shared.track);
