@@ -338,41 +338,21 @@ fn time_difference_reward_against_the_reference_lap() {
 
 #[test]
 fn run_file_errors_name_the_field() {
-    let e = RunFile::from_toml_str(
-        &paper().replace("frame_stack = 4", "frame_stack = 0"),
-        Path::new("configs/train/bad.toml"),
-    )
-    .unwrap_err()
-    .to_string();
+    let err = |text: String, file: &str| {
+        RunFile::from_toml_str(&text, Path::new(file)).unwrap_err().to_string()
+    };
+    let e = err(paper().replace("frame_stack = 4", "frame_stack = 0"), "configs/train/bad.toml");
     assert!(e.contains("bad.toml") && e.contains("env.frame_stack"), "{e}");
-    let e = RunFile::from_toml_str(
-        &paper().replace("[reward]", "[reward]\nbonus = 3"),
-        Path::new("x.toml"),
-    )
-    .unwrap_err()
-    .to_string();
+    let e = err(paper().replace("[reward]", "[reward]\nbonus = 3"), "x.toml");
     assert!(e.contains("unknown field") && e.contains("bonus"), "{e}");
-    let e = RunFile::from_toml_str(
-        &paper().replace("observation = \"pixels\"", "observation = \"lidar\""),
-        Path::new("x.toml"),
-    )
-    .unwrap_err()
-    .to_string();
+    let e = err(paper().replace("observation = \"pixels\"", "observation = \"lidar\""), "x.toml");
     assert!(e.contains("lidar"), "{e}");
-    let e = RunFile::from_toml_str(
-        &random_start(paper())
-            .replace("instances = 24", "instances = 24\nfailure_start_fraction = 1.5"),
-        Path::new("x.toml"),
-    )
-    .unwrap_err()
-    .to_string();
+    let fraction = |t: String, f: f64| {
+        t.replace("instances = 24", &format!("instances = 24\nfailure_start_fraction = {f}"))
+    };
+    let e = err(fraction(random_start(paper()), 1.5), "x.toml");
     assert!(e.contains("env.failure_start_fraction") && e.contains("[0, 1]"), "{e}");
-    let e = RunFile::from_toml_str(
-        &paper().replace("instances = 24", "instances = 24\nfailure_start_fraction = 0.5"),
-        Path::new("x.toml"),
-    )
-    .unwrap_err()
-    .to_string();
+    let e = err(fraction(paper(), 0.5), "x.toml");
     assert!(e.contains("env.failure_start_fraction") && e.contains("random"), "{e}");
 }
 
@@ -441,13 +421,7 @@ fn a_restored_vec_env_keeps_its_failure_places() {
     let bytes = rmp_serde::to_vec_named(&snap).unwrap();
     let mut b = VecEnv::new(sh.clone(), 3, 1).unwrap();
     b.restore(&rmp_serde::from_slice(&bytes).unwrap()).unwrap();
-    let mut ended = 0;
-    for t in 300..600 {
-        let acts: Vec<_> = (0..3).map(|k| act(t, k)).collect();
-        let (ra, rb) = (a.step(&acts).unwrap(), b.step(&acts).unwrap());
-        ended += ra.iter().filter(|r| r.info.episode.is_some()).count();
-        assert_eq!(ra, rb, "step {t}");
-    }
+    let ended = step_in_lockstep(&mut a, &mut b, 300..600, act);
     assert!(ended >= 3, "episodes ended after the snapshot: {ended}");
     assert_eq!(a.snapshot(), b.snapshot());
     // a saved failure place off the track is refused
@@ -557,6 +531,24 @@ fn reset_with_a_seed_does_not_depend_on_earlier_episodes() {
     assert_eq!(after, fresh);
 }
 
+/// Steps two vec envs of 3 instances with the same actions over `steps`, asserting equal results
+/// each step; returns the episodes that ended.
+fn step_in_lockstep(
+    a: &mut VecEnv,
+    b: &mut VecEnv,
+    steps: std::ops::Range<usize>,
+    act: impl Fn(usize, usize) -> [f64; 2],
+) -> usize {
+    let mut ended = 0;
+    for t in steps {
+        let acts: Vec<_> = (0..3).map(|k| act(t, k)).collect();
+        let (ra, rb) = (a.step(&acts).unwrap(), b.step(&acts).unwrap());
+        ended += ra.iter().filter(|r| r.info.episode.is_some()).count();
+        assert_eq!(ra, rb, "step {t}");
+    }
+    ended
+}
+
 #[test]
 fn a_restored_vec_env_continues_exactly_like_the_original() {
     // pixels and random starts, episodes short enough that some end (and auto-reset) on both
@@ -577,13 +569,7 @@ fn a_restored_vec_env_continues_exactly_like_the_original() {
     let obs = b.restore(&snap2).unwrap();
     let Observation::Pixels(p) = &obs[0] else { panic!() };
     assert_eq!(p.len(), 4 * 84 * 84);
-    let mut ended = 0;
-    for t in 57..130 {
-        let acts: Vec<_> = (0..3).map(|k| act(t, k)).collect();
-        let (ra, rb) = (a.step(&acts).unwrap(), b.step(&acts).unwrap());
-        ended += ra.iter().filter(|r| r.info.episode.is_some()).count();
-        assert_eq!(ra, rb, "step {t}");
-    }
+    let ended = step_in_lockstep(&mut a, &mut b, 57..130, act);
     assert!(ended >= 3, "episodes ended after the snapshot: {ended}");
     // a snapshot of another run is refused with a clear error
     let mut c = VecEnv::new(sh, 2, 1).unwrap();
