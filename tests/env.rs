@@ -396,6 +396,20 @@ fn failure_starts_begin_shortly_before_where_recent_episodes_failed() {
     assert_eq!(env.core.failures_s_m().count(), 0);
     let (_, b) = Env::new(sh, 0).unwrap().reset(Some(9)).unwrap();
     assert_eq!(a.sample.s_m, b.sample.s_m);
+    // a car that stops (low progress, by the stall rule) leaves no failure place
+    let stall = shared(|t| {
+        state(random_start(t))
+            .replace("instances = 24", "instances = 24\nfailure_start_fraction = 1.0")
+            .replace(
+                "low_progress_steps = 500",
+                "low_progress_steps = 500\nstall_speed_mps = 2.0\nstall_steps = 20",
+            )
+    });
+    let mut stops = Env::new(stall, 0).unwrap();
+    stops.reset(Some(5)).unwrap();
+    let (_, info, _) = run(&mut stops, 2000, |_, _| [-1.0, 0.0]);
+    assert_eq!(info.termination, Some(Termination::LowProgress));
+    assert_eq!(stops.core.failures_s_m().count(), 0);
     // without the option nothing is remembered
     let mut off = Env::new(failure_starts(0.0), 0).unwrap();
     off.reset(Some(5)).unwrap();

@@ -64,7 +64,8 @@ pub struct EnvConfig {
     pub state_preview_m: Vec<f64>,
     /// Random starts, beyond the paper (default 0: off): the share of starts placed up to
     /// `failure_start_lead_m` before where one of the instance's last
-    /// [`super::env::FAILURES_KEPT`] episodes failed (any end but a finished lap or truncation),
+    /// [`super::env::FAILURES_KEPT`] episodes failed (left the road, turned back, were damaged
+    /// or went backwards: [`super::Termination::is_failure_place`]),
     /// so the corners the agent leaves the road in are practised more often (a start
     /// distribution after the failures, in the spirit of Florensa et al. 2017, "Reverse
     /// curriculum generation"). The other starts stay uniform along the track.

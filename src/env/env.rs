@@ -397,7 +397,7 @@ impl EnvCore {
         {
             r.finish(ep)?;
         }
-        if term.is_some_and(|t| t != Termination::Finished) && sh.env.failure_start_fraction > 0.0 {
+        if term.is_some_and(Termination::is_failure_place) && sh.env.failure_start_fraction > 0.0 {
             if self.failures_s_m.len() == FAILURES_KEPT {
                 self.failures_s_m.pop_front();
             }

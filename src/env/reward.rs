@@ -44,6 +44,14 @@ impl Termination {
         Termination::LowProgress,
     ];
 
+    /// An end that happens at a place on the track: the car left the road, turned back, was
+    /// damaged or went backwards. A finished lap is none, and nor is low progress (the car crawled
+    /// or stopped, which says nothing about the corner): counting stops as failure places let a
+    /// policy that stops make its own starts there (`docs/runs.md`, failure starts on pixels).
+    pub fn is_failure_place(self) -> bool {
+        !matches!(self, Termination::Finished | Termination::LowProgress)
+    }
+
     /// The reason's name, as serde writes it.
     pub fn name(self) -> &'static str {
         match self {
