@@ -87,10 +87,9 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     let shared = run.shared()?;
     // eval/ for the run's checkpoint/, eval_NAME/ for another policy folder (best_lap/), so one
     // policy's episodes never overwrite another's; _TRACK appended for --track
-    let stem = |p: &std::path::Path| {
-        p.file_name().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default()
-    };
-    let mut name = match stem(&a.checkpoint) {
+    let folder =
+        a.checkpoint.file_name().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default();
+    let mut name = match folder {
         c if c == "checkpoint" => "eval".to_string(),
         c => format!("eval_{c}"),
     };

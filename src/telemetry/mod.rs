@@ -206,8 +206,8 @@ pub fn read_csv(path: &Path) -> Result<Vec<Sample>, ConfigError> {
 }
 
 /// Records an episode: one [`TelemetryRow`] per step to a CSV (via a temporary file beside it)
-/// and, on finish, a JSON summary beside it with the extension `json` (atomic). `griplimit drive`, the environment and the
-/// trainer's test episodes all use it.
+/// and, on finish, a JSON summary beside it with the extension `json` (atomic). `griplimit
+/// drive`, the environment and the trainer's test episodes all use it.
 pub struct Recorder {
     csv: csv::Writer<BufWriter<File>>,
     tmp: PathBuf,
