@@ -274,9 +274,14 @@ fn next_step_autoreset_resets_in_the_step_after_the_end() {
 
 #[test]
 fn vec_env_of_n_equals_n_single_envs() {
-    // observations, rewards, ends and the final observations of finished episodes, with workers
-    // taking the instances' physics in any order
-    let sh = shared(|t| random_start(t).replace("max_steps = 6000", "max_steps = 25"));
+    vec_env_equals_single_envs(|t| random_start(t).replace("max_steps = 6000", "max_steps = 25"));
+}
+
+/// Observations, rewards, ends and the final observations of finished episodes of a vec env of 3
+/// pixel instances (same-step autoreset, on 2 and 3 workers taking the instances' physics in any
+/// order) against 3 single envs.
+fn vec_env_equals_single_envs(edit: impl Fn(String) -> String) {
+    let sh = shared(edit);
     assert_eq!(sh.env.observation, griplimit::env::ObservationKind::Pixels);
     let n = 3;
     let acts = |k: usize, i: usize| [0.8 - 0.1 * i as f64, ((k + i) as f64 * 0.2).sin() * 0.4];
@@ -321,6 +326,77 @@ fn vec_env_of_n_equals_n_single_envs() {
         }
     }
     assert!(ends >= n, "every instance restarts at least once ({ends} ends)");
+}
+
+/// Random starts at 20 m/s on the oval, pixels, with `env.start_motion_frames`.
+fn motion_frames(t: String) -> String {
+    random_start(t).replace("instances = 24", "instances = 24\nstart_motion_frames = true")
+}
+
+fn frames_of(o: &Observation) -> Vec<&[u8]> {
+    let Observation::Pixels(p) = o else { panic!("pixels expected") };
+    p.chunks_exact(84 * 84).collect()
+}
+
+#[test]
+fn motion_frames_show_a_start_at_speed_arriving_and_a_start_at_rest_standing() {
+    let (moving, plain) = (shared(motion_frames), shared(random_start));
+    let (a, _) = Env::new(moving, 0).unwrap().reset(Some(3)).unwrap();
+    let (b, _) = Env::new(plain, 0).unwrap().reset(Some(3)).unwrap();
+    let (fa, fb) = (frames_of(&a), frames_of(&b));
+    assert_eq!(fa.len(), 4);
+    // the newest frame is the start view; without the option it fills the stack
+    assert_eq!(fa[3], fb[3]);
+    assert!(fb.iter().all(|f| *f == fb[0]));
+    // with it each older frame is another view (the car 1, 2, 3 control steps back)
+    for i in 0..3 {
+        assert_ne!(fa[i], fa[i + 1], "frames {i} and {}", i + 1);
+    }
+    // a line start from rest: the car stands, so the four views are the same
+    let rest =
+        shared(|t| t.replace("instances = 24", "instances = 24\nstart_motion_frames = true"));
+    let (c, _) = Env::new(rest, 0).unwrap().reset(Some(3)).unwrap();
+    let fc = frames_of(&c);
+    assert!(fc.iter().all(|f| *f == fc[0]));
+}
+
+#[test]
+fn motion_frames_in_a_vec_env_equal_single_envs_in_both_autoreset_modes() {
+    let edit = |t: String| motion_frames(t).replace("max_steps = 6000", "max_steps = 25");
+    vec_env_equals_single_envs(edit);
+    // next-step autoreset: the step after an end ignores its action and returns the new
+    // episode's first observation, its stack drawn from the start poses
+    let sh = shared(edit);
+    let acts = |k: usize, i: usize| [0.8 - 0.1 * i as f64, ((k + i) as f64 * 0.2).sin() * 0.4];
+    let mut v = VecEnv::new(sh.clone(), 2, 2).unwrap();
+    v.set_autoreset(AutoReset::NextStep);
+    let first = v.reset(7).unwrap();
+    let mut got: Vec<Vec<Observation>> = (0..2).map(|i| vec![first[i].0.clone()]).collect();
+    for k in 0..40 {
+        let a: Vec<[f64; 2]> = (0..2).map(|i| acts(k, i)).collect();
+        for (i, r) in v.step(&a).unwrap().into_iter().enumerate() {
+            got[i].push(r.observation);
+        }
+    }
+    let mut resets = 0;
+    for (i, got) in got.iter().enumerate() {
+        let mut env = Env::new(sh.clone(), 0).unwrap();
+        let mut want = vec![env.reset(Some(7 + i as u64)).unwrap().0];
+        let mut pending = false;
+        for k in 0..40 {
+            if pending {
+                want.push(env.reset(None).unwrap().0);
+                pending = false;
+                resets += 1;
+            } else {
+                let r = env.step(acts(k, i)).unwrap();
+                pending = r.terminated || r.truncated;
+                want.push(r.observation);
+            }
+        }
+        assert_eq!(&want, got, "instance {i}");
+    }
+    assert!(resets >= 2, "every instance restarted ({resets})");
 }
 
 #[test]

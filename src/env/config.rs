@@ -74,6 +74,12 @@ pub struct EnvConfig {
     /// How far before a failure such a start lies, drawn uniformly from [0, this], m.
     #[serde(default = "default_failure_start_lead_m")]
     pub failure_start_lead_m: f64,
+    /// Pixels, beyond the paper (default false): a new episode's frame stack shows the car
+    /// arriving at its start speed (the start view moved back along the car's velocity by one
+    /// control step per older frame) instead of the start view in every slot, which is what a
+    /// car standing still sees; so a start at speed and a stop look different.
+    #[serde(default)]
+    pub start_motion_frames: bool,
 }
 
 fn default_failure_start_lead_m() -> f64 {

@@ -420,6 +420,34 @@ impl EnvCore {
         camera_pose(self.sim.view(), &self.shared.car.camera)
     }
 
+    /// The camera poses a new episode's frame stack starts from, oldest first: with
+    /// `env.start_motion_frames`, one per frame of the stack, the start pose moved back along the
+    /// car's velocity by a control step per frame (as if it had arrived at its start speed; all
+    /// the same for a car at rest); else the start pose alone, which then fills the stack.
+    pub fn start_poses(&self) -> Vec<CameraPose> {
+        let now = self.camera_pose();
+        let k = self.shared.env.frame_stack;
+        if !self.shared.env.start_motion_frames || k < 2 {
+            return vec![now];
+        }
+        let view = self.sim.view();
+        let v = view.world.bodies[view.car.chassis].linvel();
+        let dt_s = self.shared.sim.control_dt_s() as f32;
+        (0..k)
+            .rev()
+            .map(|j| {
+                let back_s = dt_s * j as f32;
+                let mut p = now;
+                p.eye_m = [
+                    now.eye_m[0] - v.x * back_s,
+                    now.eye_m[1] - v.y * back_s,
+                    now.eye_m[2] - v.z * back_s,
+                ];
+                p
+            })
+            .collect()
+    }
+
     /// Adds a rendered frame to the stack (after a reset the first frame fills the whole stack).
     pub fn push_frame(&mut self, frame: &[u8]) {
         let k = self.shared.env.frame_stack;
@@ -547,10 +575,21 @@ impl Env {
         Ok(Self { core, renderer })
     }
 
-    fn render_frame(&mut self) -> anyhow::Result<()> {
+    /// Renders the views at `poses` (one at a time: the renderer draws batches of one) and pushes
+    /// them onto the frame stack, in order.
+    fn render_frames(&mut self, poses: &[CameraPose]) -> anyhow::Result<()> {
         if let Some(r) = self.renderer.as_mut() {
-            let f = r.render(&[self.core.camera_pose()])?;
-            self.core.push_frame(&f);
+            for pose in poses {
+                let f = r.render(std::slice::from_ref(pose))?;
+                self.core.push_frame(&f);
+            }
+        }
+        Ok(())
+    }
+
+    fn render_frame(&mut self) -> anyhow::Result<()> {
+        if self.renderer.is_some() {
+            self.render_frames(&[self.core.camera_pose()])?;
         }
         Ok(())
     }
@@ -558,7 +597,9 @@ impl Env {
     /// Starts an episode; returns the first observation and its info.
     pub fn reset(&mut self, seed: Option<u64>) -> anyhow::Result<(Observation, Info)> {
         self.core.begin_episode(seed)?;
-        self.render_frame()?;
+        if self.renderer.is_some() {
+            self.render_frames(&self.core.start_poses())?;
+        }
         Ok((self.core.observation(), Info::at_start(self.core.sim.sample())))
     }
 

@@ -34,10 +34,11 @@ use std::sync::{Arc, Mutex, MutexGuard};
 struct Slot {
     /// (reward, terminated, truncated, info) of the step.
     result: Option<std::io::Result<(f64, bool, bool, Info)>>,
-    /// Camera pose after the step.
-    pose: Option<CameraPose>,
-    /// For an episode that ended: the next episode's first camera pose (pixels).
-    restart_pose: Option<CameraPose>,
+    /// Camera poses to render (pixels), oldest first: the one after the step, or, for an episode
+    /// begun in this step (next-step autoreset), its start poses ([`EnvCore::start_poses`]).
+    poses: Vec<CameraPose>,
+    /// For an episode that ended: the next episode's start poses (pixels).
+    restart_poses: Vec<CameraPose>,
     /// For an episode that ended: its frame stack (pixels) or its last observation (state).
     ended_frames: Option<VecDeque<Vec<u8>>>,
     final_state: Option<Observation>,
@@ -188,11 +189,14 @@ impl VecEnv {
                     c.begin_episode(Some(seed + k as u64))?;
                 }
                 if let Some(r) = renderer {
-                    let poses: Vec<CameraPose> = guards.iter().map(|c| c.camera_pose()).collect();
-                    let frames = render_all(r, &poses)?;
-                    for (c, f) in guards.iter_mut().zip(frames.chunks_exact(r.config.frame_bytes()))
-                    {
-                        c.push_frame(f);
+                    let starts: Vec<Vec<CameraPose>> =
+                        guards.iter().map(|c| c.start_poses()).collect();
+                    let frames = render_all(r, &starts.concat())?;
+                    let mut views = frames.chunks_exact(r.config.frame_bytes());
+                    for (c, poses) in guards.iter_mut().zip(&starts) {
+                        for f in views.by_ref().take(poses.len()) {
+                            c.push_frame(f);
+                        }
                     }
                 }
                 Ok(guards
@@ -271,7 +275,7 @@ impl VecEnv {
                         let mut slot = lock(&slots[k]);
                         physics_phase(&mut core, &mut slot, actions[k], mode, &awaiting[k]);
                         weights[k].store(
-                            if slot.restart_pose.is_some() { 2 } else { 1 },
+                            (slot.poses.len() + slot.restart_poses.len()).max(1) as u8,
                             Ordering::Relaxed,
                         );
                     }
@@ -292,23 +296,30 @@ impl VecEnv {
                 if let Some(r) = renderer {
                     let mut poses = Vec::with_capacity(2 * mine.len());
                     for s in &my_slots {
-                        poses.extend(s.pose);
-                        poses.extend(s.restart_pose);
+                        poses.extend(&s.poses);
+                        poses.extend(&s.restart_poses);
                     }
                     let frames = render_all(r, &poses)?;
                     let mut views = frames.chunks_exact(r.config.frame_bytes());
                     for (c, s) in guards.iter_mut().zip(&mut my_slots) {
-                        let Some(view) = views.next() else { break };
                         match s.ended_frames.take() {
-                            // the finished episode's final observation: its stack moved on by its last view
+                            // the finished episode's final observation: its stack moved on by its
+                            // last view; then the next episode's start views
                             Some(stack) => {
+                                let view = views.next().expect("the last view of the episode");
                                 s.final_state = Some(Observation::pixels(
                                     super::env::stack_with(stack, view),
                                     s.final_critic_state.take(),
                                 ));
-                                c.push_frame(views.next().expect("a restart view follows"));
+                                for f in views.by_ref().take(s.restart_poses.len()) {
+                                    c.push_frame(f);
+                                }
                             }
-                            None => c.push_frame(view),
+                            None => {
+                                for f in views.by_ref().take(s.poses.len()) {
+                                    c.push_frame(f);
+                                }
+                            }
                         }
                     }
                 }
@@ -386,13 +397,15 @@ fn physics_phase(
             core.begin_episode(None)
                 .map(|()| (0.0, false, false, Info::at_start(core.sim.sample()))),
         );
-        slot.pose = pixels.then(|| core.camera_pose());
+        if pixels {
+            slot.poses = core.start_poses();
+        }
         return;
     }
     let r = core.physics_step(action);
     let done = matches!(&r, Ok((_, terminated, truncated, _)) if *terminated || *truncated);
     if pixels {
-        slot.pose = Some(core.camera_pose());
+        slot.poses = vec![core.camera_pose()];
     }
     slot.result = Some(r);
     if !done {
@@ -410,7 +423,9 @@ fn physics_phase(
     }
     match core.begin_episode(None) {
         Ok(()) => {
-            slot.restart_pose = pixels.then(|| core.camera_pose());
+            if pixels {
+                slot.restart_poses = core.start_poses();
+            }
             slot.reset_sample = Some(core.sim.sample());
         }
         Err(e) => {
