@@ -587,13 +587,6 @@ impl Env {
         Ok(())
     }
 
-    fn render_frame(&mut self) -> anyhow::Result<()> {
-        if self.renderer.is_some() {
-            self.render_frames(&[self.core.camera_pose()])?;
-        }
-        Ok(())
-    }
-
     /// Starts an episode; returns the first observation and its info.
     pub fn reset(&mut self, seed: Option<u64>) -> anyhow::Result<(Observation, Info)> {
         self.core.begin_episode(seed)?;
@@ -606,7 +599,9 @@ impl Env {
     /// One control step with the raw action (clipped to [−1, 1] before it reaches the car).
     pub fn step(&mut self, action: [f64; 2]) -> anyhow::Result<StepResult> {
         let (reward, terminated, truncated, info) = self.core.physics_step(action)?;
-        self.render_frame()?;
+        if self.renderer.is_some() {
+            self.render_frames(&[self.core.camera_pose()])?;
+        }
         Ok(StepResult { observation: self.core.observation(), reward, terminated, truncated, info })
     }
 

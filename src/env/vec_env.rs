@@ -34,10 +34,10 @@ use std::sync::{Arc, Mutex, MutexGuard};
 struct Slot {
     /// (reward, terminated, truncated, info) of the step.
     result: Option<std::io::Result<(f64, bool, bool, Info)>>,
-    /// Camera poses to render (pixels), oldest first: the one after the step, or, for an episode
-    /// begun in this step (next-step autoreset), its start poses ([`EnvCore::start_poses`]).
-    poses: Vec<CameraPose>,
-    /// For an episode that ended: the next episode's start poses (pixels).
+    /// Camera pose after the step (pixels).
+    pose: Option<CameraPose>,
+    /// For an episode that ended, or one begun in this step (next-step autoreset): the new
+    /// episode's start poses, oldest first ([`EnvCore::start_poses`]; pixels).
     restart_poses: Vec<CameraPose>,
     /// For an episode that ended: its frame stack (pixels) or its last observation (state).
     ended_frames: Option<VecDeque<Vec<u8>>>,
@@ -275,7 +275,7 @@ impl VecEnv {
                         let mut slot = lock(&slots[k]);
                         physics_phase(&mut core, &mut slot, actions[k], mode, &awaiting[k]);
                         weights[k].store(
-                            (slot.poses.len() + slot.restart_poses.len()).max(1) as u8,
+                            (slot.pose.is_some() as usize + slot.restart_poses.len()).max(1) as u8,
                             Ordering::Relaxed,
                         );
                     }
@@ -296,7 +296,7 @@ impl VecEnv {
                 if let Some(r) = renderer {
                     let mut poses = Vec::with_capacity(2 * mine.len());
                     for s in &my_slots {
-                        poses.extend(&s.poses);
+                        poses.extend(s.pose);
                         poses.extend(&s.restart_poses);
                     }
                     let frames = render_all(r, &poses)?;
@@ -316,7 +316,8 @@ impl VecEnv {
                                 }
                             }
                             None => {
-                                for f in views.by_ref().take(s.poses.len()) {
+                                let n = s.pose.is_some() as usize + s.restart_poses.len();
+                                for f in views.by_ref().take(n) {
                                     c.push_frame(f);
                                 }
                             }
@@ -398,14 +399,14 @@ fn physics_phase(
                 .map(|()| (0.0, false, false, Info::at_start(core.sim.sample()))),
         );
         if pixels {
-            slot.poses = core.start_poses();
+            slot.restart_poses = core.start_poses();
         }
         return;
     }
     let r = core.physics_step(action);
     let done = matches!(&r, Ok((_, terminated, truncated, _)) if *terminated || *truncated);
     if pixels {
-        slot.poses = vec![core.camera_pose()];
+        slot.pose = Some(core.camera_pose());
     }
     slot.result = Some(r);
     if !done {
