@@ -29,12 +29,18 @@ impl ConfigError {
 
 /// Parses TOML text into `T`; `file` is only used for the error message.
 pub fn parse_toml<T: DeserializeOwned>(text: &str, file: &Path) -> Result<T, ConfigError> {
-    toml::from_str(text).map_err(|e| {
-        // toml's message names the key ("unknown field `x`, expected one of ...") and the line.
+    // toml's message says what was expected ("unknown variant `x`, expected `a` or `b`") and its
+    // span gives the line; serde_path_to_error adds the field's dotted path
+    let fail = |e: &toml::de::Error, field: String| {
         let span = e.span().map(|s| line_col(text, s.start));
         let msg = e.message().trim().to_string();
         let at = span.map(|(l, c)| format!(" (line {l}, column {c})")).unwrap_or_default();
-        ConfigError::new(file, "", format!("invalid TOML{at}: {msg}"))
+        ConfigError::new(file, field, format!("invalid TOML{at}: {msg}"))
+    };
+    let de = toml::Deserializer::parse(text).map_err(|e| fail(&e, String::new()))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        fail(e.inner(), if path == "." { String::new() } else { path })
     })
 }
 

@@ -35,6 +35,9 @@ enum Command {
     /// Train the PPO agent of a run file into a run folder (progress.csv, TensorBoard events, test
     /// episodes, checkpoints, plots). Ctrl-C checkpoints and stops; --resume continues.
     Train(cli::train::TrainArgs),
+    /// Pre-train the policy by imitating a classical driver (DAgger; the run file's `[imitation]`)
+    /// into a folder (imitation.csv, round_NN/, checkpoint/); `train --init-from` goes on with PPO.
+    Imitate(cli::train::ImitateArgs),
     /// Run test episodes with the mean action of a checkpoint; prints distance and lap times and
     /// records telemetry next to the checkpoint (eval/test_NNNNNNNNNN.csv/json for the run's
     /// checkpoint/, eval_best_lap/ for best_lap/).
@@ -62,6 +65,7 @@ fn main() {
         Command::Study(a) => cli::study::run(a),
         Command::Plot { what } => cli::plot::run(what),
         Command::Train(a) => cli::train::train(a),
+        Command::Imitate(a) => cli::train::imitate(a),
         Command::Eval(a) => cli::train::eval(a),
         Command::ServeScr(a) => cli::serve_scr::run(a),
         #[cfg(feature = "studio")]

@@ -1,11 +1,13 @@
-//! `griplimit train` and `griplimit eval`.
+//! `griplimit train`, `griplimit imitate` and `griplimit eval`.
 
 use anyhow::{Context, Result};
 use clap::Args;
 use griplimit::ppo::BackendKind;
 use griplimit::study::manoeuvres::qss_laps;
 use griplimit::telemetry::{corner_losses, lap_start_m};
-use griplimit::train::{RunFile, make_learner, test_episode, train_with_budget};
+use griplimit::train::{
+    RunFile, imitate as run_imitation, make_learner, test_episode, train_with_budget,
+};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -22,6 +24,25 @@ pub struct TrainArgs {
     #[arg(long)]
     max_steps: Option<u64>,
     /// The learner's burn backend (docs/training.md, "Backends").
+    #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
+    backend: BackendKind,
+    /// Start a new run from the network in this policy folder (an imitation run's `checkpoint/`,
+    /// a run's `best_lap/`); its optimiser state is not taken.
+    #[arg(long)]
+    init_from: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct ImitateArgs {
+    /// A run file with an `[imitation]` table (configs/train/brondehach_pixels_imitation.toml).
+    #[arg(long)]
+    config: PathBuf,
+    #[arg(long)]
+    out: PathBuf,
+    /// Continue an interrupted imitation run in `--out`.
+    #[arg(long)]
+    resume: bool,
+    /// The learner's burn backend.
     #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
     backend: BackendKind,
 }
@@ -53,10 +74,11 @@ pub fn train(a: TrainArgs) -> Result<()> {
     if let Some(note) = learner.backend().thread_policy_note() {
         eprintln!("note: {note}");
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    let s2 = stop.clone();
-    ctrlc::set_handler(move || s2.store(true, Ordering::SeqCst))
-        .context("cannot install the Ctrl-C handler")?;
+    if let Some(dir) = &a.init_from {
+        anyhow::ensure!(!a.resume, "--init-from starts a new run: not with --resume");
+        learner.load_model(dir).context("--init-from")?;
+    }
+    let stop = stop_on_ctrl_c()?;
     let state =
         train_with_budget(&run, &text, learner.as_mut(), &a.out, a.resume, &stop, a.max_steps)?;
     griplimit::plot::laps::learning(&a.out, &a.out.join("learning.png"))?;
@@ -73,6 +95,41 @@ pub fn train(a: TrainArgs) -> Result<()> {
         }
     );
     println!("wrote {} (progress.csv, events, tests/, checkpoint/, learning.png)", a.out.display());
+    Ok(())
+}
+
+/// A flag that Ctrl-C sets.
+fn stop_on_ctrl_c() -> Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let s2 = stop.clone();
+    ctrlc::set_handler(move || s2.store(true, Ordering::SeqCst))
+        .context("cannot install the Ctrl-C handler")?;
+    Ok(stop)
+}
+
+pub fn imitate(a: ImitateArgs) -> Result<()> {
+    let (run, text) = RunFile::load_with_text(&a.config)?;
+    anyhow::ensure!(
+        run.imitation.is_some(),
+        "{}: no [imitation] table (DAgger's rounds, steps and fit; docs/training.md, \"Imitation\")",
+        a.config.display()
+    );
+    let mut learner = make_learner(&run, a.backend)?;
+    eprintln!("imitate: learner on burn backend {}", learner.backend().name());
+    let stop = stop_on_ctrl_c()?;
+    let rows = run_imitation(&run, &text, learner.as_mut(), &a.out, a.resume, &stop)?;
+    let laps: Vec<(usize, f64)> =
+        rows.iter().filter_map(|r| r.test_lap_time_s.map(|t| (r.round, t))).collect();
+    let best = laps.iter().cloned().min_by(|x, y| x.1.total_cmp(&y.1));
+    println!(
+        "{} rounds; test laps after {} of them{}",
+        rows.len(),
+        laps.len(),
+        best.map_or(String::new(), |(k, t)| format!(
+            ", fastest {t:.2} s after round {k} (round_{k:02}/)"
+        ))
+    );
+    println!("wrote {} (imitation.csv, round_NN/, checkpoint/, tests/)", a.out.display());
     Ok(())
 }
 

@@ -22,7 +22,8 @@ pub trait Driver {
 }
 
 /// The classical drivers, by their command-line names.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum DriverKind {
     /// Pure pursuit on the centreline with a grip-limited speed profile.
     Baseline,

@@ -52,10 +52,15 @@ pub trait Learner {
     fn act(&mut self, obs: &[f32], n: usize, rng: &mut ChaCha8Rng, deterministic: bool) -> ActOut;
     /// One gradient step on the PPO loss.
     fn update(&mut self, mb: &Minibatch, lr: f64) -> UpdateStats;
+    /// One gradient step of imitation on `n` observations: the policy's mean towards `targets` by
+    /// mean squared error (the log-std and the value head untouched); returns the loss.
+    fn imitate(&mut self, obs: &[f32], n: usize, targets: &[[f32; 2]], lr: f64) -> f64;
     /// Writes model and optimiser state into `dir`.
     fn save(&self, dir: &Path) -> Result<()>;
     /// Reads what `save` wrote.
     fn load(&mut self, dir: &Path) -> Result<()>;
+    /// Reads only the network of what `save` wrote (the optimiser starts afresh).
+    fn load_model(&mut self, dir: &Path) -> Result<()>;
     /// The burn backend the network runs on.
     fn backend(&self) -> BackendKind;
     /// Tells the learner what comes next (nothing to do unless its backend tunes itself to it).

@@ -370,6 +370,13 @@ impl<M: PolicyNet> BurnLearner<M> {
         self.model.loss_grads(mb, self.obs_dim, &self.cfg, &self.device, self.backend)
     }
 
+    /// The network `save` wrote into `dir`.
+    fn read_model(&self, dir: &Path) -> Result<M> {
+        self.model.clone().try_load_file(dir.join("model.bpk")).map_err(|e| {
+            anyhow::anyhow!("{}: cannot load the model: {e:?}", dir.join("model.bpk").display())
+        })
+    }
+
     /// Mean and value on the inference device (no autodiff tape).
     pub fn infer(&self, obs: &[f32], n: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
         let infer = self.model.valid();
@@ -423,6 +430,20 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
         stats
     }
 
+    fn imitate(&mut self, obs: &[f32], n: usize, targets: &[[f32; 2]], lr: f64) -> f64 {
+        let x =
+            Tensor::<2>::from_data(TensorData::new(obs.to_vec(), [n, self.obs_dim]), &self.device);
+        let t: Vec<f32> = targets.iter().flat_map(|a| [a[0], a[1]]).collect();
+        let t = Tensor::<2>::from_data(TensorData::new(t, [n, 2]), &self.device);
+        let (mean, _) = self.model.forward(x);
+        let loss = (mean - t).square().mean();
+        let value = loss.clone().into_scalar::<f32>() as f64;
+        let mut grads = GradientsParams::from_grads(loss.backward(), &self.model);
+        clip_grad_norm(&self.model, &mut grads, self.cfg.max_grad_norm);
+        self.model = self.optim.step(lr, self.model.clone(), grads);
+        value
+    }
+
     fn backend(&self) -> BackendKind {
         self.backend
     }
@@ -451,10 +472,14 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
         Ok(())
     }
 
+    fn load_model(&mut self, dir: &Path) -> Result<()> {
+        self.model = self.read_model(dir)?;
+        self.optim = self.adam.init();
+        Ok(())
+    }
+
     fn load(&mut self, dir: &Path) -> Result<()> {
-        let m = self.model.clone().try_load_file(dir.join("model.bpk")).map_err(|e| {
-            anyhow::anyhow!("{}: cannot load the model: {e:?}", dir.join("model.bpk").display())
-        })?;
+        let m = self.read_model(dir)?;
         let o = self
             .adam
             .init()

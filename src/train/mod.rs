@@ -1,14 +1,17 @@
 //! Training runs: the run file, the training loop (rollout → GAE → PPO update → logs → test
 //! episode → checkpoint), and what a run folder holds: `config.toml`, `progress.csv`,
-//! `sessions.csv`, TensorBoard events, `tests/` and `checkpoint/`.
+//! `sessions.csv`, TensorBoard events, `tests/` and `checkpoint/`; and [`imitation`], DAgger from a
+//! classical driver, the labelled pre-training variant.
 
 pub mod checkpoint;
+pub mod imitation;
 pub mod logs;
 pub mod run_file;
 pub mod tensorboard;
 pub mod trainer;
 
 pub use checkpoint::TrainState;
+pub use imitation::{ImitationConfig, RoundRow, imitate};
 pub use run_file::{RunFile, TrackSchedule};
 pub use trainer::{TestEpisode, test_episode, train, train_with_budget};
 

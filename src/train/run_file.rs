@@ -1,6 +1,8 @@
 //! The run file (`configs/train/*.toml`): the environment, its reward and the learner, `[env]`,
-//! `[reward]` and `[ppo]`, and optionally `[tracks]`, the tracks the training episodes run on.
+//! `[reward]` and `[ppo]`, and optionally `[tracks]`, the tracks the training episodes run on, and
+//! `[imitation]`, DAgger's settings.
 
+use super::imitation::ImitationConfig;
 use crate::config::{Check, ConfigError, Validate};
 use crate::env::{EnvConfig, ObservationKind, RewardConfig, Shared};
 use crate::ppo::{CriticKind, PpoConfig};
@@ -21,6 +23,8 @@ pub struct RunFile {
     /// Where the training episodes run; without it on `[env] track`. The test episodes always run
     /// on `[env] track`, so with `[tracks]` they measure a track the agent did not train on.
     pub tracks: Option<TrackSchedule>,
+    /// DAgger from a classical driver (`griplimit imitate`); `train` does not read it.
+    pub imitation: Option<ImitationConfig>,
 }
 
 /// The tracks of the training episodes, changed every `every_updates` PPO updates (at an update's
@@ -54,6 +58,9 @@ impl Validate for RunFile {
         self.env.validate(file)?;
         self.reward.validate(file)?;
         self.ppo.validate(file)?;
+        if let Some(i) = &self.imitation {
+            i.validate(file)?;
+        }
         let ck = Check { file };
         if self.ppo.critic == CriticKind::State && self.env.observation != ObservationKind::Pixels {
             return Err(ck.fail(
