@@ -36,7 +36,7 @@ enum Command {
     /// episodes, checkpoints, plots). Ctrl-C checkpoints and stops; --resume continues.
     Train(cli::train::TrainArgs),
     /// Pre-train the policy by imitating a classical driver (DAgger; the run file's `[imitation]`)
-    /// into a folder (imitation.csv, round_NN/, checkpoint/); `train --init-from` goes on with PPO.
+    /// into a folder (imitation.csv and its plot, round_NN/, checkpoint/); `train --init-from` goes on with PPO.
     Imitate(cli::train::ImitateArgs),
     /// Run test episodes with the mean action of a checkpoint; prints distance and lap times and
     /// records telemetry next to the checkpoint (eval/test_NNNNNNNNNN.csv/json for the run's

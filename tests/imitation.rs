@@ -93,6 +93,7 @@ fn dagger_fits_the_expert_resumes_and_starts_a_ppo_run() {
     assert_eq!(cell(&rows, &a, 2, "samples"), 1200.0);
     let (before, after) = (cell(&rows, &a, 0, "loss_new"), cell(&rows, &a, 0, "loss"));
     assert!(after < 0.5 * before, "round 0: loss {after} after the fit, {before} before");
+    assert!(std::fs::metadata(a.join("imitation.png")).unwrap().len() > 10_000);
     for k in 0..3 {
         assert!(a.join(format!("round_{k:02}/model.bpk")).exists());
         assert!(a.join(format!("tests/test_{k:010}.csv")).exists());

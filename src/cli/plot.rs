@@ -1,4 +1,4 @@
-//! `griplimit plot episode | learning | compare`.
+//! `griplimit plot episode | learning | imitation | compare`.
 
 use super::Files;
 use anyhow::{Context, Result, bail};
@@ -28,6 +28,14 @@ pub enum PlotKind {
     /// A training run's learning curves (test distance and lap time against steps, returns, losses).
     Learning {
         /// The run folder (with progress.csv).
+        #[arg(long)]
+        run: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// An imitation run's rounds (test distance and lap time, error against the expert, collection).
+    Imitation {
+        /// The imitation run folder (with imitation.csv).
         #[arg(long)]
         run: PathBuf,
         #[arg(long)]
@@ -84,6 +92,10 @@ pub fn run(what: PlotKind) -> Result<()> {
         }
         PlotKind::Learning { run, out } => {
             laps::learning(&run, &out)?;
+            out
+        }
+        PlotKind::Imitation { run, out } => {
+            laps::imitation(&run, &out)?;
             out
         }
         PlotKind::Compare { telemetry, name, qss, files, out } => {

@@ -118,6 +118,7 @@ pub fn imitate(a: ImitateArgs) -> Result<()> {
     eprintln!("imitate: learner on burn backend {}", learner.backend().name());
     let stop = stop_on_ctrl_c()?;
     let rows = run_imitation(&run, &text, learner.as_mut(), &a.out, a.resume, &stop)?;
+    griplimit::plot::laps::imitation(&a.out, &a.out.join("imitation.png"))?;
     let laps: Vec<(usize, f64)> =
         rows.iter().filter_map(|r| r.test_lap_time_s.map(|t| (r.round, t))).collect();
     let best = laps.iter().cloned().min_by(|x, y| x.1.total_cmp(&y.1));
@@ -129,7 +130,10 @@ pub fn imitate(a: ImitateArgs) -> Result<()> {
             ", fastest {t:.2} s after round {k} (round_{k:02}/)"
         ))
     );
-    println!("wrote {} (imitation.csv, round_NN/, checkpoint/, tests/)", a.out.display());
+    println!(
+        "wrote {} (imitation.csv, imitation.png, round_NN/, checkpoint/, tests/)",
+        a.out.display()
+    );
     Ok(())
 }
 

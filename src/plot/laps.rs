@@ -225,3 +225,44 @@ pub fn learning(run_dir: &Path, path: &Path) -> Result<(), PlotError> {
     save(path, 1600, 1500, 3, 2, &panels)?;
     Ok(())
 }
+
+/// The columns of an imitation run's `imitation.csv` that its plot draws.
+#[derive(Debug, Clone, Deserialize)]
+struct RoundPlotRow {
+    round: f64,
+    expert_share: f64,
+    mean_distance_m: f64,
+    loss_new: f64,
+    loss: f64,
+    test_distance_m: f64,
+    test_lap_time_s: Option<f64>,
+}
+
+/// The plot of an imitation run folder (its `imitation.csv`), by round: the test episode's distance
+/// and lap time, the squared error against the expert (on the new data before the fit, and after
+/// it), and the share of steps the expert drove with the round's episodes' mean distance.
+pub fn imitation(run_dir: &Path, path: &Path) -> Result<(), PlotError> {
+    let file = run_dir.join("imitation.csv");
+    let rows: Vec<RoundPlotRow> = read_rows(&file)?;
+    if rows.is_empty() {
+        return Err(ConfigError::new(&file, "", "no data rows yet").into());
+    }
+    let xy = |f: fn(&RoundPlotRow) -> f64| -> Vec<(f64, f64)> {
+        rows.iter().map(|r| (r.round, f(r))).filter(|p| p.1.is_finite()).collect()
+    };
+    let laps = rows.iter().filter_map(|r| r.test_lap_time_s.map(|t| (r.round, t))).collect();
+    let panels = [
+        Panel::new("Distance reached by the test episode", "round", "distance (m)")
+            .with(Series::line("", 0, xy(|r| r.test_distance_m))),
+        Panel::new("Lap time of the test episode", "round", "lap time (s)")
+            .with(Series::points("", 1, laps)),
+        Panel::new("Squared error against the expert", "round", "mean squared error")
+            .with(Series::line("on the round's new data, before the fit", 0, xy(|r| r.loss_new)))
+            .with(Series::line("after the fit (last epoch)", 1, xy(|r| r.loss))),
+        Panel::new("Collection", "round", "share / distance (km)")
+            .with(Series::line("expert's share of the steps", 2, xy(|r| r.expert_share)))
+            .with(Series::line("episodes' mean distance (km)", 3, xy(|r| r.mean_distance_m / 1e3))),
+    ];
+    save(path, 1600, 1000, 2, 2, &panels)?;
+    Ok(())
+}
