@@ -239,7 +239,7 @@ struct RoundPlotRow {
 }
 
 /// The plot of an imitation run folder (its `imitation.csv`), by round: the test episode's distance
-/// and lap time, the squared error against the expert (on the new data before the fit, and after
+/// and lap time, the error against the expert (on the new data before the fit, and after
 /// it), and the share of steps the expert drove with the round's episodes' mean distance.
 pub fn imitation(run_dir: &Path, path: &Path) -> Result<(), PlotError> {
     let file = run_dir.join("imitation.csv");
@@ -256,7 +256,7 @@ pub fn imitation(run_dir: &Path, path: &Path) -> Result<(), PlotError> {
             .with(Series::line("", 0, xy(|r| r.test_distance_m))),
         Panel::new("Lap time of the test episode", "round", "lap time (s)")
             .with(Series::points("", 1, laps)),
-        Panel::new("Squared error against the expert", "round", "mean squared error")
+        Panel::new("Error against the expert", "round", "squared error / labels' variance")
             .with(Series::line("on the round's new data, before the fit", 0, xy(|r| r.loss_new)))
             .with(Series::line("after the fit (last epoch)", 1, xy(|r| r.loss))),
         Panel::new("Collection", "round", "share / distance (km)")

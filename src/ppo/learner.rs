@@ -53,8 +53,16 @@ pub trait Learner {
     /// One gradient step on the PPO loss.
     fn update(&mut self, mb: &Minibatch, lr: f64) -> UpdateStats;
     /// One gradient step of imitation on `n` observations: the policy's mean towards `targets` by
-    /// mean squared error (the log-std and the value head untouched); returns the loss.
-    fn imitate(&mut self, obs: &[f32], n: usize, targets: &[[f32; 2]], lr: f64) -> f64;
+    /// squared error, action component k weighted by `weights[k]`, averaged over the batch and the
+    /// two components (the log-std and the value head untouched); returns the loss.
+    fn imitate(
+        &mut self,
+        obs: &[f32],
+        n: usize,
+        targets: &[[f32; 2]],
+        weights: [f32; 2],
+        lr: f64,
+    ) -> f64;
     /// Writes model and optimiser state into `dir`.
     fn save(&self, dir: &Path) -> Result<()>;
     /// Reads what `save` wrote.

@@ -430,13 +430,21 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
         stats
     }
 
-    fn imitate(&mut self, obs: &[f32], n: usize, targets: &[[f32; 2]], lr: f64) -> f64 {
+    fn imitate(
+        &mut self,
+        obs: &[f32],
+        n: usize,
+        targets: &[[f32; 2]],
+        weights: [f32; 2],
+        lr: f64,
+    ) -> f64 {
         let x =
             Tensor::<2>::from_data(TensorData::new(obs.to_vec(), [n, self.obs_dim]), &self.device);
         let t: Vec<f32> = targets.iter().flat_map(|a| [a[0], a[1]]).collect();
         let t = Tensor::<2>::from_data(TensorData::new(t, [n, 2]), &self.device);
+        let w = Tensor::<2>::from_data(TensorData::new(weights.to_vec(), [1, 2]), &self.device);
         let (mean, _) = self.model.forward(x);
-        let loss = (mean - t).square().mean();
+        let loss = ((mean - t).square() * w).mean();
         let value = loss.clone().into_scalar::<f32>() as f64;
         let mut grads = GradientsParams::from_grads(loss.backward(), &self.model);
         clip_grad_norm(&self.model, &mut grads, self.cfg.max_grad_norm);

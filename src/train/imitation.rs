@@ -6,8 +6,9 @@
 //! round i the expert's controls are applied at each step with probability β_i = `beta_decay`^i and
 //! the policy's mean action otherwise, so the data comes more and more from where the policy itself
 //! goes; the expert labels every observation, all rounds' data is kept, and after each round the
-//! policy's mean is fitted to the labels by mean squared error (the Gaussian's negative
-//! log-likelihood at a fixed standard deviation; the log-std and the value head are not trained).
+//! policy's mean is fitted to the labels by squared error, each action's divided by its labels'
+//! variance (the Gaussian's negative log-likelihood at a fixed standard deviation per action; the
+//! log-std and the value head are not trained).
 //! The policy sees only what the run file's `[env]` gives it (pixels); the expert sees the
 //! simulator. After each round the deterministic test episode of training runs from `ppo.seed`'s
 //! start.
@@ -84,8 +85,10 @@ pub struct RoundRow {
     /// Episodes that ended during the round's collection, and their mean distance, m.
     pub episodes: u64,
     pub mean_distance_m: f64,
-    /// Mean squared error of the policy's mean against the labels: on the round's new data before
-    /// the fit (how far the policy is from the expert where it drove), and in the fit's last epoch.
+    /// The policy's mean against the labels, each action's squared error as a share of its labels'
+    /// variance, averaged over the two (0: the expert exactly; 1: no better than the labels' mean):
+    /// on the round's new data before the fit (how far the policy is from the expert where it
+    /// drove), and in the fit's last epoch.
     pub loss_new: f64,
     pub loss: f64,
     /// The test episode after the round: distance, m; lap time, s (empty without a lap).
@@ -101,6 +104,23 @@ pub struct RoundRow {
 struct Dataset {
     obs: Vec<Observation>,
     labels: Vec<[f32; 2]>,
+}
+
+impl Dataset {
+    /// Each action component's weight in the loss: one over its labels' variance (at least 1e-4),
+    /// so the loss is each component's squared error as a share of its labels' variance, averaged
+    /// (0: the expert exactly; 1: no better than the labels' mean). Unweighted, the pedal's large
+    /// swings would hide the steering's small but decisive errors.
+    fn weights(&self) -> [f32; 2] {
+        let n = self.labels.len().max(1) as f64;
+        let mut w = [0.0f32; 2];
+        for (k, wk) in w.iter_mut().enumerate() {
+            let mean = self.labels.iter().map(|l| l[k] as f64).sum::<f64>() / n;
+            let var = self.labels.iter().map(|l| (l[k] as f64 - mean).powi(2)).sum::<f64>() / n;
+            *wk = (1.0 / var.max(1e-4)) as f32;
+        }
+        w
+    }
 }
 
 /// What one round's collection did.
@@ -339,6 +359,7 @@ fn fit(
     k: usize,
 ) -> f64 {
     learner.set_phase(Phase::Learn);
+    let weights = data.weights();
     let mut rng = ChaCha8Rng::seed_from_u64(round_seed(seed, k) ^ 0x05ee_df17);
     let mut order: Vec<usize> = (0..data.labels.len()).collect();
     let (mut flat, mut targets) = (Vec::new(), Vec::new());
@@ -353,7 +374,8 @@ fn fit(
                 obs_to_f32(&data.obs[i], &mut flat);
                 targets.push(data.labels[i]);
             }
-            sum += learner.imitate(&flat, chunk.len(), &targets, cfg.lr) * chunk.len() as f64;
+            let l = learner.imitate(&flat, chunk.len(), &targets, weights, cfg.lr);
+            sum += l * chunk.len() as f64;
             n += chunk.len();
         }
         last = sum / n.max(1) as f64;
@@ -361,7 +383,7 @@ fn fit(
     last
 }
 
-/// Mean squared error of the policy's mean actions against the labels of `data` from `first` on.
+/// The policy's mean actions against the labels of `data` from `first` on, weighted as the fit's loss.
 fn policy_error(
     cfg: &ImitationConfig,
     learner: &mut dyn Learner,
@@ -369,6 +391,7 @@ fn policy_error(
     first: usize,
 ) -> f64 {
     learner.set_phase(Phase::Learn);
+    let w = data.weights();
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let (mut flat, mut sum) = (Vec::new(), 0.0);
     let idx: Vec<usize> = (first..data.labels.len()).collect();
@@ -380,7 +403,7 @@ fn policy_error(
         let out = learner.act(&flat, chunk.len(), &mut rng, true);
         for (a, &i) in out.actions.iter().zip(chunk) {
             let l = data.labels[i];
-            sum += 0.5 * ((a[0] - l[0]).powi(2) + (a[1] - l[1]).powi(2)) as f64;
+            sum += 0.5 * (w[0] * (a[0] - l[0]).powi(2) + w[1] * (a[1] - l[1]).powi(2)) as f64;
         }
     }
     sum / idx.len().max(1) as f64
