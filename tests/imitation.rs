@@ -107,6 +107,21 @@ fn dagger_fits_the_expert_resumes_and_starts_a_ppo_run() {
     for f in ["round_02/model.bpk", "checkpoint/model.bpk"] {
         assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{f}");
     }
+    // a resumed run may be given more rounds, and round 3 follows; other changes are refused
+    let more = tiny_config(&dir, "more", &IMITATION.replace("rounds = 3", "rounds = 4"));
+    imitate_ok(&more, &b, true);
+    let longer = untimed_rows(&b);
+    assert_eq!(longer.len(), 4);
+    assert_eq!(longer[..3], rows[..]);
+    assert!(b.join("round_03/model.bpk").exists());
+    let other = tiny_config(&dir, "other", &IMITATION.replace("epochs = 4", "epochs = 5"));
+    let o = imitate(&other, &b, true);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("imitation.rounds"));
+    let fewer = tiny_config(&dir, "fewer", &IMITATION.replace("rounds = 3", "rounds = 2"));
+    let o = imitate(&fewer, &b, true);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("4 rounds are kept"));
     // a second start into the same folder is refused
     let o = imitate(&cfg, &a, false);
     assert!(!o.status.success());

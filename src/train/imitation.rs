@@ -15,7 +15,8 @@
 //!
 //! Each round's policy is kept in `round_NN/`; `--resume` collects the finished rounds' data again
 //! with their kept policies (collection and fitting are deterministic, so the data is the same) and
-//! goes on from the last one.
+//! goes on from the last one; it may be given more `rounds` than the run began with (each round's
+//! seeds are its own, so the run is the one that had them from the start).
 
 use super::{RunFile, obs_to_f32, test_episode};
 use crate::config::{Check, ConfigError};
@@ -155,12 +156,21 @@ pub fn imitate(
     if resume {
         let saved = std::fs::read_to_string(out.join("config.toml")).unwrap_or_default();
         anyhow::ensure!(
-            saved == run_text,
-            "--resume: the run file differs from the one this run started with ({})",
+            without_rounds(&saved) == without_rounds(run_text),
+            "--resume: the run file differs from the one this run started with ({}) in more than imitation.rounds",
             out.join("config.toml").display()
         );
-        done =
-            (0..cfg.rounds).take_while(|&k| round_dir(out, k).join("model.bpk").exists()).count();
+        done = (0..).take_while(|&k| round_dir(out, k).join("model.bpk").exists()).count();
+        anyhow::ensure!(
+            done <= cfg.rounds,
+            "--resume: imitation.rounds = {} but {done} rounds are kept in {}: expected at least {done}",
+            cfg.rounds,
+            out.display()
+        );
+        if saved != run_text {
+            // more rounds: the earlier ones are the same, as each round's seeds are its own
+            write_atomic(&out.join("config.toml"), run_text.as_bytes())?;
+        }
         let mut reader = csv::Reader::from_path(&csv_path)
             .with_context(|| format!("--resume: cannot read {}", csv_path.display()))?;
         for r in reader.deserialize::<RoundRow>().take(done) {
@@ -243,6 +253,16 @@ pub fn imitate(
     }
     bar.finish();
     Ok(rows)
+}
+
+/// A run file's TOML without `imitation.rounds` (a resumed run may be given more rounds); `None` if
+/// it does not parse.
+fn without_rounds(text: &str) -> Option<toml::Table> {
+    let mut t: toml::Table = toml::from_str(text).ok()?;
+    if let Some(toml::Value::Table(i)) = t.get_mut("imitation") {
+        i.remove("rounds");
+    }
+    Some(t)
 }
 
 /// A round's policy into `round_NN/` and `checkpoint/`, each written beside and renamed.
