@@ -197,7 +197,8 @@ pub fn imitate(
     // the kept rounds: their data again, collected with the policy each of them was collected with
     for k in 0..done {
         if k > 0 {
-            learner.load(&round_dir(out, k - 1))?;
+            // only the network drives the collection; the last kept round's optimiser is loaded below
+            learner.load_model(&round_dir(out, k - 1))?;
         }
         collect(cfg, &shared, learner, expert.as_mut(), run.ppo.seed, k, &mut data)?;
         bar.set_position(k as u64 + 1);
