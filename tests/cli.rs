@@ -387,3 +387,48 @@ fn drive_racing_practises_saves_its_margins_and_drives_them_again() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn drive_racing_reads_its_tuning_from_a_file_and_names_a_bad_key() {
+    let dir = std::env::temp_dir().join(format!("griplimit-cli-racing-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |toml: Option<&str>, driver: &str| {
+        let mut c = bin();
+        c.args(["drive", "--track", "tracks/oval.toml", "--driver", driver, "--laps", "2"]);
+        if let Some(text) = toml {
+            let f = dir.join("racing.toml");
+            std::fs::write(&f, text).unwrap();
+            c.arg("--racing-config").arg(f);
+        }
+        let out = c.output().unwrap();
+        let lap2 = String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .find_map(|l| l.strip_prefix("lap 2 time ")?.strip_suffix(" s")?.parse::<f64>().ok());
+        (out.status.success(), lap2, String::from_utf8_lossy(&out.stderr).to_string())
+    };
+    let (ok, default_lap, err) = run(None, "racing");
+    assert!(ok, "{err}");
+    // a smaller cornering margin on the minimum-curvature line: a slower lap, still completed
+    let (ok, slow_lap, err) =
+        run(Some("line = \"min_curvature\"\ngrip_fraction = 0.7\n"), "racing");
+    assert!(ok, "{err}");
+    assert!(slow_lap.unwrap() > default_lap.unwrap() + 0.5, "{slow_lap:?} vs {default_lap:?}");
+    // bad keys and values are refused with the file, the field and what was expected
+    for (text, field, expected) in [
+        ("lookahed_s = 0.4\n", "lookahed_s", "unknown field"),
+        ("grip_fraction = 2.0\n", "grip_fraction", "expected a fraction in (0, 1.5]"),
+        ("line = \"fastest\"\n", "line", "expected `min_curvature` or `min_time`"),
+        ("speed_gain = -1.0\n", "speed_gain", "expected a number ≥ 0"),
+    ] {
+        let (ok, _, err) = run(Some(text), "racing");
+        assert!(
+            !ok && err.contains("racing.toml")
+                && err.contains(&format!("field `{field}`"))
+                && err.contains(expected),
+            "{text}: {err}"
+        );
+    }
+    let (ok, _, err) = run(Some("line = \"min_time\"\n"), "baseline");
+    assert!(!ok && err.contains("--racing-config: only the racing driver"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

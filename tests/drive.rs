@@ -198,7 +198,7 @@ fn practice_keeps_its_fastest_held_run_and_its_margins_reproduce_the_lap() {
         best.lap_times_s
     );
     // the kept margins, driven again, give the same laps (deterministic)
-    let line = RacingDriver::plan_line(&t, &spec, &racing);
+    let line = RacingDriver::plan_line(&t, &spec, &racing, 9.81);
     let mut d = RacingDriver::on_line(&t, &spec, racing, 9.81, line, &best.margins);
     let mut sim = Sim::new(t.clone(), &spec, SimConfig::default(), StartState::at(0.0));
     let limits = DriveLimits { laps: 2, max_lap_time_s: 300.0 };
@@ -212,7 +212,7 @@ fn higher_margins_in_one_corner_raise_the_plan_there_and_only_there() {
     use griplimit::driver::CornerMargins;
     let (t, spec) = (track("oval"), car());
     let racing = RacingConfig::default();
-    let line = RacingDriver::plan_line(&t, &spec, &racing);
+    let line = RacingDriver::plan_line(&t, &spec, &racing, 9.81);
     let uniform =
         CornerMargins::uniform(&t, racing.grip_fraction, racing.longitudinal_grip_fraction);
     let mut bolder = uniform.clone();
@@ -296,4 +296,33 @@ fn practice_from_cautious_margins_raises_them_and_laps_faster() {
         assert!(b.lateral_fraction <= cfg.max_fraction + 1e-12);
         assert_eq!(b.longitudinal_fraction, f.longitudinal_fraction);
     }
+}
+
+#[test]
+fn on_a_generated_track_the_racing_driver_runs_wide_and_practice_makes_its_lap_clean() {
+    use griplimit::driver::{PracticeConfig, practise};
+    use griplimit::track::Track;
+    use griplimit::track::generate::{GenerateOptions, generate};
+    use std::sync::Arc;
+    let spec = generate(&GenerateOptions { seed: 3, length_m: 3000.0, difficulty: 0.2 }).unwrap();
+    let t = Arc::new(Track::build(spec, std::path::Path::new("generated")).unwrap());
+    let car = car();
+    let racing = RacingConfig::default();
+    let limits = DriveLimits { laps: 2, max_lap_time_s: 300.0 };
+    // with its uniform margins it leaves the road in a fast kink (the plan overrates the grip at
+    // top speed there)
+    let mut d = RacingDriver::new(&t, &car, racing.clone(), 9.81);
+    let mut sim = Sim::new(t.clone(), &car, SimConfig::default(), StartState::at(0.0));
+    let s = drive(&mut sim, &mut d, &limits, None, |_, _| {}).unwrap();
+    assert!(!s.clean(), "{s:?}");
+    // practice lowers the margins where it ran wide, and the kept lap is clean
+    let cfg = PracticeConfig { max_runs: 15, ..PracticeConfig::default() };
+    let p = practise(&t, &car, &SimConfig::default(), &racing, &cfg, |_, _| {}).unwrap();
+    let best = p.best_run();
+    assert!(best.held, "{best:?}");
+    let mut d = p.driver(&t, &car, racing, 9.81);
+    let mut sim = Sim::new(t.clone(), &car, SimConfig::default(), StartState::at(0.0));
+    let s = drive(&mut sim, &mut d, &limits, None, |_, _| {}).unwrap();
+    assert!(s.end == DriveEnd::LapsDone && s.clean(), "{s:?}");
+    assert_eq!(s.lap_times_s, best.lap_times_s);
 }

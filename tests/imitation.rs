@@ -4,31 +4,13 @@
 //! bad settings are refused by name.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_griplimit"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR")).env("XDG_RUNTIME_DIR", std::env::temp_dir());
-    c
-}
+mod common;
+use common::{bin, tiny_oval_state};
 
 /// configs/train/oval_state.toml made tiny, with an `[imitation]` table of `rounds` rounds.
 fn tiny_config(dir: &Path, name: &str, imitation: &str) -> PathBuf {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/configs/train/oval_state.toml"
-    ))
-    .unwrap();
-    let text = text
-        .replace("instances = 8", "instances = 2")
-        .replace("max_steps = 1000", "max_steps = 200")
-        .replace("total_steps = 400_000", "total_steps = 128")
-        .replace("n_steps = 256", "n_steps = 32")
-        .replace("minibatch_size = 512", "minibatch_size = 32")
-        .replace("epochs = 10", "epochs = 1")
-        .replace("test_every_steps = 10_000", "test_every_steps = 64")
-        .replace("test_max_steps = 1000", "test_max_steps = 200");
-    assert!(text.contains("max_steps = 200") && text.contains("test_max_steps = 200"));
+    let text = tiny_oval_state(200, 128);
     let p = dir.join(format!("{name}.toml"));
     std::fs::write(&p, format!("{text}\n{imitation}\n")).unwrap();
     p

@@ -138,6 +138,43 @@ fn racing_line_is_faster_and_stays_on_the_road() {
 }
 
 #[test]
+fn the_minimum_time_line_is_faster_than_the_minimum_curvature_line_and_stays_on_the_road() {
+    use griplimit::track::LateralGrid;
+    use griplimit::vehicle::min_time_line::{MinTimeSearch, min_time_line};
+    let (t, c) = (track("brondehach"), car());
+    let env = Envelope::new(&c, 1.1, 9.81);
+    let vcap = qss::top_speed(&env);
+    let margin = 1.25;
+    let line = path::min_curvature_line(&t, 5.0, margin, 20_000);
+    let grid = LateralGrid::new(&t, line.s_m.len());
+    // the grid lays the same path through the line's offsets
+    assert_eq!(grid.path(&line.offset_m).xy_m, line.xy_m);
+    let ones = vec![1.0; grid.len()];
+    let search = MinTimeSearch { iterations: 8, ..MinTimeSearch::default() };
+    let mt = min_time_line(&grid, &line.offset_m, margin, &env, vcap, &ones, &ones, &search);
+    assert_eq!(mt.start_lap_time_s, qss::solve(&line, &env, vcap).lap_time_s);
+    assert_eq!(mt.lap_time_s, qss::solve(&mt.path, &env, vcap).lap_time_s);
+    assert!(mt.accepted_steps > 0 && mt.accepted_steps <= 8, "{}", mt.accepted_steps);
+    assert!(
+        mt.lap_time_s < 0.995 * mt.start_lap_time_s,
+        "min-time {} s vs min-curvature {} s",
+        mt.lap_time_s,
+        mt.start_lap_time_s
+    );
+    // on the road less the margin, and as smooth as the bumps: no curvature spikes
+    for (i, d) in mt.path.offset_m.iter().enumerate() {
+        assert!(d.abs() <= grid.half_width_m[i] - margin + 1e-9, "point {i}: {d} m");
+    }
+    let peak = |p: &griplimit::track::TrackPath| {
+        p.curvature_1pm.iter().fold(0.0f64, |m, k| m.max(k.abs()))
+    };
+    assert!(peak(&mt.path) < 1.25 * peak(&line), "{} vs {} 1/m", peak(&mt.path), peak(&line));
+    // deterministic
+    let again = min_time_line(&grid, &line.offset_m, margin, &env, vcap, &ones, &ones, &search);
+    assert_eq!(again.path.offset_m, mt.path.offset_m);
+}
+
+#[test]
 fn without_tire_forces_and_drag_the_car_coasts_at_constant_speed() {
     let mut c = car();
     c.aero.drag_area_m2 = 0.0;

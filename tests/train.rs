@@ -4,29 +4,12 @@
 use griplimit::telemetry::CsvF64;
 use griplimit::train::logs::{ProgressRow, read_progress};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_griplimit"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR")).env("XDG_RUNTIME_DIR", std::env::temp_dir());
-    c
-}
+mod common;
+use common::{bin, tiny_oval_state};
 
 fn tiny_config(dir: &Path, seed: u64) -> PathBuf {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/configs/train/oval_state.toml"
-    ))
-    .unwrap();
-    let text = text
-        .replace("instances = 8", "instances = 2")
-        .replace("max_steps = 1000", "max_steps = 60")
-        .replace("total_steps = 400_000", "total_steps = 256")
-        .replace("n_steps = 256", "n_steps = 32")
-        .replace("minibatch_size = 512", "minibatch_size = 32")
-        .replace("epochs = 10", "epochs = 1")
-        .replace("test_every_steps = 10_000", "test_every_steps = 64")
-        .replace("test_max_steps = 1000", "test_max_steps = 60")
+    let text = tiny_oval_state(60, 256)
         .replace("checkpoint_every_updates = 10", "checkpoint_every_updates = 1")
         .replace("seed = 1", &format!("seed = {seed}"));
     let p = dir.join(format!("tiny_{seed}.toml"));

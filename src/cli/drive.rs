@@ -3,6 +3,7 @@
 use super::Files;
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use griplimit::config::Validate;
 use griplimit::driver::{
     CornerMargins, DriveLimits, Driver, DriverKind, PracticeConfig, RacingConfig, RacingDriver,
     drive, practise,
@@ -45,6 +46,11 @@ pub struct DriveArgs {
     /// Racing driver: write the margins it drives with to this CSV.
     #[arg(long)]
     save_margins: Option<PathBuf>,
+    /// Racing driver: its tuning from this TOML file (the keys of `RacingConfig`, each optional:
+    /// margins, line, preview, look-ahead, slide catching); `--grip-fraction` overrides its
+    /// `grip_fraction`.
+    #[arg(long)]
+    racing_config: Option<PathBuf>,
 }
 
 pub fn run(a: DriveArgs) -> Result<()> {
@@ -61,12 +67,13 @@ pub fn run(a: DriveArgs) -> Result<()> {
         ("--practice", a.practice.is_some()),
         ("--corner-margins", a.corner_margins.is_some()),
         ("--save-margins", a.save_margins.is_some()),
+        ("--racing-config", a.racing_config.is_some()),
     ];
     let mut driver = if a.driver == DriverKind::Racing {
         racing_driver(&a, &track, &car, &sim_cfg)?
     } else {
         if let Some((flag, _)) = racing_only.iter().find(|f| f.1) {
-            bail!("{flag}: only the racing driver has corner margins (--driver racing)");
+            bail!("{flag}: only the racing driver takes this (--driver racing)");
         }
         a.driver.make(&track, &car, a.grip_fraction, sim_cfg.gravity_mps2)
     };
@@ -123,7 +130,10 @@ fn racing_driver(
     car: &CarSpec,
     sim_cfg: &SimConfig,
 ) -> Result<Box<dyn Driver + Send>> {
-    let mut racing = RacingConfig::default();
+    let mut racing = match &a.racing_config {
+        Some(p) => RacingConfig::load(p)?,
+        None => RacingConfig::default(),
+    };
     if let Some(f) = a.grip_fraction {
         racing.grip_fraction = f;
     }
@@ -173,6 +183,6 @@ fn racing_driver(
             .with_context(|| format!("cannot write corner margins to {}", p.display()))?;
         println!("corner margins: {}", p.display());
     }
-    let line = line.unwrap_or_else(|| RacingDriver::plan_line(track, car, &racing));
+    let line = line.unwrap_or_else(|| RacingDriver::plan_line(track, car, &racing, g));
     Ok(Box::new(RacingDriver::on_line(track, car, racing, g, line, &margins)))
 }

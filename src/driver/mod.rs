@@ -11,7 +11,7 @@ pub use baseline::{BaselineConfig, BaselineDriver, pure_pursuit, steer_towards};
 pub use corner_margins::{CornerMargin, CornerMargins, MAX_FRACTION};
 pub use drive::{DriveEnd, DriveLimits, DriveSummary, LEFT_TRACK_POS, drive};
 pub use practice::{Practice, PracticeConfig, PracticeRun, practise};
-pub use racing::{RacingConfig, RacingDriver};
+pub use racing::{LineKind, RacingConfig, RacingDriver};
 
 use crate::sim::Sim;
 use crate::vehicle::Controls;
@@ -27,7 +27,7 @@ pub trait Driver {
 pub enum DriverKind {
     /// Pure pursuit on the centreline with a grip-limited speed profile.
     Baseline,
-    /// The minimum-curvature line at its QSS speed profile.
+    /// A racing line (by default the line of least QSS lap time) at its QSS speed profile.
     Racing,
 }
 

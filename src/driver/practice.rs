@@ -198,7 +198,7 @@ pub fn practise(
     practice: &PracticeConfig,
     mut on_run: impl FnMut(usize, &PracticeRun),
 ) -> std::io::Result<Practice> {
-    let line = RacingDriver::plan_line(track, car, racing);
+    let line = RacingDriver::plan_line(track, car, racing, sim_config.gravity_mps2);
     let runner = Runner { track, car, sim_config, racing, practice, line };
     let mut margins =
         CornerMargins::uniform(track, racing.grip_fraction, racing.longitudinal_grip_fraction);

@@ -1,11 +1,13 @@
-//! The racing driver: the minimum-curvature line at its quasi-steady-state speed profile.
+//! The racing driver: a racing line at its quasi-steady-state speed profile.
 //!
-//! Plan (once per track and car): the minimum-curvature line ([`crate::track::path`]) keeping
-//! `edge_margin_m` beyond the car's half width from the road edges, and the QSS speed profile on
-//! it ([`crate::vehicle::qss`]: the car's own tire layer on the friction ellipse, the engine's best
-//! gear, drag and grade) with the tire's lateral and longitudinal peak friction scaled by the
-//! driver's margins: `grip_fraction` and `longitudinal_grip_fraction` everywhere, or per corner
-//! ([`CornerMargins`], as [`super::practise`] learns them).
+//! Plan (once per track and car): the line (`line`): by default the line of least QSS lap time
+//! ([`crate::vehicle::min_time_line`], searched from the minimum-curvature line of
+//! [`crate::track::path`] with the driver's uniform margins), or the minimum-curvature line
+//! itself, keeping `edge_margin_m` beyond the car's half width from the road edges; and the QSS
+//! speed profile on it ([`crate::vehicle::qss`]: the car's own tire layer on the friction ellipse,
+//! the engine's best gear, drag and grade) with the tire's lateral and longitudinal peak friction
+//! scaled by the driver's margins: `grip_fraction` and `longitudinal_grip_fraction` everywhere, or
+//! per corner ([`CornerMargins`], as [`super::practise`] learns them).
 //! Control each step:
 //! - longitudinal: the pedal the plan's acceleration needs at the car's speed (feed-forward: the
 //!   force m·a plus drag, rolling resistance and grade, over the engine's best-gear force or the
@@ -19,13 +21,19 @@
 use super::Driver;
 use super::baseline::steer_towards;
 use super::corner_margins::CornerMargins;
+use crate::config::{ConfigError, Validate};
 use crate::sim::Sim;
-use crate::track::{Track, TrackPath, path};
-use crate::vehicle::qss::{self, Envelope, QssResult};
+use crate::track::{LateralGrid, Track, TrackPath, path};
+use crate::vehicle::min_time_line::{MinTimeSearch, min_time_line};
+use crate::vehicle::qss::{self, Envelope, QssModel, QssResult};
 use crate::vehicle::{CarSpec, Controls};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
-/// Tuning of the racing driver (dimensionless unless the name says).
-#[derive(Debug, Clone, PartialEq)]
+/// Tuning of the racing driver (dimensionless unless the name says). As a TOML file
+/// (`drive --racing-config`), every key is optional and takes the default below when left out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct RacingConfig {
     /// Fraction of the tire's lateral friction the speed profile is planned with (1 = the QSS
     /// limit): the cornering margin.
@@ -38,6 +46,13 @@ pub struct RacingConfig {
     pub line_step_m: f64,
     /// Gradient-descent iterations of the minimum-curvature line.
     pub line_iterations: usize,
+    /// Which line the driver follows.
+    pub line: LineKind,
+    /// Descent steps of the minimum-time line (from the minimum-curvature one), when `line` is
+    /// `min_time`.
+    pub min_time_iterations: usize,
+    /// The QSS model whose lap time the minimum-time line minimises.
+    pub min_time_model: QssModel,
     /// Speed-profile preview, s.
     pub preview_s: f64,
     /// Throttle (or brake) per m/s of speed error.
@@ -49,6 +64,7 @@ pub struct RacingConfig {
     pub max_slip_angle_rad: f64,
     /// Pedal scale while sliding.
     pub slip_pedal_scale: f64,
+
     /// Steering input towards the slide per rad of excess slip.
     pub countersteer: f64,
 }
@@ -61,6 +77,9 @@ impl Default for RacingConfig {
             edge_margin_m: 0.3,
             line_step_m: 5.0,
             line_iterations: 20_000,
+            line: LineKind::MinTime,
+            min_time_iterations: 60,
+            min_time_model: QssModel::PointMass,
             preview_s: 0.2,
             speed_gain: 1.0,
             lookahead_s: 0.4,
@@ -69,6 +88,65 @@ impl Default for RacingConfig {
             slip_pedal_scale: 0.3,
             countersteer: 1.0,
         }
+    }
+}
+
+/// The racing driver's line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LineKind {
+    /// The minimum-curvature line ([`path::min_curvature_line`]).
+    MinCurvature,
+    /// The line of least QSS lap time with the driver's uniform margins, searched from the
+    /// minimum-curvature one ([`crate::vehicle::min_time_line`]; ~3 s on Brondehach on one core
+    /// with the point-mass model, minutes with `min_time_model = "axle_loads"`).
+    MinTime,
+}
+
+impl Validate for RacingConfig {
+    fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        let bad = |field: &str, expected: &str, got: String| {
+            Err(ConfigError::new(file, field, format!("expected {expected}, got {got}")))
+        };
+        for (field, v) in [
+            ("grip_fraction", self.grip_fraction),
+            ("longitudinal_grip_fraction", self.longitudinal_grip_fraction),
+        ] {
+            if !(v > 0.0 && v <= 1.5) {
+                return bad(field, "a fraction in (0, 1.5]", v.to_string());
+            }
+        }
+        for (field, v) in [
+            ("line_step_m", self.line_step_m),
+            ("lookahead_s", self.lookahead_s),
+            ("min_lookahead_m", self.min_lookahead_m),
+            ("max_slip_angle_rad", self.max_slip_angle_rad),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return bad(field, "a positive number", v.to_string());
+            }
+        }
+        for (field, v) in [
+            ("edge_margin_m", self.edge_margin_m),
+            ("preview_s", self.preview_s),
+            ("speed_gain", self.speed_gain),
+            ("countersteer", self.countersteer),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return bad(field, "a number ≥ 0", v.to_string());
+            }
+        }
+        if !(0.0..=1.0).contains(&self.slip_pedal_scale) {
+            return bad(
+                "slip_pedal_scale",
+                "a fraction in [0, 1]",
+                self.slip_pedal_scale.to_string(),
+            );
+        }
+        if self.line_iterations == 0 {
+            return bad("line_iterations", "at least 1", "0".into());
+        }
+        Ok(())
     }
 }
 
@@ -97,14 +175,41 @@ impl RacingDriver {
     pub fn new(track: &Track, car: &CarSpec, config: RacingConfig, g: f64) -> Self {
         let margins =
             CornerMargins::uniform(track, config.grip_fraction, config.longitudinal_grip_fraction);
-        let line = Self::plan_line(track, car, &config);
+        let line = Self::plan_line(track, car, &config, g);
         Self::on_line(track, car, config, g, line, &margins)
     }
 
-    /// The minimum-curvature line the driver follows (the costly part of its plan, m).
-    pub fn plan_line(track: &Track, car: &CarSpec, config: &RacingConfig) -> TrackPath {
+    /// The line the driver follows (the costly part of its plan, m); `g` in m/s².
+    pub fn plan_line(track: &Track, car: &CarSpec, config: &RacingConfig, g: f64) -> TrackPath {
         let margin = 0.5 * car.body.size_m[1] + config.edge_margin_m;
-        path::min_curvature_line(track, config.line_step_m, margin, config.line_iterations)
+        let line =
+            path::min_curvature_line(track, config.line_step_m, margin, config.line_iterations);
+        match config.line {
+            LineKind::MinCurvature => line,
+            LineKind::MinTime => {
+                let grid = LateralGrid::new(track, line.s_m.len());
+                let env = Envelope {
+                    model: config.min_time_model,
+                    ..Envelope::new(car, track.spec.surfaces.road.friction, g)
+                };
+                let n = grid.len();
+                let search = MinTimeSearch {
+                    iterations: config.min_time_iterations,
+                    ..MinTimeSearch::default()
+                };
+                min_time_line(
+                    &grid,
+                    &line.offset_m,
+                    margin,
+                    &env,
+                    qss::top_speed(&env),
+                    &vec![config.grip_fraction; n],
+                    &vec![config.longitudinal_grip_fraction; n],
+                    &search,
+                )
+                .path
+            }
+        }
     }
 
     /// The driver on `line` (from [`RacingDriver::plan_line`]) with its margins corner by corner

@@ -6,8 +6,8 @@ use super::rows::{
 };
 use super::{Report, StudyKind, fit_line};
 use crate::driver::{
-    BaselineConfig, BaselineDriver, DriveLimits, Driver, DriverKind, PracticeConfig, RacingConfig,
-    drive, practise, pure_pursuit,
+    BaselineConfig, BaselineDriver, DriveLimits, Driver, DriverKind, LineKind, PracticeConfig,
+    RacingConfig, RacingDriver, drive, practise, pure_pursuit,
 };
 use crate::plot::{Panel, Series, save};
 use crate::sim::{Sample, Sim, SimConfig, StartState};
@@ -882,6 +882,25 @@ fn qss_report(
             format!("{:.1} m", rl.length_m),
         ],
     ];
+    // the racing driver's own line, when it is not the minimum-curvature one
+    let racing = RacingConfig::default();
+    if racing.line == LineKind::MinTime {
+        let dl = RacingDriver::plan_line(&track, car, &racing, sim_cfg.gravity_mps2);
+        let d = qss::solve(&dl, &env, vcap);
+        rows.push(vec![
+            format!(
+                "QSS on the racing driver's line (least QSS lap time at its margins {:.2} / {:.2}), at full grip (flying lap)",
+                racing.grip_fraction, racing.longitudinal_grip_fraction
+            ),
+            format!("{:.2} s", d.lap_time_s),
+            format!("{:.1} m", dl.length_m),
+        ]);
+        speed.series.push(Series::line(
+            format!("min-time line {:.2} s", d.lap_time_s),
+            5,
+            (0..dl.s_m.len()).map(|i| (dl.track_s_m[i], d.v_mps[i] * 3.6)).collect(),
+        ));
+    }
     for (k, lap) in laps.iter().enumerate() {
         let t = lap.lap_time_s;
         speed.series.push(Series::line(
@@ -1037,7 +1056,7 @@ pub fn flying_lap(
     let mut d = driver.make(&track, car, None, sim_cfg.gravity_mps2);
     let path = match driver {
         DriverKind::Baseline => "centreline",
-        DriverKind::Racing => "minimum-curvature line",
+        DriverKind::Racing => racing_line_name(),
     };
     second_lap(track, car, sim_cfg, d.as_mut(), driver.name().into(), path)
 }
@@ -1053,7 +1072,15 @@ pub fn practised_flying_lap(
     let p = practise(&track, car, sim_cfg, &racing, &PracticeConfig::default(), |_, _| {})?;
     let mut d = p.driver(&track, car, racing, sim_cfg.gravity_mps2);
     let name = "practised racing".to_string();
-    second_lap(track, car, sim_cfg, &mut d, name, "minimum-curvature line")
+    second_lap(track, car, sim_cfg, &mut d, name, racing_line_name())
+}
+
+/// The racing driver's default line, in words.
+fn racing_line_name() -> &'static str {
+    match RacingConfig::default().line {
+        LineKind::MinCurvature => "minimum-curvature line",
+        LineKind::MinTime => "minimum-time line",
+    }
 }
 
 /// Drives two laps with `driver` from a standing start at s = 0; the second one.

@@ -17,7 +17,7 @@ pub mod torcs;
 use crate::config::{Check, ConfigError, load_toml, parse_toml};
 pub use colliders::{GROUP_BARRIER, GROUP_CAR, GROUP_GROUND, TrackColliders};
 pub use mesh::{Material, MeshChunk};
-pub use path::TrackPath;
+pub use path::{LateralGrid, TrackPath};
 pub use spec::{KerbSides, SegmentKind, SurfaceSpec, TrackSpec};
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};

@@ -35,58 +35,104 @@ impl TrackPath {
     }
 }
 
-fn build_path(track: &Track, n: usize, offsets: &[f64]) -> TrackPath {
-    let ds = track.length_m / n as f64;
-    let xy: Vec<[f64; 2]> = (0..n)
-        .map(|i| {
-            let f = track.frame(i as f64 * ds);
-            let (sp, cp) = f.heading_rad.sin_cos();
-            [f.pos_m[0] - sp * offsets[i], f.pos_m[1] + cp * offsets[i]]
-        })
-        .collect();
-    let seg = |i: usize| {
-        let (a, b) = (xy[i], xy[(i + 1) % n]);
-        ((b[0] - a[0]).hypot(b[1] - a[1]), (b[1] - a[1]).atan2(b[0] - a[0]))
-    };
-    let mut s = vec![0.0; n];
-    for i in 1..n {
-        s[i] = s[i - 1] + seg(i - 1).0;
+/// The track's centreline sampled at `n` even steps, with what every path laid over it by lateral
+/// offsets shares (the road's frame, width, grade and vertical curvature at each point), so that
+/// paths are built from offsets alone (the line optimisations build thousands).
+#[derive(Debug, Clone)]
+pub struct LateralGrid {
+    /// Lap distance between the points, m.
+    pub ds_m: f64,
+    pub centre_m: Vec<[f64; 2]>,
+    /// Unit vector to the left of the centreline in the plane.
+    pub left: Vec<[f64; 2]>,
+    pub half_width_m: Vec<f64>,
+    slope: Vec<f64>,
+    vertical_curvature_1pm: Vec<f64>,
+}
+
+impl LateralGrid {
+    /// The grid of `n` points (at least 8).
+    pub fn new(track: &Track, n: usize) -> Self {
+        let n = n.max(8);
+        let ds = track.length_m / n as f64;
+        let frames: Vec<_> = (0..n).map(|i| track.frame(i as f64 * ds)).collect();
+        let m = track.samples.len();
+        let sample = |i: usize| ((i as f64 * ds / track.ds_m).round() as usize) % m;
+        Self {
+            ds_m: ds,
+            centre_m: frames.iter().map(|f| [f.pos_m[0], f.pos_m[1]]).collect(),
+            left: frames.iter().map(|f| [-f.heading_rad.sin(), f.heading_rad.cos()]).collect(),
+            half_width_m: frames.iter().map(|f| f.half_width_m).collect(),
+            slope: (0..n).map(|i| track.samples[sample(i)].slope).collect(),
+            // central differences of the grade angle over the track's samples
+            vertical_curvature_1pm: (0..n)
+                .map(|i| {
+                    let j = sample(i);
+                    let a = track.samples[(j + m - 1) % m].slope;
+                    let b = track.samples[(j + 1) % m].slope;
+                    (b.atan() - a.atan()) / (2.0 * track.ds_m)
+                })
+                .collect(),
+        }
     }
-    let length = s[n - 1] + seg(n - 1).0;
-    let curvature: Vec<f64> = (0..n)
-        .map(|i| {
-            let (l0, h0) = seg((i + n - 1) % n);
-            let (l1, h1) = seg(i);
-            super::wrap_angle(h1 - h0) / (0.5 * (l0 + l1)).max(1e-6)
-        })
-        .collect();
-    let m = track.samples.len();
-    let sample = |i: usize| ((i as f64 * ds / track.ds_m).round() as usize) % m;
-    let slope = (0..n).map(|i| track.samples[sample(i)].slope).collect();
-    // central differences of the grade angle over the track's samples
-    let vertical_curvature_1pm = (0..n)
-        .map(|i| {
-            let j = sample(i);
-            let (a, b) = (track.samples[(j + m - 1) % m].slope, track.samples[(j + 1) % m].slope);
-            (b.atan() - a.atan()) / (2.0 * track.ds_m)
-        })
-        .collect();
-    TrackPath {
-        s_m: s,
-        track_s_m: (0..n).map(|i| i as f64 * ds).collect(),
-        xy_m: xy,
-        offset_m: offsets.to_vec(),
-        curvature_1pm: curvature,
-        slope,
-        vertical_curvature_1pm,
-        length_m: length,
+
+    /// The grid of about every `step_m`.
+    pub fn with_step(track: &Track, step_m: f64) -> Self {
+        Self::new(track, (track.length_m / step_m).round().max(8.0) as usize)
+    }
+
+    pub fn len(&self) -> usize {
+        self.centre_m.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.centre_m.is_empty()
+    }
+
+    /// The point `offset_m` to the left of the centre at point `i`, m.
+    pub fn point(&self, i: usize, offset_m: f64) -> [f64; 2] {
+        let (c, l) = (self.centre_m[i], self.left[i]);
+        [c[0] + offset_m * l[0], c[1] + offset_m * l[1]]
+    }
+
+    /// The path through the points `offsets_m[i]` to the left of the centre (one per point).
+    pub fn path(&self, offsets_m: &[f64]) -> TrackPath {
+        let n = self.len();
+        assert_eq!(offsets_m.len(), n, "one offset per point of the grid");
+        let xy: Vec<[f64; 2]> = (0..n).map(|i| self.point(i, offsets_m[i])).collect();
+        let seg = |i: usize| {
+            let (a, b) = (xy[i], xy[(i + 1) % n]);
+            ((b[0] - a[0]).hypot(b[1] - a[1]), (b[1] - a[1]).atan2(b[0] - a[0]))
+        };
+        let mut s = vec![0.0; n];
+        for i in 1..n {
+            s[i] = s[i - 1] + seg(i - 1).0;
+        }
+        let length = s[n - 1] + seg(n - 1).0;
+        let curvature: Vec<f64> = (0..n)
+            .map(|i| {
+                let (l0, h0) = seg((i + n - 1) % n);
+                let (l1, h1) = seg(i);
+                super::wrap_angle(h1 - h0) / (0.5 * (l0 + l1)).max(1e-6)
+            })
+            .collect();
+        TrackPath {
+            s_m: s,
+            track_s_m: (0..n).map(|i| i as f64 * self.ds_m).collect(),
+            xy_m: xy,
+            offset_m: offsets_m.to_vec(),
+            curvature_1pm: curvature,
+            slope: self.slope.clone(),
+            vertical_curvature_1pm: self.vertical_curvature_1pm.clone(),
+            length_m: length,
+        }
     }
 }
 
 /// The centreline sampled about every `step_m`.
 pub fn centreline(track: &Track, step_m: f64) -> TrackPath {
-    let n = (track.length_m / step_m).round().max(8.0) as usize;
-    build_path(track, n, &vec![0.0; n])
+    let grid = LateralGrid::with_step(track, step_m);
+    grid.path(&vec![0.0; grid.len()])
 }
 
 /// A minimum-curvature line sampled about every `step_m`, keeping `margin_m` from the road edges.
@@ -96,15 +142,12 @@ pub fn min_curvature_line(
     margin_m: f64,
     iterations: usize,
 ) -> TrackPath {
-    let n = (track.length_m / step_m).round().max(8.0) as usize;
-    let ds = track.length_m / n as f64;
-    let frames: Vec<_> = (0..n).map(|i| track.frame(i as f64 * ds)).collect();
-    let c: Vec<[f64; 2]> = frames.iter().map(|f| [f.pos_m[0], f.pos_m[1]]).collect();
-    let nrm: Vec<[f64; 2]> =
-        frames.iter().map(|f| [-f.heading_rad.sin(), f.heading_rad.cos()]).collect();
-    let lim: Vec<f64> = frames.iter().map(|f| (f.half_width_m - margin_m).max(0.0)).collect();
+    let grid = LateralGrid::with_step(track, step_m);
+    let n = grid.len();
+    let nrm = &grid.left;
+    let lim: Vec<f64> = grid.half_width_m.iter().map(|w| (w - margin_m).max(0.0)).collect();
     let mut d = vec![0.0f64; n];
-    let p = |d: &[f64], i: usize| [c[i][0] + d[i] * nrm[i][0], c[i][1] + d[i] * nrm[i][1]];
+    let p = |d: &[f64], i: usize| grid.point(i, d[i]);
     let alpha = 0.03;
     let mut e = vec![[0.0f64; 2]; n];
     for _ in 0..iterations {
@@ -119,5 +162,5 @@ pub fn min_curvature_line(
             d[i] = (d[i] - alpha * gn).clamp(-lim[i], lim[i]);
         }
     }
-    build_path(track, n, &d)
+    grid.path(&d)
 }

@@ -1,6 +1,7 @@
 //! The car: file format, tire model, drivetrain and the Rapier multibody.
 
 pub mod car;
+pub mod min_time_line;
 pub mod powertrain;
 pub mod qss;
 pub mod spec;

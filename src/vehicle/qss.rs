@@ -27,7 +27,8 @@ pub struct QssResult {
 }
 
 /// How the envelope turns the car into limits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum QssModel {
     /// A point mass: the tire's peak μ at the mean wheel load on all four wheels.
     PointMass,
