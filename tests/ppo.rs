@@ -548,3 +548,61 @@ fn reward_scaling_divides_by_the_running_std_of_the_discounted_return() {
     let mut big = RewardScaler::new(1, 0.99, 3.0);
     assert_eq!(big.scale(&[-1e6], &[false]), vec![-3.0]);
 }
+
+#[test]
+fn the_entropy_coefficient_follows_its_schedule_and_the_learner_uses_it() {
+    let mut c = cfg();
+    c.ent_coef = 0.01;
+    assert_eq!(c.ent_coef_end, None, "paper.toml keeps the coefficient constant");
+    assert_eq!((c.entropy_coef(0), c.entropy_coef(c.total_steps)), (0.01, 0.01));
+    c.ent_coef_end = Some(0.0);
+    assert_eq!(c.entropy_coef(0), 0.01);
+    assert!((c.entropy_coef(c.total_steps / 2) - 0.005).abs() < 1e-12);
+    assert_eq!(c.entropy_coef(2 * c.total_steps), 0.0);
+    // one step on actions at the policy's mean with positive advantages: the policy loss narrows
+    // the action noise; a large entropy coefficient widens it instead (the means move alike)
+    c.normalize_advantages = false;
+    let obs: Vec<f32> = (0..15).map(|i| (i as f32 * 0.37).sin()).collect();
+    let rng = |seed| ChaCha8Rng::seed_from_u64(seed);
+    let new = || {
+        BurnLearner::new(&c, BackendKind::Flex, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d))
+            .unwrap()
+    };
+    let (mut a, mut b) = (new(), new());
+    let at_mean = a.act(&obs, 3, &mut rng(1), true);
+    let mb = Minibatch {
+        obs: &obs,
+        n: 3,
+        actions: &at_mean.actions,
+        old_logp: &at_mean.logp,
+        advantages: &[1.0, 1.0, 1.0],
+        returns: &[0.0; 3],
+        old_values: &at_mean.values,
+    };
+    a.set_ent_coef(0.0);
+    b.set_ent_coef(100.0);
+    a.update(&mb, 1e-2);
+    b.update(&mb, 1e-2);
+    let spread = |l: &mut BurnLearner<MlpPolicy>| {
+        let (m, x) = (l.act(&obs, 3, &mut rng(2), true), l.act(&obs, 3, &mut rng(2), false));
+        m.actions
+            .iter()
+            .flatten()
+            .zip(x.actions.iter().flatten())
+            .map(|(p, q)| (p - q).abs())
+            .sum::<f32>()
+    };
+    let (sa, sb) = (spread(&mut a), spread(&mut b));
+    assert!(sb > 1.01 * sa, "noise with a large entropy coefficient {sb} vs none {sa}");
+    assert_eq!(
+        a.act(&obs, 3, &mut rng(3), true).actions,
+        b.act(&obs, 3, &mut rng(3), true).actions
+    );
+    // a negative end value is refused by name
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
+            .unwrap()
+            .replace("ent_coef = 0.01", "ent_coef = 0.01\nent_coef_end = -0.5");
+    let e = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap_err().to_string();
+    assert!(e.contains("paper.toml") && e.contains("ppo.ent_coef_end"), "{e}");
+}

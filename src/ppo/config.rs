@@ -27,8 +27,12 @@ pub struct PpoConfig {
     pub vf_clip_range: f64,
     /// Value-loss coefficient (Table 2: 0.5).
     pub vf_coef: f64,
-    /// Entropy coefficient (Table 2: 0.01).
+    /// Entropy coefficient (Table 2: 0.01), at the start of training.
     pub ent_coef: f64,
+    /// Entropy coefficient at the end of training, reached linearly as the learning rate's decay
+    /// (so the action noise can fall as the policy learns); left out: `ent_coef` throughout.
+    #[serde(default)]
+    pub ent_coef_end: Option<f64>,
     /// Learning rate, decaying linearly from `lr_start` to `lr_end` over training (Table 2: 2.5e-4 → 0.5e-4).
     pub lr_start: f64,
     pub lr_end: f64,
@@ -117,6 +121,9 @@ impl PpoConfig {
         ck.range("ppo.vf_clip_range", self.vf_clip_range, 0.0, 100.0)?;
         ck.non_negative("ppo.vf_coef", self.vf_coef)?;
         ck.non_negative("ppo.ent_coef", self.ent_coef)?;
+        if let Some(e) = self.ent_coef_end {
+            ck.non_negative("ppo.ent_coef_end", e)?;
+        }
         ck.range("ppo.lr_start", self.lr_start, 1e-9, 1.0)?;
         ck.range("ppo.lr_end", self.lr_end, 0.0, 1.0)?;
         ck.range("ppo.adam_eps", self.adam_eps, 1e-12, 1.0)?;
@@ -141,7 +148,19 @@ impl PpoConfig {
 
     /// Learning rate after `done` of `total` steps (linear decay).
     pub fn learning_rate(&self, done: u64) -> f64 {
-        let f = (done as f64 / self.total_steps as f64).clamp(0.0, 1.0);
-        self.lr_start + f * (self.lr_end - self.lr_start)
+        self.lr_start + self.progress(done) * (self.lr_end - self.lr_start)
+    }
+
+    /// Entropy coefficient after `done` of `total` steps: `ent_coef`, or linear to `ent_coef_end`.
+    pub fn entropy_coef(&self, done: u64) -> f64 {
+        match self.ent_coef_end {
+            None => self.ent_coef,
+            Some(end) => self.ent_coef + self.progress(done) * (end - self.ent_coef),
+        }
+    }
+
+    /// Share of training done after `done` steps, in [0, 1].
+    fn progress(&self, done: u64) -> f64 {
+        (done as f64 / self.total_steps as f64).clamp(0.0, 1.0)
     }
 }

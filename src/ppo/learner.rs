@@ -52,6 +52,9 @@ pub trait Learner {
     fn act(&mut self, obs: &[f32], n: usize, rng: &mut ChaCha8Rng, deterministic: bool) -> ActOut;
     /// One gradient step on the PPO loss.
     fn update(&mut self, mb: &Minibatch, lr: f64) -> UpdateStats;
+    /// The entropy coefficient of the next gradient steps (the trainer sets it each update from
+    /// [`super::PpoConfig::entropy_coef`]).
+    fn set_ent_coef(&mut self, ent_coef: f64);
     /// One gradient step of imitation on `n` observations: the policy's mean towards `targets` by
     /// squared error, action component k weighted by `weights[k]`, averaged over the batch and the
     /// two components (the log-std and the value head untouched); returns the loss.

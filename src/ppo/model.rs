@@ -430,6 +430,10 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
         stats
     }
 
+    fn set_ent_coef(&mut self, ent_coef: f64) {
+        self.cfg.ent_coef = ent_coef;
+    }
+
     fn imitate(
         &mut self,
         obs: &[f32],
