@@ -21,7 +21,7 @@
 use super::Driver;
 use super::baseline::steer_towards;
 use super::corner_margins::CornerMargins;
-use crate::config::{ConfigError, Validate};
+use crate::config::{Check, ConfigError, Validate};
 use crate::sim::Sim;
 use crate::track::{LateralGrid, Track, TrackPath, path};
 use crate::vehicle::min_time_line::{MinTimeSearch, min_time_line};
@@ -116,33 +116,16 @@ impl Validate for RacingConfig {
                 return bad(field, "a fraction in (0, 1.5]", v.to_string());
             }
         }
-        for (field, v) in [
-            ("line_step_m", self.line_step_m),
-            ("lookahead_s", self.lookahead_s),
-            ("min_lookahead_m", self.min_lookahead_m),
-            ("max_slip_angle_rad", self.max_slip_angle_rad),
-        ] {
-            if !(v > 0.0 && v.is_finite()) {
-                return bad(field, "a positive number", v.to_string());
-            }
-        }
-        for (field, v) in [
-            ("edge_margin_m", self.edge_margin_m),
-            ("preview_s", self.preview_s),
-            ("speed_gain", self.speed_gain),
-            ("countersteer", self.countersteer),
-        ] {
-            if !(v >= 0.0 && v.is_finite()) {
-                return bad(field, "a number ≥ 0", v.to_string());
-            }
-        }
-        if !(0.0..=1.0).contains(&self.slip_pedal_scale) {
-            return bad(
-                "slip_pedal_scale",
-                "a fraction in [0, 1]",
-                self.slip_pedal_scale.to_string(),
-            );
-        }
+        let ck = Check { file };
+        ck.positive("line_step_m", self.line_step_m)?;
+        ck.positive("lookahead_s", self.lookahead_s)?;
+        ck.positive("min_lookahead_m", self.min_lookahead_m)?;
+        ck.positive("max_slip_angle_rad", self.max_slip_angle_rad)?;
+        ck.non_negative("edge_margin_m", self.edge_margin_m)?;
+        ck.non_negative("preview_s", self.preview_s)?;
+        ck.non_negative("speed_gain", self.speed_gain)?;
+        ck.non_negative("countersteer", self.countersteer)?;
+        ck.range("slip_pedal_scale", self.slip_pedal_scale, 0.0, 1.0)?;
         if self.line_iterations == 0 {
             return bad("line_iterations", "at least 1", "0".into());
         }
