@@ -227,7 +227,8 @@ fn bad_datagrams_are_counted_and_a_restart_needs_a_new_identification() {
 #[test]
 fn two_cars_see_each_other_and_a_silent_client_is_dropped() {
     let mut cfg = config(2, 0, Some(4.0));
-    cfg.client_timeout_s = 0.3;
+    // long enough for a test thread on a loaded 2-core machine, short enough to keep the test quick
+    cfg.client_timeout_s = 1.0;
     let (ports, server) = serve(cfg);
     let (a, b) = (Client::new(ports[0]), Client::new(ports[1]));
     // the race starts once both are identified

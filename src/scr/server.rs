@@ -263,6 +263,12 @@ impl ScrServer {
                 self.handle(m, log);
             }
         }
+        // the clock of silence starts with the first sensors: a client that identified early
+        // has had nothing to answer while it waited for the others
+        let start = Instant::now();
+        for s in &mut self.slots {
+            s.last_heard = start;
+        }
         log("serve-scr: all clients identified, race started".into());
         let period = Duration::from_secs_f64(self.race.config.control_dt_s());
         let mut last_status = Instant::now();
