@@ -38,8 +38,8 @@ enum Command {
     /// Pre-train the policy by imitating a classical driver (DAgger; the run file's `[imitation]`)
     /// into a folder (imitation.csv and its plot, round_NN/, checkpoint/); `train --init-from` goes on with PPO.
     Imitate(cli::train::ImitateArgs),
-    /// Run test episodes with the mean action of a checkpoint; prints distance and lap times and
-    /// records telemetry next to the checkpoint (eval/test_NNNNNNNNNN.csv/json for the run's
+    /// Run test episodes of a checkpoint (the mean action unless --action says otherwise); prints
+    /// distance and lap times and records telemetry next to the checkpoint (eval/test_NNNNNNNNNN.csv/json for the run's
     /// checkpoint/, eval_best_lap/ for best_lap/).
     Eval(cli::train::EvalArgs),
     /// Serve the SCR protocol (TORCS's scr_server) over UDP: gym_torcs and the championship's

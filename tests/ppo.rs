@@ -606,3 +606,39 @@ fn the_entropy_coefficient_follows_its_schedule_and_the_learner_uses_it() {
     let e = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap_err().to_string();
     assert!(e.contains("paper.toml") && e.contains("ppo.ent_coef_end"), "{e}");
 }
+
+#[test]
+fn the_expected_test_action_is_the_average_of_the_clipped_noisy_actions() {
+    use griplimit::ppo::TestAction;
+    use griplimit::ppo::test_action::expected_clipped;
+    use rand::RngExt;
+    // against a Monte Carlo average of clip(μ + σ·z) (400 k draws: standard error < 0.001)
+    let mut r = ChaCha8Rng::seed_from_u64(7);
+    let z: Vec<f64> = (0..400_000).map(|_| r.sample(rand_distr::StandardNormal)).collect();
+    for (mu, sigma) in [(0.0, 0.3), (0.5, 0.3), (1.1, 0.3), (-1.3, 0.5), (0.9, 0.05), (2.5, 1.0)] {
+        let mc = z.iter().map(|z| (mu + sigma * z).clamp(-1.0, 1.0)).sum::<f64>() / z.len() as f64;
+        let e = expected_clipped(mu, sigma);
+        assert!((e - mc).abs() < 3e-3, "μ {mu} σ {sigma}: {e} vs Monte Carlo {mc}");
+    }
+    // the module doc's figure, and the limits: no noise gives clip(μ), the middle is untouched
+    assert!((expected_clipped(1.1, 0.3) - 0.924).abs() < 0.001, "{}", expected_clipped(1.1, 0.3));
+    assert_eq!((expected_clipped(1.4, 0.0), expected_clipped(-0.2, 0.0)), (1.0, -0.2));
+    assert!((expected_clipped(0.2, 0.01) - 0.2).abs() < 1e-9);
+    // the three modes: the mean as it is, the expected action pulled inside, draws seeded
+    let (m, ls) = ([1.1f32, -0.4], [0.3f32.ln(), 0.3f32.ln()]);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    assert_eq!(TestAction::Mean.pick(m, ls, &mut rng), m);
+    let e = TestAction::Expected.pick(m, ls, &mut rng);
+    assert!((e[0] - 0.924).abs() < 0.001 && (e[1] + 0.4).abs() < 0.01, "{e:?}");
+    let s1 = TestAction::Sampled.pick(m, ls, &mut ChaCha8Rng::seed_from_u64(2));
+    let s2 = TestAction::Sampled.pick(m, ls, &mut ChaCha8Rng::seed_from_u64(2));
+    assert_eq!(s1, s2);
+    assert_ne!(s1, m);
+    // a run file's unknown test action is refused by name
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
+            .unwrap()
+            .replace("test_every_steps", "test_action = \"median\"\ntest_every_steps");
+    let e = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap_err().to_string();
+    assert!(e.contains("paper.toml") && e.contains("test_action") && e.contains("expected"), "{e}");
+}

@@ -251,6 +251,24 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     assert!(text.contains("episode 0: distance"), "{text}");
     assert!(text.contains("full throttle") && text.contains("of the friction ellipse"), "{text}");
     assert!(text.contains("finished 0 of 1 episodes; the others ended at lap distance "), "{text}");
+    // with the expected or a sampled action the episodes go into their own folders and drive
+    // otherwise (the mean's telemetry stays); an unknown action is refused by clap
+    for action in ["expected", "sampled"] {
+        let out = bin()
+            .args(["eval", "--action", action, "--checkpoint"])
+            .arg(run.join("checkpoint"))
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let a = std::fs::read(run.join(format!("eval_{action}/test_0000000000.csv"))).unwrap();
+        assert_ne!(a, std::fs::read(run.join("eval/test_0000000000.csv")).unwrap(), "{action}");
+    }
+    let out = bin()
+        .args(["eval", "--action", "median", "--checkpoint"])
+        .arg(run.join("checkpoint"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("median"));
 
     // the same seed and config give the same training: two uninterrupted runs agree bit for bit,
     // and with the interrupted one throughout (the resume goes on with the episodes that were in

@@ -2,7 +2,7 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
-use griplimit::ppo::BackendKind;
+use griplimit::ppo::{BackendKind, TestAction};
 use griplimit::study::manoeuvres::qss_laps;
 use griplimit::telemetry::{corner_losses, lap_start_m};
 use griplimit::train::{
@@ -61,6 +61,11 @@ pub struct EvalArgs {
     /// The learner's burn backend.
     #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
     backend: BackendKind,
+    /// The episodes' action: the mean (the paper), the expected applied action under the
+    /// policy's noise, or draws as in training (docs/training.md, "Test episodes"); default: the
+    /// run file's `ppo.test_action`.
+    #[arg(long, value_enum)]
+    action: Option<TestAction>,
 }
 
 pub fn train(a: TrainArgs) -> Result<()> {
@@ -147,13 +152,19 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     learner.load(&a.checkpoint)?;
     let shared = run.shared()?;
     // eval/ for the run's checkpoint/, eval_NAME/ for another policy folder (best_lap/), so one
-    // policy's episodes never overwrite another's; _TRACK appended for --track
+    // policy's episodes never overwrite another's; _ACTION appended for an action other than the
+    // mean, then _TRACK for --track
     let folder =
         a.checkpoint.file_name().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default();
     let mut name = match folder {
         c if c == "checkpoint" => "eval".to_string(),
         c => format!("eval_{c}"),
     };
+    let action = a.action.unwrap_or(run.ppo.test_action);
+    if action != TestAction::Mean {
+        name.push('_');
+        name.push_str(action.name());
+    }
     if let Some(t) = &a.track {
         name.push('_');
         name.push_str(&t.file_stem().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default());
@@ -168,6 +179,7 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             learner.as_mut(),
             shared.clone(),
             run.ppo.test_max_steps,
+            action,
             &dir,
             k as u64,
             run.ppo.seed + k as u64,

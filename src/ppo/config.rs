@@ -62,8 +62,13 @@ pub struct PpoConfig {
     pub critic: CriticKind,
     /// Initial log standard deviation of the Gaussian policy.
     pub init_log_std: f64,
-    /// A test episode with the mean action every this many steps (the paper: 10 000).
+    /// A test episode every this many steps (the paper: 10 000).
     pub test_every_steps: u64,
+    /// The test episode's action: `"mean"` (the paper; the default when the key is absent),
+    /// `"expected"` (the average applied action under the policy's noise) or `"sampled"`
+    /// ([`super::test_action`]).
+    #[serde(default)]
+    pub test_action: super::TestAction,
     /// Truncation of test episodes, steps.
     pub test_max_steps: u64,
     /// Checkpoint every this many updates (and at exit).

@@ -13,6 +13,9 @@ pub struct ActOut {
     pub actions: Vec<[f32; 2]>,
     pub logp: Vec<f32>,
     pub values: Vec<f32>,
+    /// The policy's log standard deviation per action component (the same for every
+    /// observation).
+    pub log_std: [f32; 2],
 }
 
 /// One minibatch for an update.

@@ -420,7 +420,7 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
             logp.push(gaussian_logp(a, m, [ls[0], ls[1]]));
             actions.push(a);
         }
-        ActOut { actions, logp, values }
+        ActOut { actions, logp, values, log_std: [ls[0], ls[1]] }
     }
 
     fn update(&mut self, mb: &Minibatch, lr: f64) -> UpdateStats {

@@ -220,6 +220,7 @@ pub fn imitate(
             learner,
             shared.clone(),
             run.ppo.test_max_steps,
+            run.ppo.test_action,
             &out.join("tests"),
             k as u64,
             run.ppo.seed,

@@ -12,7 +12,7 @@ use crate::ppo::buffer::RolloutBuffer;
 use crate::ppo::gae::gae;
 use crate::ppo::reward_scale::RewardScaler;
 use crate::ppo::update::{explained_variance, optimise};
-use crate::ppo::{Learner, Phase, PpoConfig, UpdateStats};
+use crate::ppo::{Learner, Phase, PpoConfig, TestAction, UpdateStats};
 use crate::progress::Progress;
 use crate::sim::Sample;
 use crate::study::manoeuvres::qss_laps;
@@ -34,11 +34,13 @@ pub struct TestEpisode {
     pub samples: Vec<Sample>,
 }
 
-/// Runs a test episode with the mean action; records it to `dir/test_<step>.{csv,json}`.
+/// Runs a test episode with `action` (the paper: the mean action); records it to
+/// `dir/test_<step>.{csv,json}`.
 pub fn test_episode(
     learner: &mut dyn Learner,
     shared: Arc<Shared>,
     max_steps: u64,
+    action: TestAction,
     dir: &Path,
     step: u64,
     seed: u64,
@@ -52,7 +54,8 @@ pub fn test_episode(
     for _ in 0..max_steps {
         buf.clear();
         obs_to_f32(&obs, &mut buf);
-        let a = learner.act(&buf, 1, &mut rng, true).actions[0];
+        let out = learner.act(&buf, 1, &mut rng, true);
+        let a = action.pick(out.actions[0], out.log_std, &mut rng);
         let r = env.step([a[0] as f64, a[1] as f64])?;
         samples.push(r.info.sample);
         if let Some(ep) = r.info.episode {
@@ -401,7 +404,8 @@ pub fn train_with_budget(
         let learn_s = t_learn.elapsed().as_secs_f64();
         state.update += 1;
 
-        // the paper's test episode with the mean action, every `test_every_steps`
+        // the paper's test episode (with the mean action unless `test_action` says otherwise),
+        // every `test_every_steps`
         let t_test = Instant::now();
         if state.global_step >= state.next_test_step {
             learner.set_phase(Phase::Rollout);
@@ -409,6 +413,7 @@ pub fn train_with_budget(
                 learner,
                 shared.clone(),
                 cfg.test_max_steps,
+                cfg.test_action,
                 &tests_dir,
                 state.global_step,
                 cfg.seed,
