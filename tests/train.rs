@@ -403,6 +403,37 @@ fn target_kl_stops_the_update_early() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+#[test]
+fn a_log_std_schedule_sets_the_action_noise_of_every_update() {
+    let dir = std::env::temp_dir().join(format!("griplimit-logstd-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = std::fs::read_to_string(tiny_config(&dir, 4)).unwrap();
+    let init: f64 = base
+        .lines()
+        .find_map(|l| l.strip_prefix("init_log_std = "))
+        .and_then(|v| v.trim().parse().ok())
+        .expect("the tiny run file sets init_log_std");
+    let cfg = dir.join("sched.toml");
+    std::fs::write(&cfg, base.replace("init_log_std", "log_std_end = -2.0\ninit_log_std")).unwrap();
+    train_ok(&cfg, &dir.join("run"), false, None);
+    // 256 steps in rollouts of 64: the log-std before update k is init + (k − 1)/4 · (−2 − init),
+    // so the logged entropy (of the diagonal Gaussian, 2 · (0.5 + 0.5 ln 2π + log σ)) follows it
+    // (to the few optimiser steps within an update)
+    let r = rows(&dir.join("run"));
+    assert_eq!(r.len(), 4);
+    for (k, row) in r.iter().enumerate() {
+        let ls = init + k as f64 / 4.0 * (-2.0 - init);
+        let h = 2.0 * (0.5 + 0.5 * (2.0 * std::f64::consts::PI).ln() + ls);
+        let e = row.entropy.0;
+        assert!((e - h).abs() < 0.02, "update {}: entropy {e} vs {h}", k + 1);
+    }
+    // a schedule outside the log-std's range is refused by name
+    std::fs::write(&cfg, base.replace("init_log_std", "log_std_end = -9.0\ninit_log_std")).unwrap();
+    let err = train_err(&cfg, &dir.join("bad"));
+    assert!(err.contains("ppo.log_std_end"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// A pixel run (camera frames, the paper's CNN, frames kept as bytes in the rollout) trains and
 /// reproduces itself bit for bit.
 #[test]

@@ -62,6 +62,11 @@ pub struct PpoConfig {
     pub critic: CriticKind,
     /// Initial log standard deviation of the Gaussian policy.
     pub init_log_std: f64,
+    /// A log-std schedule: the policy's log standard deviation is set before every rollout,
+    /// falling linearly from `init_log_std` to this over training (as the learning rate does),
+    /// instead of being learnt; left out: learnt from `init_log_std`.
+    #[serde(default)]
+    pub log_std_end: Option<f64>,
     /// A test episode every this many steps (the paper: 10 000).
     pub test_every_steps: u64,
     /// The test episode's action: `"mean"` (the paper; the default when the key is absent),
@@ -135,6 +140,9 @@ impl PpoConfig {
         ck.positive("ppo.max_grad_norm", self.max_grad_norm)?;
         ck.non_negative("ppo.target_kl", self.target_kl)?;
         ck.range("ppo.init_log_std", self.init_log_std, -5.0, 2.0)?;
+        if let Some(l) = self.log_std_end {
+            ck.range("ppo.log_std_end", l, -5.0, 2.0)?;
+        }
         ck.range("ppo.reward_clip", self.reward_clip, 1e-3, 1e6)?;
         if self.test_every_steps == 0
             || self.test_max_steps == 0
@@ -162,6 +170,13 @@ impl PpoConfig {
             None => self.ent_coef,
             Some(end) => self.ent_coef + self.progress(done) * (end - self.ent_coef),
         }
+    }
+
+    /// The log-std after `done` of `total` steps under the schedule of `log_std_end`; `None`
+    /// when the log-std is learnt.
+    pub fn scheduled_log_std(&self, done: u64) -> Option<f64> {
+        self.log_std_end
+            .map(|end| self.init_log_std + self.progress(done) * (end - self.init_log_std))
     }
 
     /// Share of training done after `done` steps, in [0, 1].

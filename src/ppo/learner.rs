@@ -58,6 +58,9 @@ pub trait Learner {
     /// The entropy coefficient of the next gradient steps (the trainer sets it each update from
     /// [`super::PpoConfig::entropy_coef`]).
     fn set_ent_coef(&mut self, ent_coef: f64);
+    /// Sets the policy's log standard deviation (both action components) to `log_std` (the
+    /// trainer does before every rollout under [`super::PpoConfig::scheduled_log_std`]).
+    fn set_log_std(&mut self, log_std: f64);
     /// One gradient step of imitation on `n` observations: the policy's mean towards `targets` by
     /// squared error, action component k weighted by `weights[k]`, averaged over the batch and the
     /// two components (the log-std and the value head untouched); returns the loss.

@@ -26,6 +26,9 @@ use std::path::Path;
 pub trait PolicyNet: Module + Clone + std::fmt::Debug {
     fn forward(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>);
     fn log_std(&self) -> Tensor<1>;
+    /// The network with its log standard deviation set to `log_std` (same parameter id, so the
+    /// optimiser's state and the records follow it).
+    fn with_log_std(self, log_std: f32) -> Self;
     /// The PPO loss's parameter gradients and diagnostics on one minibatch (`obs_dim` values per
     /// observation): burn's autodiff through [`PolicyNet::forward`], unless the network has a
     /// faster way on `backend` that gives the same gradients.
@@ -54,6 +57,14 @@ pub fn autodiff_loss_grads<M: PolicyNet>(
     let (mean, value) = net.forward(x);
     let (loss, stats) = ppo_loss(mean, net.log_std(), value, mb, cfg, device);
     (GradientsParams::from_grads(loss.backward(), net), stats)
+}
+
+/// `p` with both components set to `value`, keeping its id and whether it takes gradients.
+fn set_log_std_param(p: Param<Tensor<1>>, value: f32) -> Param<Tensor<1>> {
+    p.map(|t| {
+        let grad = t.is_require_grad();
+        Tensor::full([2], value, &t.device()).set_require_grad(grad)
+    })
 }
 
 fn ortho(d_in: usize, d_out: usize, gain: f64, device: &Device) -> Linear {
@@ -168,6 +179,10 @@ impl PolicyNet for CnnPolicy {
     fn log_std(&self) -> Tensor<1> {
         self.log_std.val()
     }
+    fn with_log_std(mut self, log_std: f32) -> Self {
+        self.log_std = set_log_std_param(self.log_std, log_std);
+        self
+    }
     fn loss_grads(
         &self,
         mb: &Minibatch,
@@ -230,6 +245,10 @@ impl PolicyNet for CnnStateCritic {
     fn log_std(&self) -> Tensor<1> {
         self.cnn.log_std.val()
     }
+    fn with_log_std(mut self, log_std: f32) -> Self {
+        self.cnn.log_std = set_log_std_param(self.cnn.log_std, log_std);
+        self
+    }
 }
 
 /// Separate actor and critic MLPs with tanh hidden layers.
@@ -278,6 +297,10 @@ impl PolicyNet for MlpPolicy {
     }
     fn log_std(&self) -> Tensor<1> {
         self.log_std.val()
+    }
+    fn with_log_std(mut self, log_std: f32) -> Self {
+        self.log_std = set_log_std_param(self.log_std, log_std);
+        self
     }
 }
 
@@ -432,6 +455,10 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
 
     fn set_ent_coef(&mut self, ent_coef: f64) {
         self.cfg.ent_coef = ent_coef;
+    }
+
+    fn set_log_std(&mut self, log_std: f64) {
+        self.model = self.model.clone().with_log_std(log_std as f32);
     }
 
     fn imitate(

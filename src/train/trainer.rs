@@ -368,6 +368,11 @@ pub fn train_with_budget(
             }
         }
 
+        // with a log-std schedule the action noise is set, not learnt
+        if let Some(log_std) = cfg.scheduled_log_std(state.global_step) {
+            learner.set_log_std(log_std);
+        }
+
         // rollout, then the advantages
         learner.set_phase(Phase::Rollout);
         let roll = collect_rollout(
