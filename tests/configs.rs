@@ -38,15 +38,20 @@ fn every_shipped_file_loads() {
         // and the files it names load together
         run.shared().unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     }
-    // the recorded runs' run files too, so that they can be run again
+    // the recorded runs' run files too (a run folder, or a folder of an A/B's or seeds' runs), so
+    // that they can be run again
     let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/runs");
     let mut n = 0;
     for d in std::fs::read_dir(&docs).unwrap() {
-        let p = d.unwrap().path().join("config.toml");
-        if p.exists() {
+        let d = d.unwrap().path();
+        let mut dirs = vec![d.clone()];
+        dirs.extend(
+            std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().path()).filter(|p| p.is_dir()),
+        );
+        for p in dirs.iter().map(|d| d.join("config.toml")).filter(|p| p.exists()) {
             RunFile::load(&p).unwrap_or_else(|e| panic!("{e}"));
             n += 1;
         }
     }
-    assert!(n >= 4, "{n} recorded run files");
+    assert!(n >= 20, "{n} recorded run files");
 }
