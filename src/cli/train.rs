@@ -163,7 +163,10 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     let action = a.action.unwrap_or(run.ppo.test_action);
     if action != TestAction::Mean {
         name.push('_');
-        name.push_str(action.name());
+        // the name clap takes on the command line (the run file's, too)
+        if let Some(v) = clap::ValueEnum::to_possible_value(&action) {
+            name.push_str(v.get_name());
+        }
     }
     if let Some(t) = &a.track {
         name.push('_');

@@ -25,15 +25,6 @@ pub enum TestAction {
 }
 
 impl TestAction {
-    /// The name used in run files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Mean => "mean",
-            Self::Expected => "expected",
-            Self::Sampled => "sampled",
-        }
-    }
-
     /// The action for a policy with means `mean` and log standard deviations `log_std`; `rng`
     /// is drawn from only by [`TestAction::Sampled`].
     pub fn pick(self, mean: [f32; 2], log_std: [f32; 2], rng: &mut ChaCha8Rng) -> [f32; 2] {
