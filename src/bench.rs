@@ -296,6 +296,7 @@ pub fn ppo_update(
         advantages: &v,
         returns: &v,
         old_values: &v,
+        next_of: &[],
     };
     learner.set_phase(crate::ppo::Phase::Learn);
     learner.update(&mb, 1e-4); // warm-up

@@ -43,6 +43,7 @@ fn clipped_losses_match_hand_computed_values(bk: BackendKind) {
         advantages: &adv,
         returns: &ret,
         old_values: &old_v,
+        next_of: &[],
     };
     let (loss, st) = ppo_loss(mean, log_std, value, &mb, &c, &dev);
     // policy: sample 0 ratio 1.6487 clipped to 1.2 (A > 0): max(−1.6487, −1.2) = −1.2
@@ -80,6 +81,7 @@ fn checkpoint_round_trip_gives_the_same_actions(bk: BackendKind) {
         advantages: &[1.0, -1.0, 0.5],
         returns: &[1.0, 0.0, 0.5],
         old_values: &[0.0; 3],
+        next_of: &[],
     };
     a.update(&mb, 1e-3);
     let dir =
@@ -201,6 +203,7 @@ fn ppo_solves_a_small_continuous_control_task(bk: BackendKind) {
                     advantages: &pick(&adv),
                     returns: &pick(&ret),
                     old_values: &pick(&b_val),
+                    next_of: &[],
                 };
                 learner.update(&mb, c.lr_start);
             }
@@ -239,6 +242,7 @@ fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value(bk: BackendKind) {
         advantages: &[1.0, -1.0],
         returns: &[1.0, 0.0],
         old_values: &[0.0, 0.0],
+        next_of: &[],
     };
     l.update(&mb, 1e-3);
     assert_ne!(l.act(&obs, 2, &mut r, true).actions, a.actions);
@@ -279,6 +283,7 @@ fn the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels(bk:
         advantages: &[0.0],
         returns: &[5.0],
         old_values: &base.values,
+        next_of: &[],
     };
     l.update(&mb, 1e-3);
     let after = l.act(&obs, 1, &mut r, true);
@@ -287,6 +292,118 @@ fn the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels(bk:
 }
 
 /// Every check above, on each backend compiled in: flex always, libtorch on the CPU with `--features tch`.
+/// The smoothness term (CAPS's temporal one): the mean squared change of the mean action from a
+/// sample to the observation after it, weighted into the loss; training on it alone brings the
+/// means of consecutive observations together, and without it they do not move.
+fn the_smoothness_term_is_the_mean_squared_change_of_the_mean_and_smooths_the_policy(
+    bk: BackendKind,
+) {
+    let mut c = cfg();
+    c.smoothness_coef = 2.0;
+    let dev = bk.device().unwrap();
+    let t2 =
+        |v: Vec<f32>, r: usize, k: usize| Tensor::<2>::from_data(TensorData::new(v, [r, k]), &dev);
+    let log_std = || Tensor::<1>::from_data(TensorData::new(vec![0.0f32, 0.0], [2]), &dev);
+    let actions = [[0.1f32, 0.0], [0.0, 0.2]];
+    let base = Minibatch {
+        obs: &[],
+        n: 2,
+        actions: &actions,
+        old_logp: &[-2.0, -2.0],
+        advantages: &[1.0, -1.0],
+        returns: &[0.0, 1.0],
+        old_values: &[0.5, 0.5],
+        next_of: &[],
+    };
+    let (l0, s0) = ppo_loss(
+        t2(vec![0.0, 0.0, 0.2, -0.1], 2, 2),
+        log_std(),
+        t2(vec![1.0, 0.0], 2, 1),
+        &base,
+        &c,
+        &dev,
+    );
+    // one more row: the observation after sample 1, whose mean is (0.5, 0.3)
+    let with = Minibatch { next_of: &[1], ..base };
+    let (l1, s1) = ppo_loss(
+        t2(vec![0.0, 0.0, 0.2, -0.1, 0.5, 0.3], 3, 2),
+        log_std(),
+        t2(vec![1.0, 0.0, 9.0], 3, 1),
+        &with,
+        &c,
+        &dev,
+    );
+    // (0.5 − 0.2)² + (0.3 + 0.1)² = 0.25, weighted by 2; the other terms are the samples' alone
+    assert_eq!(s0.smoothness_loss, 0.0);
+    assert!((s1.smoothness_loss - 0.25).abs() < 1e-6, "{}", s1.smoothness_loss);
+    assert_eq!((s1.policy_loss, s1.value_loss), (s0.policy_loss, s0.value_loss));
+    let (l0, l1) = (l0.into_scalar::<f32>() as f64, l1.into_scalar::<f32>() as f64);
+    assert!((l1 - l0 - 0.5).abs() < 1e-5, "{l1} − {l0}");
+
+    // training: 8 samples and the 8 observations after them; zero advantages, so only the
+    // smoothness term moves the policy's mean
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let obs: Vec<f32> =
+        (0..16 * 5).map(|_| rand::RngExt::random_range(&mut rng, -1.0..1.0)).collect();
+    let next_of: Vec<u32> = (0..8).collect();
+    let acts = vec![[0.0f32, 0.0]; 8];
+    let mb = Minibatch {
+        obs: &obs,
+        n: 8,
+        actions: &acts,
+        old_logp: &[-2.0; 8],
+        advantages: &[0.0; 8],
+        returns: &[0.0; 8],
+        old_values: &[0.0; 8],
+        next_of: &next_of,
+    };
+    let gap = |l: &mut BurnLearner<MlpPolicy>| {
+        let m = l.act(&obs, 16, &mut ChaCha8Rng::seed_from_u64(0), true).actions;
+        (0..8).map(|i| (0..2).map(|k| (m[i + 8][k] - m[i][k]).powi(2)).sum::<f32>()).sum::<f32>()
+            / 8.0
+    };
+    for coef in [1.0, 0.0] {
+        let mut c = cfg();
+        c.smoothness_coef = coef;
+        let mut l = BurnLearner::new(&c, bk, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d)).unwrap();
+        let before = l.act(&obs, 16, &mut ChaCha8Rng::seed_from_u64(0), true).actions;
+        let g0 = gap(&mut l);
+        for _ in 0..60 {
+            l.update(&mb, 3e-3);
+        }
+        let g1 = gap(&mut l);
+        if coef > 0.0 {
+            assert!(g1 < 0.5 * g0, "gap {g0} -> {g1}");
+        } else {
+            let after = l.act(&obs, 16, &mut ChaCha8Rng::seed_from_u64(0), true).actions;
+            assert_eq!(before, after, "without the term nothing moves the mean");
+        }
+    }
+}
+
+/// The minibatch's following observations: the same instance's next step, not across an episode's
+/// end nor past the rollout.
+#[test]
+fn a_minibatch_takes_the_observation_after_each_sample_within_its_episode() {
+    use griplimit::ppo::buffer::{MinibatchColumns, RolloutBuffer};
+    // 3 steps of 2 instances (sample t·2 + e), a 1-value state; instance 0's episode ends at step 1
+    let mut buf = RolloutBuffer::new(0, 1, 6, 2);
+    for i in 0..6 {
+        buf.store_state(i, &[i as f32]);
+    }
+    buf.dones[2] = 1.0;
+    let (adv, ret) = ([0.0f32; 6], [0.0f32; 6]);
+    let mut cols = MinibatchColumns::default();
+    let rows = [4, 0, 2, 3, 1, 5];
+    let mb = buf.minibatch(&rows, &adv, &ret, true, &mut cols);
+    // 4 and 5 are the last step, 2 ended its episode
+    assert_eq!(mb.next_of, &[1, 3, 4]);
+    assert_eq!(mb.obs, &[4.0, 0.0, 2.0, 3.0, 1.0, 5.0, 2.0, 5.0, 3.0]);
+    assert_eq!(mb.rows(), 9);
+    let mb = buf.minibatch(&rows, &adv, &ret, false, &mut cols);
+    assert_eq!((mb.rows(), mb.obs.len()), (6, 6));
+}
+
 macro_rules! on_backend {
     ($modname:ident, $b:expr) => {
         mod $modname {
@@ -306,6 +423,10 @@ macro_rules! on_backend {
             #[test]
             fn the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels() {
                 super::the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels($b)
+            }
+            #[test]
+            fn the_smoothness_term_is_the_mean_squared_change_of_the_mean_and_smooths_the_policy() {
+                super::the_smoothness_term_is_the_mean_squared_change_of_the_mean_and_smooths_the_policy($b)
             }
             #[test]
             fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value() {
@@ -340,6 +461,7 @@ fn a_libtorch_checkpoint_loads_on_flex() {
         advantages: &[1.0, -1.0],
         returns: &[1.0, 0.0],
         old_values: &[0.0, 0.0],
+        next_of: &[],
     };
     a.update(&mb, 1e-3);
     let dir = std::env::temp_dir().join(format!("griplimit-ck-cross-{}", std::process::id()));
@@ -410,26 +532,31 @@ fn libtorch_trunk_gradients_equal_burn_autodiff() {
         advantages: &adv,
         returns: &ret,
         old_values: &val,
+        next_of: &[],
     };
-    let make = |native: bool| {
-        BurnLearner::new(&c, BackendKind::TchCpu, 4 * 84 * 84, |d| {
+    let mut smooth = c.clone();
+    smooth.smoothness_coef = 0.7;
+    let make_with = |c: &PpoConfig, native: bool| {
+        BurnLearner::new(c, BackendKind::TchCpu, 4 * 84 * 84, |d| {
             CnnPolicy::new(4, 84, 84, 0.0, false, d).with_native_trunk(native)
         })
         .unwrap()
     };
+    let make = |native: bool| make_with(&c, native);
     // the device's random stream is shared by the tests that run at the same time, so the second
     // and third network take the first one's parameters from a checkpoint instead of from the seed
     let dir = std::env::temp_dir().join(format!("griplimit-trunk-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let a = make(true);
     a.save(&dir).unwrap();
-    let copy = |native: bool| {
-        let mut l = make(native);
+    let copy_with = |c: &PpoConfig, native: bool| {
+        let mut l = make_with(c, native);
         l.load(&dir).unwrap();
         l
     };
+    let copy = |native: bool| copy_with(&c, native);
     let (b, mut c) = (copy(false), copy(true));
-    let compare = |mb: &Minibatch| {
+    let compare_on = |a: &BurnLearner<CnnPolicy>, b: &BurnLearner<CnnPolicy>, mb: &Minibatch| {
         let ((ga, sa), (gb, sb)) = (a.gradients(mb), b.gradients(mb));
         let (mut ca, mut cb) = (Collect(&ga, Vec::new()), Collect(&gb, Vec::new()));
         a.model.visit(&mut ca);
@@ -451,11 +578,28 @@ fn libtorch_trunk_gradients_equal_burn_autodiff() {
             (sa.value_loss, sb.value_loss),
             (sa.entropy, sb.entropy),
             (sa.approx_kl, sb.approx_kl),
+            (sa.smoothness_loss, sb.smoothness_loss),
         ] {
             assert!((x - y).abs() <= 1e-5 * (1.0 + y.abs()), "{x} vs {y}");
         }
+        sa.smoothness_loss
     };
-    compare(&mb);
+    let compare = |mb: &Minibatch| compare_on(&a, &b, mb);
+    assert_eq!(compare(&mb), 0.0);
+    // with the smoothness term: 30 samples, the last 7 rows the observations after samples 0..7
+    let next_of: Vec<u32> = (0..7).collect();
+    let k = 30;
+    let smooth_mb = Minibatch {
+        obs: &obs,
+        n: k,
+        actions: &acts[..k],
+        old_logp: &logp[..k],
+        advantages: &adv[..k],
+        returns: &ret[..k],
+        old_values: &val[..k],
+        next_of: &next_of,
+    };
+    assert!(compare_on(&copy_with(&smooth, true), &copy_with(&smooth, false), &smooth_mb) > 0.0);
     // a smaller minibatch after a larger one (the input buffer is reused in part)
     let k = 20;
     compare(&Minibatch {
@@ -466,6 +610,7 @@ fn libtorch_trunk_gradients_equal_burn_autodiff() {
         advantages: &adv[..k],
         returns: &ret[..k],
         old_values: &val[..k],
+        next_of: &[],
     });
     // and training through it is reproducible bit for bit: two equal learners, two steps each
     let mut a = a;
@@ -578,6 +723,7 @@ fn the_entropy_coefficient_follows_its_schedule_and_the_learner_uses_it() {
         advantages: &[1.0, 1.0, 1.0],
         returns: &[0.0; 3],
         old_values: &at_mean.values,
+        next_of: &[],
     };
     a.set_ent_coef(0.0);
     b.set_ent_coef(100.0);

@@ -434,6 +434,33 @@ fn a_log_std_schedule_sets_the_action_noise_of_every_update() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The smoothness term (`ppo.smoothness_coef`) changes what a run learns, reproduces, and is
+/// refused by name when negative.
+#[test]
+fn a_smoothness_term_changes_training_and_reproduces() {
+    let dir = std::env::temp_dir().join(format!("griplimit-smooth-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = std::fs::read_to_string(tiny_config(&dir, 6)).unwrap();
+    let with = |coef: &str| {
+        base.replace("init_log_std", &format!("smoothness_coef = {coef}\ninit_log_std"))
+    };
+    let mut logs = Vec::new();
+    for (name, text) in [("off", base.clone()), ("on", with("1.0")), ("on_again", with("1.0"))] {
+        let cfg = dir.join(format!("{name}.toml"));
+        std::fs::write(&cfg, text).unwrap();
+        train_ok(&cfg, &dir.join(name), false, Some(192));
+        logs.push(rows(&dir.join(name)).iter().map(untimed).collect::<Vec<_>>());
+    }
+    assert_eq!(logs[0].len(), 3);
+    assert_ne!(logs[0], logs[1], "the term changed nothing");
+    assert_eq!(logs[1], logs[2], "the same run file gave another run");
+    let cfg = dir.join("bad.toml");
+    std::fs::write(&cfg, with("-0.5")).unwrap();
+    let err = train_err(&cfg, &dir.join("bad"));
+    assert!(err.contains("ppo.smoothness_coef"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// A pixel run (camera frames, the paper's CNN, frames kept as bytes in the rollout) trains and
 /// reproduces itself bit for bit.
 #[test]

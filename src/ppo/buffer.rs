@@ -60,12 +60,14 @@ pub struct RolloutBuffer {
     pub rewards: Vec<f32>,
     /// 1 where the step ended an episode (terminated or truncated).
     pub dones: Vec<f32>,
+    /// Environments stepped together (sample `t · instances + e`).
+    pub instances: usize,
 }
 
 impl RolloutBuffer {
     /// A buffer of `len` samples of `pixels` pixels and `state` reals each (a row is the pixels,
-    /// then the reals).
-    pub fn new(pixels: usize, state: usize, len: usize) -> Self {
+    /// then the reals), from `instances` environments.
+    pub fn new(pixels: usize, state: usize, len: usize, instances: usize) -> Self {
         let obs = match (pixels, state) {
             (p, 0) if p > 0 => ObsRows::Pixels(vec![0; len * p]),
             (0, s) => ObsRows::State(vec![0.0; len * s]),
@@ -84,6 +86,7 @@ impl RolloutBuffer {
             values: vec![0.0; len],
             rewards: vec![0.0; len],
             dones: vec![0.0; len],
+            instances,
         }
     }
 
@@ -127,14 +130,30 @@ impl RolloutBuffer {
 
     /// The minibatch of samples `rows`, with their advantages and returns; `obs` is filled with
     /// the rows' network input and borrowed by the result, as are the other gathered columns.
+    /// With `follow` the observation rows go on with the observation that followed each sample in
+    /// its environment, where the rollout holds it (not after the rollout's last step, nor across
+    /// an episode's end).
     pub fn minibatch<'a>(
         &self,
         rows: &[usize],
         adv: &[f32],
         ret: &[f32],
+        follow: bool,
         cols: &'a mut MinibatchColumns,
     ) -> Minibatch<'a> {
-        self.obs.gather(rows, self.obs_dim, &mut cols.obs);
+        cols.next_of.clear();
+        cols.rows.clear();
+        cols.rows.extend_from_slice(rows);
+        if follow {
+            let e = self.instances;
+            for (j, &i) in rows.iter().enumerate() {
+                if i + e < self.len() && self.dones[i] == 0.0 {
+                    cols.next_of.push(j as u32);
+                    cols.rows.push(i + e);
+                }
+            }
+        }
+        self.obs.gather(&cols.rows, self.obs_dim, &mut cols.obs);
         let pick = |v: &[f32]| rows.iter().map(|&i| v[i]).collect::<Vec<f32>>();
         cols.actions = rows.iter().map(|&i| self.actions[i]).collect();
         cols.logp = pick(&self.logp);
@@ -149,6 +168,7 @@ impl RolloutBuffer {
             advantages: &cols.advantages,
             returns: &cols.returns,
             old_values: &cols.values,
+            next_of: &cols.next_of,
         }
     }
 }
@@ -162,4 +182,7 @@ pub struct MinibatchColumns {
     advantages: Vec<f32>,
     returns: Vec<f32>,
     values: Vec<f32>,
+    next_of: Vec<u32>,
+    /// The rollout rows of the observations: the samples', then the ones that followed.
+    rows: Vec<usize>,
 }

@@ -60,6 +60,12 @@ pub struct PpoConfig {
     /// the policy's CNN, which still sees only pixels; Pinto et al. 2017).
     #[serde(default)]
     pub critic: CriticKind,
+    /// Weight of the temporal smoothness term on the policy's mean (CAPS, Mysore et al. 2021:
+    /// the mean squared change of the mean action from an observation to the next one in the same
+    /// episode, added to the loss; it costs a second forward pass over the minibatch); 0, the
+    /// default when the key is absent, leaves it out (the paper).
+    #[serde(default)]
+    pub smoothness_coef: f64,
     /// Initial log standard deviation of the Gaussian policy.
     pub init_log_std: f64,
     /// A log-std schedule: the policy's log standard deviation is set before every rollout,
@@ -131,6 +137,7 @@ impl PpoConfig {
         ck.range("ppo.vf_clip_range", self.vf_clip_range, 0.0, 100.0)?;
         ck.non_negative("ppo.vf_coef", self.vf_coef)?;
         ck.non_negative("ppo.ent_coef", self.ent_coef)?;
+        ck.non_negative("ppo.smoothness_coef", self.smoothness_coef)?;
         if let Some(e) = self.ent_coef_end {
             ck.non_negative("ppo.ent_coef_end", e)?;
         }

@@ -18,8 +18,11 @@ pub struct ActOut {
     pub log_std: [f32; 2],
 }
 
-/// One minibatch for an update.
+/// One minibatch for an update: `n` samples, then (for the smoothness term,
+/// [`super::PpoConfig::smoothness_coef`]) one more observation row per entry of `next_of`: the
+/// observation that followed sample `next_of[j]` in its environment.
 pub struct Minibatch<'a> {
+    /// `(n + next_of.len()) × obs_dim` values.
     pub obs: &'a [f32],
     pub n: usize,
     pub actions: &'a [[f32; 2]],
@@ -27,6 +30,15 @@ pub struct Minibatch<'a> {
     pub advantages: &'a [f32],
     pub returns: &'a [f32],
     pub old_values: &'a [f32],
+    /// For each observation row after the first `n`: the sample (in `0..n`) it followed.
+    pub next_of: &'a [u32],
+}
+
+impl Minibatch<'_> {
+    /// Observation rows: the samples and the observations that followed them.
+    pub fn rows(&self) -> usize {
+        self.n + self.next_of.len()
+    }
 }
 
 /// Diagnostics of one gradient step.
@@ -37,6 +49,10 @@ pub struct UpdateStats {
     pub entropy: f64,
     pub approx_kl: f64,
     pub clip_frac: f64,
+    /// The smoothness term L_s (mean squared change of the policy's mean from one observation to
+    /// the next; 0 when `smoothness_coef` is 0 and the term is not computed).
+    #[serde(default)]
+    pub smoothness_loss: f64,
 }
 
 /// What the trainer is doing, for learners whose backend tunes itself to it.

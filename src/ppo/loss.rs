@@ -1,5 +1,7 @@
 //! The PPO loss on one minibatch: the clipped surrogate, the clipped value loss and the entropy
-//! bonus (Schulman et al. 2017, eq. 7 and 9; CleanRL's `ppo_continuous_action.py`).
+//! bonus (Schulman et al. 2017, eq. 7 and 9; CleanRL's `ppo_continuous_action.py`), and
+//! optionally a temporal smoothness term on the policy's mean (CAPS: Mysore et al. 2021,
+//! "Regularizing Action Policies for Smooth Control with Reinforcement Learning", L_T).
 
 use super::PpoConfig;
 use super::learner::{Minibatch, UpdateStats};
@@ -11,7 +13,10 @@ pub const LOG_2PI: f32 = 1.837_877_1;
 /// The PPO losses on one minibatch (CleanRL `ppo_continuous_action.py`):
 /// ratio = exp(log π(a|s) − log π_old(a|s)); L_pg = mean(max(−A·ratio, −A·clip(ratio, 1±ε)));
 /// L_v = ½·mean(max((V − R)², (V_old + clip(V − V_old, ±ε_v) − R)²)) (unclipped when ε_v = 0);
-/// loss = L_pg − c_ent·H + c_v·L_v. Returns the loss tensor and the diagnostics.
+/// loss = L_pg − c_ent·H + c_v·L_v + c_s·L_s, where L_s = mean_j ‖μ(s′_j) − μ(s_j)‖² over the
+/// minibatch's pairs of a sample s_j and the observation s′_j that followed it (`mb.next_of`;
+/// none unless `smoothness_coef` > 0). `mean` and `value` hold a row per observation row of the
+/// minibatch ([`Minibatch::rows`]). Returns the loss tensor and the diagnostics.
 pub fn ppo_loss(
     mean: Tensor<2>,
     log_std: Tensor<1>,
@@ -21,6 +26,23 @@ pub fn ppo_loss(
     device: &Device,
 ) -> (Tensor<1>, UpdateStats) {
     let b = mb.n;
+    let rows = mb.rows();
+    let (mean, smoothness) = if rows > b {
+        let (m, all) = (rows - b, mean);
+        let mean = all.clone().slice([0..b, 0..2]);
+        // the sample each following observation came after, as a selection matrix [m, b]
+        let mut sel = vec![0f32; m * b];
+        for (j, &i) in mb.next_of.iter().enumerate() {
+            sel[j * b + i as usize] = 1.0;
+        }
+        let sel = Tensor::<2>::from_data(TensorData::new(sel, [m, b]), device);
+        let before = sel.matmul(mean.clone());
+        let d = all.slice([b..rows, 0..2]) - before;
+        (mean, Some(d.square().sum_dim(1).mean()))
+    } else {
+        (mean, None)
+    };
+    let value = if rows > b { value.slice([0..b, 0..1]) } else { value };
     let t1 = |v: &[f32]| Tensor::<1>::from_data(TensorData::new(v.to_vec(), [b]), device);
     let actions: Vec<f32> = mb.actions.iter().flat_map(|a| [a[0], a[1]]).collect();
     let actions = Tensor::<2>::from_data(TensorData::new(actions, [b, 2]), device);
@@ -59,14 +81,21 @@ pub fn ppo_loss(
     let approx_kl = (lr.clone().exp().sub_scalar(1.0) - lr).mean().into_scalar::<f32>() as f64;
     let rv: Vec<f32> = r.into_data().try_into_vec::<f32>().unwrap_or_default();
     let clip_frac = rv.iter().filter(|x| (*x - 1.0).abs() > eps).count() as f64 / b as f64;
+    let smoothness_loss =
+        smoothness.as_ref().map_or(0.0, |s| s.clone().into_scalar::<f32>() as f64);
     let stats = UpdateStats {
         policy_loss: pg_loss.clone().into_scalar::<f32>() as f64,
         value_loss: v_loss.clone().into_scalar::<f32>() as f64,
         entropy: entropy.clone().into_scalar::<f32>() as f64,
         approx_kl,
         clip_frac,
+        smoothness_loss,
     };
     let loss =
         pg_loss - entropy.mul_scalar(cfg.ent_coef as f32) + v_loss.mul_scalar(cfg.vf_coef as f32);
+    let loss = match smoothness {
+        Some(s) => loss + s.mul_scalar(cfg.smoothness_coef as f32),
+        None => loss,
+    };
     (loss, stats)
 }

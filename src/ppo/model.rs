@@ -53,7 +53,7 @@ pub fn autodiff_loss_grads<M: PolicyNet>(
     cfg: &PpoConfig,
     device: &Device,
 ) -> (GradientsParams, UpdateStats) {
-    let x = Tensor::<2>::from_data(TensorData::new(mb.obs.to_vec(), [mb.n, obs_dim]), device);
+    let x = Tensor::<2>::from_data(TensorData::new(mb.obs.to_vec(), [mb.rows(), obs_dim]), device);
     let (mean, value) = net.forward(x);
     let (loss, stats) = ppo_loss(mean, net.log_std(), value, mb, cfg, device);
     (GradientsParams::from_grads(loss.backward(), net), stats)

@@ -21,10 +21,11 @@ pub fn optimise(
     let mut idx: Vec<usize> = (0..buf.len()).collect();
     let mut stats = Vec::new();
     let mut cols = MinibatchColumns::default();
+    let follow = cfg.smoothness_coef > 0.0;
     for _ in 0..cfg.epochs {
         idx.shuffle(rng);
         for chunk in idx.chunks(cfg.minibatch_size) {
-            let mb = buf.minibatch(chunk, adv, ret, &mut cols);
+            let mb = buf.minibatch(chunk, adv, ret, follow, &mut cols);
             let st = learner.update(&mb, lr);
             stats.push(st);
             if cfg.target_kl > 0.0 && st.approx_kl > cfg.target_kl {

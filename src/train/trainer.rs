@@ -348,7 +348,7 @@ pub fn train_with_budget(
     let t_start = Instant::now();
     let wall0 = state.wall_s;
     let (pixels, reals) = obs[0].dims();
-    let mut buf = RolloutBuffer::new(pixels, reals, batch);
+    let mut buf = RolloutBuffer::new(pixels, reals, batch, n_envs);
 
     let start_step = state.global_step;
     while state.update < num_updates

@@ -85,7 +85,7 @@ pub(super) fn loss_grads(
     device: &Device,
 ) -> (GradientsParams, UpdateStats) {
     let [f, h, w] = net.shape;
-    let n = mb.n;
+    let n = mb.rows();
     let w1 = leaf(&net.conv1.weight);
     let b1 = net.conv1.bias.as_ref().map(leaf);
     let w2 = leaf(&net.conv2.weight);
