@@ -172,8 +172,7 @@ fn practice_keeps_its_fastest_held_run_and_its_margins_reproduce_the_lap() {
     assert!(!p.runs.is_empty() && p.runs.len() <= cfg.max_runs);
     assert_eq!(seen.len(), p.runs.len());
     // the first run is the driver's uniform margins, and the oval holds it
-    let uniform =
-        CornerMargins::uniform(&t, racing.grip_fraction, racing.longitudinal_grip_fraction);
+    let uniform = CornerMargins::from_config(&t, &racing);
     assert_eq!(p.runs[0].margins, uniform);
     assert!(p.runs[0].held, "{:?}", p.runs[0]);
     // the kept run is held and no held run is faster
@@ -213,8 +212,7 @@ fn higher_margins_in_one_corner_raise_the_plan_there_and_only_there() {
     let (t, spec) = (track("oval"), car());
     let racing = RacingConfig::default();
     let line = RacingDriver::plan_line(&t, &spec, &racing, 9.81);
-    let uniform =
-        CornerMargins::uniform(&t, racing.grip_fraction, racing.longitudinal_grip_fraction);
+    let uniform = CornerMargins::from_config(&t, &racing);
     let mut bolder = uniform.clone();
     bolder.corners[0].lateral_fraction = 1.0;
     let a = RacingDriver::on_line(&t, &spec, racing.clone(), 9.81, line.clone(), &uniform);
@@ -253,8 +251,9 @@ fn corner_margins_survive_a_file_and_a_bad_file_names_row_and_field() {
     let t = track("oval");
     let dir = std::env::temp_dir().join(format!("griplimit-margins-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let mut m = CornerMargins::uniform(&t, 0.9, 0.7);
+    let mut m = CornerMargins::uniform(&t, 0.9, 0.7, 0.2);
     m.corners[1].lateral_fraction = 0.95;
+    m.corners[0].preview_s = 0.15;
     let p = dir.join("m.csv");
     m.save(&p).unwrap();
     assert_eq!(CornerMargins::load(&p, &t).unwrap(), m);
@@ -267,6 +266,11 @@ fn corner_margins_survive_a_file_and_a_bad_file_names_row_and_field() {
     let e = bad("neg.csv", text.replacen("0.95", "-0.2", 1));
     assert!(
         e.contains("neg.csv") && e.contains("row 3 lateral_fraction") && e.contains("(0, 1.5]"),
+        "{e}"
+    );
+    let e = bad("preview.csv", text.replacen(",0.15\n", ",-0.1\n", 1));
+    assert!(
+        e.contains("preview.csv") && e.contains("row 2 preview_s") && e.contains("[0, 2] s"),
         "{e}"
     );
     let e = bad("name.csv", text.replacen("turn2", "turn9", 1));
@@ -299,30 +303,110 @@ fn practice_from_cautious_margins_raises_them_and_laps_faster() {
 }
 
 #[test]
-fn on_a_generated_track_the_racing_driver_runs_wide_and_practice_makes_its_lap_clean() {
-    use griplimit::driver::{PracticeConfig, practise};
+fn on_a_generated_track_pure_pursuit_runs_wide_feedback_feedforward_does_not_and_practice_stays_clean()
+ {
+    use griplimit::driver::{PracticeConfig, Steering, practise};
     use griplimit::track::Track;
     use griplimit::track::generate::{GenerateOptions, generate};
     use std::sync::Arc;
     let spec = generate(&GenerateOptions { seed: 3, length_m: 3000.0, difficulty: 0.2 }).unwrap();
     let t = Arc::new(Track::build(spec, std::path::Path::new("generated")).unwrap());
     let car = car();
-    let racing = RacingConfig::default();
     let limits = DriveLimits { laps: 2, max_lap_time_s: 300.0 };
-    // with its uniform margins it leaves the road in a fast kink (the plan overrates the grip at
-    // top speed there)
-    let mut d = RacingDriver::new(&t, &car, racing.clone(), 9.81);
-    let mut sim = Sim::new(t.clone(), &car, SimConfig::default(), StartState::at(0.0));
-    let s = drive(&mut sim, &mut d, &limits, None, |_, _| {}).unwrap();
+    let lap = |racing: RacingConfig| {
+        let mut d = RacingDriver::new(&t, &car, racing, 9.81);
+        let mut sim = Sim::new(t.clone(), &car, SimConfig::default(), StartState::at(0.0));
+        drive(&mut sim, &mut d, &limits, None, |_, _| {}).unwrap()
+    };
+    // pure pursuit with the uniform margins leaves the road in a fast kink: it cuts inside the
+    // line, on a tighter radius than the plan's
+    let pursuit = RacingConfig { steering: Steering::PurePursuit, ..RacingConfig::default() };
+    let s = lap(pursuit);
     assert!(!s.clean(), "{s:?}");
-    // practice lowers the margins where it ran wide, and the kept lap is clean
+    // the default steering holds the line there
+    let racing = RacingConfig::default();
+    let s = lap(racing.clone());
+    assert!(s.end == DriveEnd::LapsDone && s.clean(), "{s:?}");
+    // practice raises the margins where they hold, and its kept lap is clean and reproduces
     let cfg = PracticeConfig { max_runs: 15, ..PracticeConfig::default() };
     let p = practise(&t, &car, &SimConfig::default(), &racing, &cfg, |_, _| {}).unwrap();
     let best = p.best_run();
     assert!(best.held, "{best:?}");
+    assert!(best.objective_s() <= p.runs[0].objective_s());
     let mut d = p.driver(&t, &car, racing, 9.81);
     let mut sim = Sim::new(t.clone(), &car, SimConfig::default(), StartState::at(0.0));
     let s = drive(&mut sim, &mut d, &limits, None, |_, _| {}).unwrap();
     assert!(s.end == DriveEnd::LapsDone && s.clean(), "{s:?}");
     assert_eq!(s.lap_times_s, best.lap_times_s);
+}
+
+/// Distance from `p` to the closed polyline `line` (m).
+fn distance_to_line(line: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    let n = line.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (line[i], line[(i + 1) % n]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let t = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy).max(1e-12))
+                .clamp(0.0, 1.0);
+            (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn both_steering_laws_lap_the_oval_clean_and_feedback_feedforward_holds_the_line_closer() {
+    use griplimit::driver::Steering;
+    let (t, spec) = (track("oval"), car());
+    let limits = DriveLimits { laps: 2, max_lap_time_s: 120.0 };
+    let mut rms_m = Vec::new();
+    for steering in [Steering::PurePursuit, Steering::FeedbackFeedforward] {
+        let racing = RacingConfig { steering, ..RacingConfig::default() };
+        let mut d = RacingDriver::new(&t, &spec, racing, 9.81);
+        let line = d.line.xy_m.clone();
+        let mut sim = Sim::new(t.clone(), &spec, SimConfig::default(), StartState::at(0.0));
+        let (mut sq, mut n) = (0.0, 0);
+        let s = drive(&mut sim, &mut d, &limits, None, |smp, _| {
+            if smp.lap == 2 {
+                sq += distance_to_line(&line, [smp.x_m, smp.y_m]).powi(2);
+                n += 1;
+            }
+        })
+        .unwrap();
+        assert!(s.end == DriveEnd::LapsDone && s.clean(), "{steering:?}: {s:?}");
+        rms_m.push((sq / n as f64).sqrt());
+    }
+    // pure pursuit cuts inside the line's corners by its look-ahead; the curvature feed-forward
+    // with the lateral error's feedback follows it
+    assert!(rms_m[1] < 0.6 * rms_m[0], "rms distance to the line {rms_m:?} m");
+}
+
+#[test]
+fn practice_moves_the_preview_only_once_the_lateral_margins_are_fixed() {
+    use griplimit::driver::{PracticeConfig, practise};
+    let (t, spec) = (track("oval"), car());
+    let racing = RacingConfig::default();
+    let cfg = PracticeConfig::default();
+    let p = practise(&t, &spec, &SimConfig::default(), &racing, &cfg, |_, _| {}).unwrap();
+    let moved = |r: &griplimit::driver::PracticeRun| {
+        r.margins.corners.iter().any(|c| c.preview_s != racing.preview_s)
+    };
+    let k = p.runs.iter().position(moved).expect("practice tried a shorter preview");
+    assert!(k > 0);
+    let lateral = |r: &griplimit::driver::PracticeRun| -> Vec<f64> {
+        r.margins.corners.iter().map(|c| c.lateral_fraction).collect()
+    };
+    for r in &p.runs[k..] {
+        assert_eq!(lateral(r), lateral(&p.runs[k]), "the lateral margins moved after the preview");
+        for c in &r.margins.corners {
+            let steps = (racing.preview_s - c.preview_s) / cfg.preview_step_s;
+            assert!((steps - steps.round()).abs() < 1e-6 && c.preview_s >= 0.0, "{c:?}");
+        }
+    }
+    // the lateral phase's fastest held run is where the preview's practice started from
+    let best_before = (0..k)
+        .filter(|&i| p.runs[i].held)
+        .min_by(|&i, &j| p.runs[i].objective_s().total_cmp(&p.runs[j].objective_s()))
+        .unwrap();
+    assert_eq!(lateral(&p.runs[k]), lateral(&p.runs[best_before]));
 }

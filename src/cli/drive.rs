@@ -173,9 +173,7 @@ fn racing_driver(
             margins
         }
         (None, Some(path)) => CornerMargins::load(path, track)?,
-        (None, None) => {
-            CornerMargins::uniform(track, racing.grip_fraction, racing.longitudinal_grip_fraction)
-        }
+        (None, None) => CornerMargins::from_config(track, &racing),
     };
     if let Some(p) = &a.save_margins {
         margins

@@ -4,6 +4,7 @@
 //! longitudinal peak friction its speed profile is planned with. Uniform margins are the driver's
 //! defaults; [`super::practise`] learns them lap by lap; a CSV file keeps them.
 
+use super::racing::RacingConfig;
 use crate::config::ConfigError;
 use crate::files::write_csv_atomic;
 use crate::telemetry::{Sector, corner_sectors, read_rows};
@@ -21,11 +22,16 @@ pub struct CornerMargin {
     pub lateral_fraction: f64,
     /// Fraction of the tire's longitudinal peak friction it brakes and accelerates with.
     pub longitudinal_fraction: f64,
+    /// How far ahead the driver takes its speed error in the sector, s.
+    pub preview_s: f64,
 }
 
 /// Largest fraction a margins file may hold (beyond the tire's peak: a driver that found the plan
 /// too cautious, for instance where bumps or kerbs add grip the point-mass model does not see).
 pub const MAX_FRACTION: f64 = 1.5;
+
+/// Largest preview a margins file may hold, s.
+pub const MAX_PREVIEW_S: f64 = 2.0;
 
 /// The margins of every corner of a track, in the track's corner order.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,7 +41,12 @@ pub struct CornerMargins {
 
 impl CornerMargins {
     /// The same margins in every corner of `track`.
-    pub fn uniform(track: &Track, lateral_fraction: f64, longitudinal_fraction: f64) -> Self {
+    pub fn uniform(
+        track: &Track,
+        lateral_fraction: f64,
+        longitudinal_fraction: f64,
+        preview_s: f64,
+    ) -> Self {
         let corners = corner_sectors(track)
             .into_iter()
             .map(|s| CornerMargin {
@@ -44,9 +55,21 @@ impl CornerMargins {
                 end_m: s.end_m,
                 lateral_fraction,
                 longitudinal_fraction,
+                preview_s,
             })
             .collect();
         Self { corners }
+    }
+
+    /// The racing driver's config's margins (its two grip fractions and its preview) in every
+    /// corner of `track`.
+    pub fn from_config(track: &Track, config: &RacingConfig) -> Self {
+        Self::uniform(
+            track,
+            config.grip_fraction,
+            config.longitudinal_grip_fraction,
+            config.preview_s,
+        )
     }
 
     /// The corner whose sector holds lap distance `s_m` (m).
@@ -67,6 +90,11 @@ impl CornerMargins {
                 (c.lateral_fraction, c.longitudinal_fraction)
             })
             .unzip()
+    }
+
+    /// The preview at each of the lap distances `track_s_m` (m), s.
+    pub fn preview_per_point(&self, track_s_m: &[f64]) -> Vec<f64> {
+        track_s_m.iter().map(|&s| self.corners[self.corner_at(s)].preview_s).collect()
     }
 
     /// Writes the margins as CSV (atomic).
@@ -117,6 +145,13 @@ impl CornerMargins {
                         format!("expected a fraction in (0, {MAX_FRACTION}], got {v}"),
                     ));
                 }
+            }
+            if !(0.0..=MAX_PREVIEW_S).contains(&c.preview_s) {
+                return Err(ConfigError::new(
+                    path,
+                    format!("{row} preview_s"),
+                    format!("expected a time in [0, {MAX_PREVIEW_S}] s, got {}", c.preview_s),
+                ));
             }
         }
         Ok(Self { corners })

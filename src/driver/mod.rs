@@ -11,7 +11,7 @@ pub use baseline::{BaselineConfig, BaselineDriver, pure_pursuit, steer_towards};
 pub use corner_margins::{CornerMargin, CornerMargins, MAX_FRACTION};
 pub use drive::{DriveEnd, DriveLimits, DriveSummary, LEFT_TRACK_POS, drive};
 pub use practice::{Practice, PracticeConfig, PracticeRun, practise};
-pub use racing::{LineKind, RacingConfig, RacingDriver};
+pub use racing::{LineKind, RacingConfig, RacingDriver, Steering};
 
 use crate::sim::Sim;
 use crate::vehicle::Controls;

@@ -10,13 +10,18 @@
 //! - after a run that was not held, each corner it was not held in goes back to its margin of the
 //!   last held run and is fixed there (one already fixed goes a step lower).
 //!
+//! Once every corner's lateral margin is fixed, practice goes on from the fastest held run's
+//! margins with the speed-error preview ([`CornerMargin::preview_s`]) the same way: after a held
+//! run each open corner's preview is `preview_step_s` shorter (its braking starts later; fixed at
+//! 0), a corner not held goes back to the last held run's preview and is fixed.
+//!
 //! Practice ends when every corner is fixed or after `max_runs`; it keeps the margins of the
 //! fastest held flying lap, timed between samples ([`crate::telemetry::sector_times`]). Runs are
 //! deterministic, so the kept margins reproduce their lap. (A car at the limit is chaotic: a change
 //! in one corner moves the lap by ±0.1–0.2 s through the trajectory after it, which is why a search
 //! corner by corner on the lap time did no better.)
 
-use super::corner_margins::CornerMargins;
+use super::corner_margins::{CornerMargin, CornerMargins, MAX_PREVIEW_S};
 use super::drive::{DriveEnd, DriveLimits, drive};
 use super::racing::{RacingConfig, RacingDriver};
 use crate::sim::{Sample, Sim, SimConfig, StartState};
@@ -42,6 +47,9 @@ pub struct PracticeConfig {
     pub max_fraction: f64,
     /// Simulated time after which an unfinished lap ends a run, s.
     pub max_lap_time_s: f64,
+    /// Once the lateral margins are fixed, the fall of an open corner's speed-error preview after
+    /// a held run (down to 0: braking at the plan's point), s; 0 leaves the preview alone.
+    pub preview_step_s: f64,
 }
 
 impl Default for PracticeConfig {
@@ -54,6 +62,7 @@ impl Default for PracticeConfig {
             min_fraction: 0.5,
             max_fraction: 1.0,
             max_lap_time_s: 300.0,
+            preview_step_s: 0.05,
         }
     }
 }
@@ -188,6 +197,30 @@ impl Runner<'_> {
     }
 }
 
+/// One per-corner setting practice moves: its value in a corner's margins, the step that dares
+/// more (signed) and the bounds it stays within, the daring one first.
+struct Knob {
+    get: fn(&CornerMargin) -> f64,
+    set: fn(&mut CornerMargin, f64),
+    /// Added to an open corner's value after a held run (negative: daring means less).
+    step: f64,
+    /// The most daring value, where a corner is fixed.
+    daring_limit: f64,
+    /// The most cautious value a failed corner steps back to.
+    cautious_limit: f64,
+}
+
+impl Knob {
+    fn clamp(&self, v: f64) -> f64 {
+        let (lo, hi) = if self.step > 0.0 {
+            (self.cautious_limit, self.daring_limit)
+        } else {
+            (self.daring_limit, self.cautious_limit)
+        };
+        tidy(v).clamp(lo, hi)
+    }
+}
+
 /// Practises the racing driver on `track` with `car` (see the module doc); `on_run` sees each run
 /// as it ends, with its number from 0.
 pub fn practise(
@@ -200,19 +233,60 @@ pub fn practise(
 ) -> std::io::Result<Practice> {
     let line = RacingDriver::plan_line(track, car, racing, sim_config.gravity_mps2);
     let runner = Runner { track, car, sim_config, racing, practice, line };
-    let mut margins =
-        CornerMargins::uniform(track, racing.grip_fraction, racing.longitudinal_grip_fraction);
-    let n = margins.corners.len();
-    let mut frozen = vec![false; n];
+    let mut knobs = vec![Knob {
+        get: |c| c.lateral_fraction,
+        set: |c, v| c.lateral_fraction = v,
+        step: practice.lateral_step,
+        daring_limit: practice.max_fraction,
+        cautious_limit: practice.min_fraction,
+    }];
+    if practice.preview_step_s > 0.0 {
+        knobs.push(Knob {
+            get: |c| c.preview_s,
+            set: |c, v| c.preview_s = v,
+            step: -practice.preview_step_s,
+            daring_limit: 0.0,
+            cautious_limit: MAX_PREVIEW_S,
+        });
+    }
     let mut runs: Vec<PracticeRun> = Vec::new();
     let mut best = 0;
+    let mut margins = CornerMargins::from_config(track, racing);
+    for knob in &knobs {
+        if runs.len() >= practice.max_runs {
+            break;
+        }
+        // each setting starts from the margins of the fastest run so far
+        let held = runs.get(best).filter(|b| b.held).map(|b| b.margins.clone());
+        if let Some(b) = runs.get(best) {
+            margins = b.margins.clone();
+        }
+        practise_knob(&runner, knob, &mut margins, held, &mut runs, &mut best, &mut on_run)?;
+    }
+    Ok(Practice { runs, best, line: runner.line })
+}
+
+/// Practice on one setting, corner by corner, from `margins` (`last_held`: the margins of the
+/// held run the failed corners go back to), until every corner is fixed or the runs run out.
+fn practise_knob(
+    runner: &Runner,
+    knob: &Knob,
+    margins: &mut CornerMargins,
+    mut last_held: Option<CornerMargins>,
+    runs: &mut Vec<PracticeRun>,
+    best: &mut usize,
+    on_run: &mut impl FnMut(usize, &PracticeRun),
+) -> std::io::Result<()> {
+    let practice = runner.practice;
+    let n = margins.corners.len();
+    let mut frozen = vec![false; n];
     // set once every corner is fixed: the run after it times the final margins and ends practice
     let mut last = false;
     while runs.len() < practice.max_runs {
-        let mut run = runner.run(&margins)?;
-        run.kept = runs.get(best).is_none_or(|b| run.objective_s() < b.objective_s());
+        let mut run = runner.run(margins)?;
+        run.kept = runs.get(*best).is_none_or(|b| run.objective_s() < b.objective_s());
         if run.kept {
-            best = runs.len();
+            *best = runs.len();
         }
         on_run(runs.len(), &run);
         if last {
@@ -224,35 +298,35 @@ pub fn practise(
                 if frozen[k] {
                     continue;
                 }
-                // a corner slower than in the fastest run goes back to that run's margin
-                let b = if run.kept { None } else { Some(&runs[best]) };
+                // a corner slower than in the fastest run goes back to that run's value
+                let b = if run.kept { None } else { Some(&runs[*best]) };
                 if let Some(b) = b
                     && run.sector_times_s[k] > b.sector_times_s[k] + practice.sector_tolerance_s
                 {
-                    margins.corners[k].lateral_fraction = b.margins.corners[k].lateral_fraction;
+                    (knob.set)(&mut margins.corners[k], (knob.get)(&b.margins.corners[k]));
                     frozen[k] = true;
                     continue;
                 }
                 let c = &mut margins.corners[k];
-                c.lateral_fraction =
-                    tidy(c.lateral_fraction + practice.lateral_step).min(practice.max_fraction);
-                frozen[k] = c.lateral_fraction >= practice.max_fraction;
+                let v = knob.clamp((knob.get)(c) + knob.step);
+                (knob.set)(c, v);
+                frozen[k] = v == knob.daring_limit;
             }
+            last_held = Some(run.margins.clone());
         } else {
-            // the corners it was not held in go back to the last held margins and stay there
-            // (one already back there, or with no held run yet, goes a step lower)
-            let held_margins = runs.iter().rev().find(|r| r.held).map(|r| &r.margins);
+            // the corners it was not held in go back to the last held value and stay there
+            // (one already back there, or with no held run yet, goes a step back)
             for k in (0..n).filter(|&k| !run.corners_held[k]) {
-                let f = margins.corners[k].lateral_fraction;
-                margins.corners[k].lateral_fraction = match held_margins {
-                    Some(h) if !frozen[k] => h.corners[k].lateral_fraction,
-                    _ => tidy(f - practice.lateral_step),
-                }
-                .max(practice.min_fraction);
+                let v = (knob.get)(&margins.corners[k]);
+                let back = match &last_held {
+                    Some(h) if !frozen[k] => (knob.get)(&h.corners[k]),
+                    _ => v - knob.step,
+                };
+                (knob.set)(&mut margins.corners[k], knob.clamp(back));
                 frozen[k] = true;
             }
         }
-        let unchanged = run.margins == margins;
+        let unchanged = run.margins == *margins;
         runs.push(run);
         if frozen.iter().all(|&f| f) {
             // one last run to time the final margins, unless they were just driven
@@ -262,7 +336,7 @@ pub fn practise(
             last = true;
         }
     }
-    Ok(Practice { runs, best, line: runner.line })
+    Ok(())
 }
 
 /// A fraction rounded to 1e-9, so that sums of steps read as written (0.98, not 0.9800000000000001).

@@ -12,9 +12,11 @@
 //! - longitudinal: the pedal the plan's acceleration needs at the car's speed (feed-forward: the
 //!   force m·a plus drag, rolling resistance and grade, over the engine's best-gear force or the
 //!   brakes' full-pedal force), plus `speed_gain` per m/s of speed error against the profile
-//!   `preview_s` ahead; so the car only uses the longitudinal grip the friction ellipse leaves;
-//! - lateral: pure pursuit (Coulter 1992) on the line's point `lookahead_s`·v (at least
-//!   `min_lookahead_m`) ahead;
+//!   `preview_s` ahead (per corner, as practice learns it); so the car only uses the longitudinal
+//!   grip the friction ellipse leaves;
+//! - lateral ([`Steering`]): by default the line's curvature as feed-forward with feedback on the
+//!   lateral error projected ahead (Kapania & Gerdes 2015), or pure pursuit (Coulter 1992) on the
+//!   line's point `lookahead_s`·v (at least `min_lookahead_m`) ahead;
 //! - stability: beyond `max_slip_angle_rad` of body slip the pedal is scaled back by
 //!   `slip_pedal_scale` and the steering turns into the slide by `countersteer` per rad of slip.
 
@@ -57,9 +59,20 @@ pub struct RacingConfig {
     pub preview_s: f64,
     /// Throttle (or brake) per m/s of speed error.
     pub speed_gain: f64,
+    /// How the driver steers along its line.
+    pub steering: Steering,
     /// Pure-pursuit look-ahead time, s, and its minimum distance, m.
     pub lookahead_s: f64,
     pub min_lookahead_m: f64,
+    /// Feedback-feedforward steering: the road-wheel angle per m of projected lateral error,
+    /// rad/m.
+    pub path_gain_radpm: f64,
+    /// Feedback-feedforward steering: the distance ahead the lateral error is projected to along
+    /// the car's heading, m.
+    pub projection_m: f64,
+    /// Feedback-feedforward steering: the understeer gradient of the feed-forward, rad of
+    /// road-wheel angle per m/s² of lateral acceleration.
+    pub understeer_rad_per_mps2: f64,
     /// Body slip angle atan(v_y / v_x) beyond which the driver catches a slide, rad.
     pub max_slip_angle_rad: f64,
     /// Pedal scale while sliding.
@@ -82,13 +95,30 @@ impl Default for RacingConfig {
             min_time_model: QssModel::PointMass,
             preview_s: 0.2,
             speed_gain: 1.0,
+            steering: Steering::FeedbackFeedforward,
             lookahead_s: 0.4,
             min_lookahead_m: 8.0,
-            max_slip_angle_rad: 0.08,
+            path_gain_radpm: 0.06,
+            projection_m: 10.0,
+            understeer_rad_per_mps2: 0.003,
+            max_slip_angle_rad: 0.10,
             slip_pedal_scale: 0.3,
             countersteer: 1.0,
         }
     }
+}
+
+/// How the racing driver steers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Steering {
+    /// Pure pursuit (Coulter 1992) of the line's point `lookahead_s`·v ahead.
+    PurePursuit,
+    /// The line's curvature as feed-forward, (L + K_ug·v²)·κ, plus feedback on the lateral error
+    /// projected `projection_m` ahead along the car's heading, −k·(e + x·sin Δψ) (Kapania &
+    /// Gerdes 2015, "Design of a feedback-feedforward steering controller for accurate path
+    /// tracking and stability at the limits of handling").
+    FeedbackFeedforward,
 }
 
 /// The racing driver's line.
@@ -120,6 +150,8 @@ impl Validate for RacingConfig {
         ck.positive("line_step_m", self.line_step_m)?;
         ck.positive("lookahead_s", self.lookahead_s)?;
         ck.positive("min_lookahead_m", self.min_lookahead_m)?;
+        ck.non_negative("path_gain_radpm", self.path_gain_radpm)?;
+        ck.non_negative("projection_m", self.projection_m)?;
         ck.positive("max_slip_angle_rad", self.max_slip_angle_rad)?;
         ck.non_negative("edge_margin_m", self.edge_margin_m)?;
         ck.non_negative("preview_s", self.preview_s)?;
@@ -143,6 +175,8 @@ pub struct RacingDriver {
     pub plan: QssResult,
     /// The plan's longitudinal acceleration at each point of the line, m/s².
     pub plan_accel_mps2: Vec<f64>,
+    /// The speed-error preview at each point of the line (its corner's), s.
+    pub preview_s: Vec<f64>,
     mass_kg: f64,
     /// Brake force at full pedal, N.
     brake_force_n: f64,
@@ -156,8 +190,7 @@ pub struct RacingDriver {
 impl RacingDriver {
     /// The driver with the config's margins in every corner.
     pub fn new(track: &Track, car: &CarSpec, config: RacingConfig, g: f64) -> Self {
-        let margins =
-            CornerMargins::uniform(track, config.grip_fraction, config.longitudinal_grip_fraction);
+        let margins = CornerMargins::from_config(track, &config);
         let line = Self::plan_line(track, car, &config, g);
         Self::on_line(track, car, config, g, line, &margins)
     }
@@ -196,7 +229,7 @@ impl RacingDriver {
     }
 
     /// The driver on `line` (from [`RacingDriver::plan_line`]) with its margins corner by corner
-    /// (`config`'s two grip fractions are then not used).
+    /// (`config`'s two grip fractions and its preview are then not used).
     pub fn on_line(
         track: &Track,
         car: &CarSpec,
@@ -219,6 +252,7 @@ impl RacingDriver {
             .collect();
         let step_m = track.length_m / n as f64;
         Self {
+            preview_s: margins.preview_per_point(&line.track_s_m),
             config,
             plan_accel_mps2,
             mass_kg: car.total_mass_kg(),
@@ -253,6 +287,33 @@ impl RacingDriver {
         [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
     }
 
+    /// The car's lateral error from the line (m, + left of it), its heading `yaw_rad` against the
+    /// line's (rad, + pointing left of it) and the line's curvature there (1/m), at the line's
+    /// segment nearest to the car among the four points either side of lap distance `s`.
+    fn path_error(&self, sim: &Sim, s: f64, yaw_rad: f64) -> (f64, f64, f64) {
+        let n = self.line.s_m.len();
+        let (i0, _, _) = self.locate(s);
+        let p = sim.position();
+        let mut best = (f64::INFINITY, 0.0, 0.0, 0.0);
+        for k in 0..9 {
+            let i = (i0 + n + k - 4) % n;
+            let (a, b) = (self.line.xy_m[i], self.line.xy_m[(i + 1) % n]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let len2 = (dx * dx + dy * dy).max(1e-9);
+            let t = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0);
+            let (ex, ey) = (p[0] - a[0] - t * dx, p[1] - a[1] - t * dy);
+            let d2 = ex * ex + ey * ey;
+            if d2 < best.0 {
+                let e = d2.sqrt().copysign(dx * ey - dy * ex);
+                let heading = dy.atan2(dx);
+                let kappa = self.line.curvature_1pm[i]
+                    + (self.line.curvature_1pm[(i + 1) % n] - self.line.curvature_1pm[i]) * t;
+                best = (d2, e, crate::track::wrap_angle(yaw_rad - heading), kappa);
+            }
+        }
+        (best.1, best.2, best.3)
+    }
+
     /// The feed-forward pedal for the plan's acceleration at lap distance `s` and speed `v`.
     fn pedal_feed_forward(&self, sim: &Sim, s: f64, v: f64) -> f64 {
         let (i, _, _) = self.locate(s);
@@ -273,17 +334,28 @@ impl Driver for RacingDriver {
         let c = &self.config;
         let smp = sim.sample();
         let v = smp.speed_mps;
-        let target = self.target_speed(sim.odometer.s_m + v * c.preview_s);
+        let (i, _, _) = self.locate(sim.odometer.s_m);
+        let target = self.target_speed(sim.odometer.s_m + v * self.preview_s[i]);
         let mut pedal = (self.pedal_feed_forward(sim, sim.odometer.s_m, v)
             + c.speed_gain * (target - v))
             .clamp(-1.0, 1.0);
-        let look = (c.lookahead_s * v).max(c.min_lookahead_m);
-        let mut steer = steer_towards(
-            sim,
-            self.line_point(sim.odometer.s_m + look),
-            self.wheelbase_m,
-            self.lock_rad,
-        );
+        let mut steer = match c.steering {
+            Steering::PurePursuit => {
+                let look = (c.lookahead_s * v).max(c.min_lookahead_m);
+                steer_towards(
+                    sim,
+                    self.line_point(sim.odometer.s_m + look),
+                    self.wheelbase_m,
+                    self.lock_rad,
+                )
+            }
+            Steering::FeedbackFeedforward => {
+                let (e, dpsi, kappa) = self.path_error(sim, sim.odometer.s_m, sim.yaw_rad());
+                let delta = (self.wheelbase_m + c.understeer_rad_per_mps2 * v * v) * kappa
+                    - c.path_gain_radpm * (e + c.projection_m * dpsi.sin());
+                (delta / self.lock_rad).clamp(-1.0, 1.0)
+            }
+        };
         let slip = if smp.vx_mps > 5.0 { smp.vy_mps.atan2(smp.vx_mps) } else { 0.0 };
         let excess = slip.abs() - c.max_slip_angle_rad;
         if excess > 0.0 {
