@@ -410,3 +410,22 @@ fn practice_moves_the_preview_only_once_the_lateral_margins_are_fixed() {
         .unwrap();
     assert_eq!(lateral(&p.runs[k]), lateral(&p.runs[best_before]));
 }
+
+#[test]
+fn the_recorded_racing_lap_of_brondehach_reproduces_from_its_margins() {
+    use griplimit::driver::CornerMargins;
+    let (t, spec) = (track("brondehach"), car());
+    let dir =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/runs/racing_driver_brondehach");
+    let margins = CornerMargins::load(&dir.join("margins.csv"), &t).unwrap();
+    let racing = RacingConfig::default();
+    let line = RacingDriver::plan_line(&t, &spec, &racing, 9.81);
+    let mut d = RacingDriver::on_line(&t, &spec, racing, 9.81, line, &margins);
+    let mut sim = Sim::new(t.clone(), &spec, SimConfig::default(), StartState::at(0.0));
+    let limits = DriveLimits { laps: 2, max_lap_time_s: 300.0 };
+    let s = drive(&mut sim, &mut d, &limits, None, |_, _| {}).unwrap();
+    // the lap docs/car.md and README report (`drive --driver racing --practice 40` writes these
+    // margins with `--save-margins`; after a change to the car or the driver, practise again)
+    assert!(s.end == DriveEnd::LapsDone && s.clean(), "{s:?}");
+    assert!((s.lap_times_s[1] - 80.80).abs() < 1e-6, "flying lap {:?}", s.lap_times_s);
+}
