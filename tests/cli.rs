@@ -419,6 +419,12 @@ fn drive_racing_reads_its_tuning_from_a_file_and_names_a_bad_key() {
         ("grip_fraction = 2.0\n", "grip_fraction", "expected a fraction in (0, 1.5]"),
         ("line = \"fastest\"\n", "line", "expected `min_curvature` or `min_time`"),
         ("speed_gain = -1.0\n", "speed_gain", "expected a finite value >= 0"),
+        (
+            "steering = \"stanley\"\n",
+            "steering",
+            "expected `pure_pursuit` or `feedback_feedforward`",
+        ),
+        ("path_gain_radpm = -0.1\n", "path_gain_radpm", "expected a finite value >= 0"),
     ] {
         let (ok, _, err) = run(Some(text), "racing");
         assert!(

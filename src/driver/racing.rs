@@ -152,6 +152,7 @@ impl Validate for RacingConfig {
         ck.positive("min_lookahead_m", self.min_lookahead_m)?;
         ck.non_negative("path_gain_radpm", self.path_gain_radpm)?;
         ck.non_negative("projection_m", self.projection_m)?;
+        ck.range("understeer_rad_per_mps2", self.understeer_rad_per_mps2, -0.1, 0.1)?;
         ck.positive("max_slip_angle_rad", self.max_slip_angle_rad)?;
         ck.non_negative("edge_margin_m", self.edge_margin_m)?;
         ck.non_negative("preview_s", self.preview_s)?;
