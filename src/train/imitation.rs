@@ -40,8 +40,8 @@ use std::time::Instant;
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ImitationConfig {
-    /// The driver imitated: `"racing"` (the minimum-curvature line at its QSS speed profile) or
-    /// `"baseline"`.
+    /// The driver imitated: `"racing"` (its racing line at the QSS speed profile, uniform
+    /// margins: `drive --driver racing`) or `"baseline"`.
     pub expert: DriverKind,
     /// Rounds of collect → aggregate → fit; round 0 is behaviour cloning.
     pub rounds: usize,
