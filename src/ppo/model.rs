@@ -474,12 +474,12 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
         let t: Vec<f32> = targets.iter().flat_map(|a| [a[0], a[1]]).collect();
         let t = Tensor::<2>::from_data(TensorData::new(t, [n, 2]), &self.device);
         let w = Tensor::<2>::from_data(TensorData::new(weights.to_vec(), [1, 2]), &self.device);
-        let (mean, value) = self.model.forward(x);
+        let (mean, value_head) = self.model.forward(x);
         // the value head is not trained here, but its branch of the tape goes through the
         // backward pass with a zero weight: a branch left out stays in burn's autodiff graph as an
         // orphan that every later backward pass walks, so each gradient step got slower than the
         // one before (a 10-round state-vector run spent minutes per round in that cleanup)
-        let loss = ((mean - t).square() * w).mean() + value.mean() * 0.0;
+        let loss = ((mean - t).square() * w).mean() + value_head.mean() * 0.0;
         let value = loss.clone().into_scalar::<f32>() as f64;
         let mut grads = GradientsParams::from_grads(loss.backward(), &self.model);
         clip_grad_norm(&self.model, &mut grads, self.cfg.max_grad_norm);
