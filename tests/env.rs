@@ -4,6 +4,7 @@ use griplimit::config::Validate;
 use griplimit::driver::{BaselineConfig, BaselineDriver, Driver};
 use griplimit::env::{AutoReset, Env, Observation, Shared, Termination, VecEnv, VecEnvSnapshot};
 use griplimit::train::RunFile;
+use griplimit::vehicle::Controls;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -41,6 +42,29 @@ fn run(
 }
 
 #[test]
+fn a_step_of_one_pedal_given_apart_is_the_action_step() {
+    // step_pedals with the single-pedal split of an action steps exactly as the action does
+    let sh = shared(state);
+    let (mut a, mut b) = (Env::new(sh.clone(), 1).unwrap(), Env::new(sh.clone(), 1).unwrap());
+    a.reset(Some(3)).unwrap();
+    b.reset(Some(3)).unwrap();
+    let mut driver = BaselineDriver::new(&sh.track, &sh.car, BaselineConfig::default(), 9.81);
+    for _ in 0..200 {
+        let c = driver.act(&a.core.sim);
+        let ra = a.step([c.throttle_brake(), c.steer]).unwrap();
+        let rb = b.step_pedals(Controls::new(c.throttle_brake(), c.steer)).unwrap();
+        assert_eq!(ra.observation, rb.observation);
+        assert_eq!(ra.reward.to_bits(), rb.reward.to_bits());
+    }
+    // both pedals at once: the car is not where the pedals' difference takes it
+    let c = Controls::pedals(1.0, 0.5, 0.0);
+    let (ra, rb) = (a.step([0.5, 0.0]).unwrap(), b.step_pedals(c).unwrap());
+    assert_ne!(ra.info.sample.vx_mps, rb.info.sample.vx_mps);
+    // the reward's action term sees throttle less brake: inside the bound, no penalty
+    assert_eq!(rb.info.action_penalty, 0.0);
+}
+
+#[test]
 fn reward_is_centreline_progress_on_a_scripted_drive() {
     let sh = shared(state);
     let mut env = Env::new(sh.clone(), 1).unwrap();
@@ -49,7 +73,7 @@ fn reward_is_centreline_progress_on_a_scripted_drive() {
     let mut driver = BaselineDriver::new(&sh.track, &sh.car, BaselineConfig::default(), 9.81);
     for _ in 0..300 {
         let c = driver.act(&env.core.sim);
-        let r = env.step([c.throttle_brake, c.steer]).unwrap();
+        let r = env.step([c.throttle_brake(), c.steer]).unwrap();
         assert!(!r.terminated && !r.truncated);
         assert!(
             (r.reward - r.info.progress_m).abs() < 1e-12,
@@ -89,7 +113,7 @@ fn finishing_the_lap_gives_the_finish_reward() {
     ));
     let (rewards, info, terminated) = run(&mut env, 2000, |_, e| {
         let c = driver.borrow_mut().act(&e.core.sim);
-        [c.throttle_brake, c.steer]
+        [c.throttle_brake(), c.steer]
     });
     assert!(terminated);
     assert_eq!(info.termination, Some(Termination::Finished));

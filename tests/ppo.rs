@@ -754,6 +754,43 @@ fn the_entropy_coefficient_follows_its_schedule_and_the_learner_uses_it() {
 }
 
 #[test]
+fn the_expected_pedals_are_each_pedals_average_under_the_noise() {
+    use griplimit::ppo::TestAction;
+    use griplimit::ppo::test_action::{expected_clipped, expected_clipped_to};
+    use rand::RngExt;
+    // against Monte Carlo averages of the throttle clip(X, 0, 1) and brake clip(-X, 0, 1)
+    let mut r = ChaCha8Rng::seed_from_u64(11);
+    let z: Vec<f64> = (0..400_000).map(|_| r.sample(rand_distr::StandardNormal)).collect();
+    for (mu, sigma) in [(-0.19f64, 0.3f64), (0.0, 0.3), (0.7, 0.2), (-1.2, 0.5), (0.3, 0.01)] {
+        let n = z.len() as f64;
+        let thr = z.iter().map(|z| (mu + sigma * z).clamp(0.0, 1.0)).sum::<f64>() / n;
+        let brk = z.iter().map(|z| (-(mu + sigma * z)).clamp(0.0, 1.0)).sum::<f64>() / n;
+        let c = TestAction::ExpectedPedals
+            .pedals([mu as f32, 0.1], [(sigma as f32).ln(), 0.2f32.ln()])
+            .unwrap();
+        assert!(
+            (c.throttle - thr).abs() < 3e-3,
+            "μ {mu} σ {sigma}: throttle {} vs {thr}",
+            c.throttle
+        );
+        assert!((c.brake - brk).abs() < 3e-3, "μ {mu} σ {sigma}: brake {} vs {brk}", c.brake);
+        // their difference is the expected action, the steering the expected steering
+        assert!((c.throttle_brake() - expected_clipped(mu, sigma)).abs() < 1e-5);
+        assert!((c.steer - expected_clipped(0.1, 0.2)).abs() < 1e-6);
+    }
+    // the module doc's figures: at μ = -0.19, σ = 0.3 the brake averages 0.24, the throttle 0.05
+    let (t, b) =
+        (expected_clipped_to(-0.19, 0.3, 0.0, 1.0), -expected_clipped_to(-0.19, 0.3, -1.0, 0.0));
+    assert!((t - 0.048).abs() < 0.001 && (b - 0.238).abs() < 0.001, "throttle {t}, brake {b}");
+    // without noise the pedals are the mean's: one of them, clipped
+    assert_eq!(
+        (expected_clipped_to(-0.4, 0.0, 0.0, 1.0), expected_clipped_to(-0.4, 0.0, -1.0, 0.0)),
+        (0.0, -0.4)
+    );
+    assert_eq!(expected_clipped_to(1.7, 0.0, 0.0, 1.0), 1.0);
+}
+
+#[test]
 fn the_expected_test_action_is_the_average_of_the_clipped_noisy_actions() {
     use griplimit::ppo::TestAction;
     use griplimit::ppo::test_action::expected_clipped;
@@ -780,6 +817,14 @@ fn the_expected_test_action_is_the_average_of_the_clipped_noisy_actions() {
     let s2 = TestAction::Sampled.pick(m, ls, &mut ChaCha8Rng::seed_from_u64(2));
     assert_eq!(s1, s2);
     assert_ne!(s1, m);
+    // no pedals but for the expected-pedals action, whose pick is the expected action
+    for a in [TestAction::Mean, TestAction::Expected, TestAction::Sampled] {
+        assert_eq!(a.pedals(m, ls), None);
+    }
+    assert_eq!(
+        TestAction::ExpectedPedals.pick(m, ls, &mut rng),
+        TestAction::Expected.pick(m, ls, &mut rng)
+    );
     // a run file's unknown test action is refused by name
     let text =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))

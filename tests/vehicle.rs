@@ -237,9 +237,39 @@ fn malformed_sim_config_names_the_field() {
 #[test]
 fn out_of_range_controls_are_clipped() {
     let c = Controls::new(3.0, -7.0).clipped();
-    assert_eq!((c.throttle_brake, c.steer), (1.0, -1.0));
+    assert_eq!((c.throttle_brake(), c.steer), (1.0, -1.0));
     let c = Controls::new(f64::NAN, 0.5).clipped();
-    assert_eq!((c.throttle_brake, c.steer), (0.0, 0.5));
+    assert_eq!((c.throttle_brake(), c.steer), (0.0, 0.5));
+}
+
+/// Speed after 1 s of `controls` from 30 m/s on the oval's straight, m/s.
+fn speed_after_1_s(controls: Controls) -> f64 {
+    let spec = car();
+    let start = StartState { speed_mps: 30.0, ..StartState::at(0.0) };
+    let mut sim = Sim::new(track("oval"), &spec, SimConfig::default(), start);
+    for _ in 0..20 {
+        sim.step(controls);
+    }
+    sim.sample().speed_mps
+}
+
+#[test]
+fn the_two_pedals_act_apart_and_together() {
+    // the paper's single pedal axis: one pedal at a time
+    assert_eq!(Controls::new(0.6, 0.1), Controls::pedals(0.6, 0.0, 0.1));
+    assert_eq!(Controls::new(-0.3, 0.0), Controls::pedals(0.0, 0.3, 0.0));
+    assert_eq!(Controls::pedals(0.75, 0.25, 0.0).throttle_brake(), 0.5);
+    // pedals clip to [0, 1], steering to [-1, 1]
+    let c = Controls::pedals(1.5, -0.2, 3.0).clipped();
+    assert_eq!((c.throttle, c.brake, c.steer), (1.0, 0.0, 1.0));
+    // the car feels both: braking against the throttle slows less than braking alone and more
+    // than the throttle alone; a step of both is not the step of their difference
+    let (thr, brk) =
+        (speed_after_1_s(Controls::new(1.0, 0.0)), speed_after_1_s(Controls::new(-0.3, 0.0)));
+    let both = speed_after_1_s(Controls::pedals(1.0, 0.3, 0.0));
+    assert!(brk < both && both < thr, "brake {brk}, both {both}, throttle {thr} m/s");
+    let diff = speed_after_1_s(Controls::new(0.7, 0.0));
+    assert!((diff - both).abs() > 0.1, "both {both} vs throttle 0.7 {diff} m/s");
 }
 
 /// Largest slip of the driven wheels during a full-throttle launch.

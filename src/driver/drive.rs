@@ -103,7 +103,7 @@ pub fn drive(
         let s = sim.sample();
         max_track_pos = max_track_pos.max(s.track_pos.abs());
         if let Some(r) = recorder.as_deref_mut() {
-            r.record(&s, [c.throttle_brake, c.steer], sim.odometer.distance_m - d0)?;
+            r.record(&s, [c.throttle_brake(), c.steer], sim.odometer.distance_m - d0)?;
         }
         on_step(&s, lap);
         if let Some(l) = lap {

@@ -343,11 +343,31 @@ impl EnvCore {
         &mut self,
         raw_action: [f64; 2],
     ) -> std::io::Result<(f64, bool, bool, Info)> {
+        self.physics_step_with(raw_action, Controls::new(raw_action[0], raw_action[1]))
+    }
+
+    /// A step with the two pedals given apart (the learner's expected-pedals test action); the
+    /// reward's action term and the telemetry's
+    /// actions see `[throttle − brake, steer]`. The episode's action list keeps that too, so a
+    /// snapshot of an episode with such steps does not replay it: test episodes, which are never
+    /// snapshotted, are what it is for.
+    pub fn physics_step_pedals(
+        &mut self,
+        controls: Controls,
+    ) -> std::io::Result<(f64, bool, bool, Info)> {
+        self.physics_step_with([controls.throttle_brake(), controls.steer], controls)
+    }
+
+    fn physics_step_with(
+        &mut self,
+        raw_action: [f64; 2],
+        controls: Controls,
+    ) -> std::io::Result<(f64, bool, bool, Info)> {
         let sh = self.shared.clone();
         let cfg = &sh.reward;
         let d0 = self.sim.odometer.distance_m;
         self.actions.push(raw_action);
-        self.sim.step(Controls::new(raw_action[0], raw_action[1]));
+        self.sim.step(controls);
         self.steps += 1;
         let progress = self.sim.odometer.distance_m - d0;
         let start = self.sim.start_s_m();
@@ -598,7 +618,18 @@ impl Env {
 
     /// One control step with the raw action (clipped to [−1, 1] before it reaches the car).
     pub fn step(&mut self, action: [f64; 2]) -> anyhow::Result<StepResult> {
-        let (reward, terminated, truncated, info) = self.core.physics_step(action)?;
+        let stepped = self.core.physics_step(action)?;
+        self.finish_step(stepped)
+    }
+
+    /// A step with the two pedals given apart ([`EnvCore::physics_step_pedals`]).
+    pub fn step_pedals(&mut self, controls: Controls) -> anyhow::Result<StepResult> {
+        let stepped = self.core.physics_step_pedals(controls)?;
+        self.finish_step(stepped)
+    }
+
+    fn finish_step(&mut self, stepped: (f64, bool, bool, Info)) -> anyhow::Result<StepResult> {
+        let (reward, terminated, truncated, info) = stepped;
         if self.renderer.is_some() {
             self.render_frames(&[self.core.camera_pose()])?;
         }

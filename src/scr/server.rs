@@ -464,7 +464,7 @@ impl ScrServer {
                 }
                 _ => None,
             };
-            controls.push(Controls::new(c.accel - c.brake, c.steer));
+            controls.push(Controls::pedals(c.accel, c.brake, c.steer));
         }
         self.race.step(&controls);
         self.stats.ticks += 1;

@@ -347,7 +347,7 @@ fn collect(
     let mut buf = Vec::new();
     for _ in 0..cfg.steps_per_round {
         let c = expert.act(&env.core.sim).clipped();
-        let label = [c.throttle_brake as f32, c.steer as f32];
+        let label = [c.throttle_brake() as f32, c.steer as f32];
         let action = if rng.random::<f64>() < beta {
             by_expert += 1;
             label

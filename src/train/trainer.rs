@@ -55,8 +55,13 @@ pub fn test_episode(
         buf.clear();
         obs_to_f32(&obs, &mut buf);
         let out = learner.act(&buf, 1, &mut rng, true);
-        let a = action.pick(out.actions[0], out.log_std, &mut rng);
-        let r = env.step([a[0] as f64, a[1] as f64])?;
+        let r = match action.pedals(out.actions[0], out.log_std) {
+            Some(controls) => env.step_pedals(controls)?,
+            None => {
+                let a = action.pick(out.actions[0], out.log_std, &mut rng);
+                env.step([a[0] as f64, a[1] as f64])?
+            }
+        };
         samples.push(r.info.sample);
         if let Some(ep) = r.info.episode {
             let from = dir.join("episode_00000");

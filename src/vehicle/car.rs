@@ -18,28 +18,39 @@ use crate::track::Material;
 use crate::track::{GROUP_BARRIER, GROUP_CAR, GROUP_GROUND, TrackColliders};
 use rapier3d::prelude::*;
 
-/// Driver controls, as in the paper: `throttle_brake` ∈ [−1, 1] (+ throttle, − brake) and
-/// `steer` ∈ [−1, 1] (+ left, as a fraction of the steering lock). Values are clipped.
+/// Driver controls: the throttle and brake pedals, each in [0, 1], and `steer` ∈ [−1, 1] (+ left,
+/// as a fraction of the steering lock). The paper's agent drives both pedals with one action,
+/// `throttle_brake` ∈ [−1, 1] (+ throttle, − brake: [`Controls::new`]); a TORCS client and the
+/// expected-pedals test action press them separately, both at once if they like
+/// ([`Controls::pedals`]). Values are clipped.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Controls {
-    pub throttle_brake: f64,
+    pub throttle: f64,
+    pub brake: f64,
     pub steer: f64,
 }
 
 impl Controls {
+    /// The paper's two actions: + throttle, − brake, one pedal at a time.
     pub fn new(throttle_brake: f64, steer: f64) -> Self {
-        Self { throttle_brake, steer }
+        Self { throttle: throttle_brake.max(0.0), brake: (-throttle_brake).max(0.0), steer }
     }
-    /// The controls clipped to [−1, 1] (NaN becomes 0).
+    /// Both pedals and the steering, as given.
+    pub fn pedals(throttle: f64, brake: f64, steer: f64) -> Self {
+        Self { throttle, brake, steer }
+    }
+    /// The controls clipped: pedals to [0, 1], steering to [−1, 1] (NaN becomes 0).
     pub fn clipped(self) -> Self {
-        let c = |v: f64| if v.is_nan() { 0.0 } else { v.clamp(-1.0, 1.0) };
-        Self { throttle_brake: c(self.throttle_brake), steer: c(self.steer) }
+        let c = |v: f64, lo: f64| if v.is_nan() { 0.0 } else { v.clamp(lo, 1.0) };
+        Self {
+            throttle: c(self.throttle, 0.0),
+            brake: c(self.brake, 0.0),
+            steer: c(self.steer, -1.0),
+        }
     }
-    pub fn throttle(&self) -> f64 {
-        self.throttle_brake.max(0.0)
-    }
-    pub fn brake(&self) -> f64 {
-        (-self.throttle_brake).max(0.0)
+    /// Throttle less brake, in [−1, 1]: the paper's single pedal action when one pedal is up.
+    pub fn throttle_brake(&self) -> f64 {
+        self.throttle - self.brake
     }
 }
 
@@ -290,7 +301,7 @@ impl Car {
                 torque_scale = (1.0 - (worst - target) / target).max(0.0);
             }
         }
-        let mut drive = self.powertrain.update(spec, c.throttle(), torque_scale, omegas, dt_s);
+        let mut drive = self.powertrain.update(spec, c.throttle, torque_scale, omegas, dt_s);
         if self.fuel_l <= 0.0 {
             // the engine has stopped: the wheels roll free of it
             drive.torque_nm = [0.0; 4];
@@ -301,7 +312,7 @@ impl Car {
             self.fuel_l = (self.fuel_l - burnt_l).max(0.0);
         }
         let b = &spec.brakes;
-        let brake_total = c.brake() * b.max_torque_nm;
+        let brake_total = c.brake * b.max_torque_nm;
         let brake_axle =
             [0.5 * b.front_bias * brake_total, 0.5 * (1.0 - b.front_bias) * brake_total];
 
