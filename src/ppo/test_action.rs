@@ -13,7 +13,9 @@
 //! docs/runs.md). [`TestAction::ExpectedPedals`] presses each pedal at its training average,
 //! `E[clip(μ + σ·z, 0, 1)]` of throttle and `E[clip(−μ − σ·z, 0, 1)]` of brake, both at once:
 //! deterministic, and the average pedal force training applied (the drive and brake torques are
-//! linear in their pedals), where the other modes give their difference.
+//! linear in their pedals), where the other modes give their difference. On those Brondehach
+//! policies it drove like the mean, not like the noisy car: the noise of both components together
+//! slows it (docs/runs.md, `state_value_clip_ab`).
 
 use crate::vehicle::Controls;
 use chacha20::ChaCha8Rng;
