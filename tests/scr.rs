@@ -182,6 +182,34 @@ fn a_client_laps_the_oval_over_udp_and_the_race_ends_with_shutdown() {
 }
 
 #[test]
+fn a_client_pressing_both_pedals_brakes_against_the_throttle() {
+    // TORCS's two pedals reach the car apart: accel 1 with brake 1 brakes hard, where their
+    // difference (0) would only coast
+    let (ports, server) = serve(config(1, 0, Some(6.0)));
+    let c = Client::new(ports[0]);
+    c.identify(&format!("SCR(init {ANGLES})"));
+    let mut s = c.sensors();
+    let phase = |msg: &str, ticks: usize, s: &mut HashMap<String, Vec<f64>>| {
+        let v0 = s["speedX"][0];
+        for _ in 0..ticks {
+            c.send(msg);
+            *s = c.sensors();
+        }
+        v0 - s["speedX"][0]
+    };
+    phase("(accel 1)(gear 1)(steer 0)", 40, &mut s);
+    assert!(s["speedX"][0] > 20.0, "launched: {} km/h", s["speedX"][0]);
+    let coast = phase("(accel 0)(brake 0)(gear 1)(steer 0)", 10, &mut s);
+    let both = phase("(accel 1)(brake 1)(gear 1)(steer 0)", 10, &mut s);
+    assert!(both > coast + 5.0, "speed lost in 0.5 s: both pedals {both}, coasting {coast} km/h");
+    while !s.contains_key("***shutdown***") {
+        c.send("(brake 1)");
+        s = c.sensors();
+    }
+    server.join().unwrap();
+}
+
+#[test]
 fn bad_datagrams_are_counted_and_a_restart_needs_a_new_identification() {
     let (ports, server) = serve(config(1, 0, Some(3.0)));
     let c = Client::new(ports[0]);
