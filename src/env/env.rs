@@ -347,10 +347,9 @@ impl EnvCore {
     }
 
     /// A step with the two pedals given apart (the learner's expected-pedals test action); the
-    /// reward's action term and the telemetry's
-    /// actions see `[throttle − brake, steer]`. The episode's action list keeps that too, so a
-    /// snapshot of an episode with such steps does not replay it: test episodes, which are never
-    /// snapshotted, are what it is for.
+    /// reward's action term and the telemetry's actions see `[throttle − brake, steer]`. The
+    /// episode's action list keeps that too, so a snapshot of an episode with such steps does not
+    /// replay it: test episodes, which are never snapshotted, are what it is for.
     pub fn physics_step_pedals(
         &mut self,
         controls: Controls,
