@@ -752,3 +752,58 @@ fn the_preview_sees_brondehach_crests() {
     }
     assert!(seen.0 < -0.1 && seen.1 > 0.1, "{seen:?}");
 }
+
+#[test]
+fn qss_start_speeds_are_the_centreline_lap_speed_there() {
+    use griplimit::track::path::centreline;
+    use griplimit::vehicle::qss::{self, Envelope};
+    let qss_starts = |fraction: f64| {
+        shared(move |t| {
+            state(random_start(t)).replace(
+                "instances = 24",
+                &format!("instances = 24\nstart_speed_qss_fraction = {fraction}"),
+            )
+        })
+    };
+    let sh = qss_starts(0.9);
+    // the QSS lap on the centreline, solved here on a path of its own
+    let env = Envelope::new(&sh.car, sh.track.spec.surfaces.road.friction, 9.81);
+    let path = centreline(&sh.track, 2.5);
+    let lap = qss::solve(&path, &env, qss::top_speed(&env));
+    let qss_at = |s: f64| {
+        let i = (0..path.track_s_m.len())
+            .min_by(|&a, &b| {
+                let d = |k: usize| (path.track_s_m[k] - s).abs();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        lap.v_mps[i]
+    };
+    let (mut slowest, mut fastest) = (f64::INFINITY, 0.0_f64);
+    let mut e = Env::new(sh.clone(), 0).unwrap();
+    for seed in 0..24 {
+        let (_, info) = e.reset(Some(seed)).unwrap();
+        let (s, v) = (info.sample.s_m, info.sample.speed_mps);
+        let want = 0.9 * qss_at(s);
+        assert!(
+            (v - want).abs() < 0.02 * want + 0.3,
+            "start at {s:.1} m: {v:.2} m/s, want {want:.2}"
+        );
+        (slowest, fastest) = (slowest.min(v), fastest.max(v));
+    }
+    // the oval's straights are started far faster than its bends, and faster than 15 m/s
+    assert!(fastest > slowest + 5.0 && slowest > 15.0, "{slowest:.1}..{fastest:.1} m/s");
+    // without the option the starts are at start_speed_mps (20 m/s) where the baseline allows it
+    let (_, info) = Env::new(qss_starts(0.0), 0).unwrap().reset(Some(3)).unwrap();
+    assert!((info.sample.speed_mps - 20.0).abs() < 0.3, "{}", info.sample.speed_mps);
+    // a line start is from rest: the option is refused there, and beyond 1
+    let err =
+        |text: String| RunFile::from_toml_str(&text, Path::new("x.toml")).unwrap_err().to_string();
+    let with = |t: String, f: &str| {
+        t.replace("instances = 24", &format!("instances = 24\nstart_speed_qss_fraction = {f}"))
+    };
+    let e = err(with(paper(), "0.9"));
+    assert!(e.contains("env.start_speed_qss_fraction") && e.contains("random"), "{e}");
+    let e = err(with(random_start(paper()), "1.5"));
+    assert!(e.contains("env.start_speed_qss_fraction") && e.contains("[0, 1]"), "{e}");
+}

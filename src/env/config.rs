@@ -80,6 +80,14 @@ pub struct EnvConfig {
     /// car standing still sees; so a start at speed and a stop look different.
     #[serde(default)]
     pub start_motion_frames: bool,
+    /// Random starts, beyond the paper (default 0: off): above 0, a random start's speed is this
+    /// fraction of the centreline's quasi-steady-state lap speed there (the car's grip, engine
+    /// and brakes: [`crate::vehicle::qss`], the centreline lap of `griplimit study lap`) instead
+    /// of `start_speed_mps` capped by the baseline driver's profile; so a start on a straight is
+    /// as fast as a quick lap is there, and a braking zone is practised from the speed it is
+    /// reached at (starts at 15 m/s never rehearse arriving fast). Test episodes start so too.
+    #[serde(default)]
+    pub start_speed_qss_fraction: f64,
 }
 
 fn default_failure_start_lead_m() -> f64 {
@@ -174,6 +182,13 @@ impl EnvConfig {
             return Err(ck.fail(
                 "env.failure_start_fraction",
                 "expected 0 unless env.start = \"random\" (a line start has one place to start)",
+            ));
+        }
+        ck.range("env.start_speed_qss_fraction", self.start_speed_qss_fraction, 0.0, 1.0)?;
+        if self.start_speed_qss_fraction > 0.0 && self.start != StartKind::Random {
+            return Err(ck.fail(
+                "env.start_speed_qss_fraction",
+                "expected 0 unless env.start = \"random\" (a line start is from rest)",
             ));
         }
         if self.state_preview_m.len() > 16 {

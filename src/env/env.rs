@@ -9,7 +9,8 @@ use crate::render::{CameraPose, RenderConfig, Renderer, camera_pose};
 use crate::sim::Sample;
 use crate::sim::{Sim, SimConfig, StartState};
 use crate::telemetry::Recorder;
-use crate::track::Track;
+use crate::track::{Track, path::centreline};
+use crate::vehicle::qss::{self, Envelope};
 use crate::vehicle::{CarSpec, Controls};
 use chacha20::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -113,6 +114,9 @@ pub struct Shared {
     pub reference_time_s: Vec<f64>,
     /// The state vector's preview of the road ahead (`env.state_preview_m`).
     pub road_ahead: RoadAhead,
+    /// Random starts' speeds at every track sample, m/s, when `env.start_speed_qss_fraction` is
+    /// above 0 (that fraction of the centreline's QSS lap speed); empty otherwise.
+    pub qss_start_speed_mps: Vec<f64>,
 }
 
 impl Shared {
@@ -132,7 +136,37 @@ impl Shared {
             t[i] = t[i - 1] + track.ds_m / v.max(1.0);
         }
         let road_ahead = RoadAhead::new(&track, &env.state_preview_m);
-        Arc::new(Self { track, car, sim, env, reward, baseline, reference_time_s: t, road_ahead })
+        let qss_start_speed_mps = if env.start_speed_qss_fraction > 0.0 {
+            centreline_qss_speeds_mps(&track, &car, sim.gravity_mps2)
+                .into_iter()
+                .map(|v| env.start_speed_qss_fraction * v)
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Arc::new(Self {
+            track,
+            car,
+            sim,
+            env,
+            reward,
+            baseline,
+            reference_time_s: t,
+            road_ahead,
+            qss_start_speed_mps,
+        })
+    }
+
+    /// A random start's speed at lap distance `s` (m), m/s: `env.start_speed_mps` capped by the
+    /// baseline driver's profile, or the share `env.start_speed_qss_fraction` of the centreline's
+    /// QSS lap speed.
+    pub fn random_start_speed_mps(&self, s: f64) -> f64 {
+        if self.qss_start_speed_mps.is_empty() {
+            return self.env.start_speed_mps.min(self.baseline.target_speed(s));
+        }
+        let n = self.qss_start_speed_mps.len();
+        let i = ((s / self.track.ds_m).round() as isize).rem_euclid(n as isize) as usize;
+        self.qss_start_speed_mps[i]
     }
 
     /// Reference time at distance `x` along the loop from the start line (laps unwrapped, so
@@ -193,6 +227,29 @@ impl Shared {
     pub fn action_space(&self) -> BoxSpace {
         BoxSpace { shape: vec![2], low: -1.0, high: 1.0, dtype: "f32" }
     }
+}
+
+/// The quasi-steady-state lap speed on the centreline (`vehicle::qss` on a 2.5 m path), resampled
+/// to every track sample by linear interpolation in lap distance, m/s.
+fn centreline_qss_speeds_mps(track: &Track, car: &CarSpec, g: f64) -> Vec<f64> {
+    let env = Envelope::new(car, track.spec.surfaces.road.friction, g);
+    let path = centreline(track, 2.5);
+    let v = qss::solve(&path, &env, qss::top_speed(&env)).v_mps;
+    let (s, n, len) = (&path.track_s_m, path.track_s_m.len(), track.length_m);
+    let mut j = 0;
+    (0..track.samples.len())
+        .map(|k| {
+            let x = k as f64 * track.ds_m;
+            while j + 1 < n && s[j + 1] <= x {
+                j += 1;
+            }
+            // the segment from point j to the next (the last wraps to the first, a lap on)
+            let (s0, s1) = (s[j], if j + 1 < n { s[j + 1] } else { s[0] + len });
+            let (v0, v1) = (v[j], v[(j + 1) % n]);
+            let u = if s1 > s0 { ((x - s0) / (s1 - s0)).clamp(0.0, 1.0) } else { 0.0 };
+            v0 + u * (v1 - v0)
+        })
+        .collect()
 }
 
 /// Failures an instance remembers for its failure starts (`env.failure_start_fraction`): enough
@@ -292,10 +349,7 @@ impl EnvCore {
             StartKind::Line => StartState::at(sh.env.start_s_m),
             StartKind::Random => {
                 let s = self.random_start_s_m();
-                StartState {
-                    speed_mps: sh.env.start_speed_mps.min(sh.baseline.target_speed(s)),
-                    ..StartState::at(s)
-                }
+                StartState { speed_mps: sh.random_start_speed_mps(s), ..StartState::at(s) }
             }
         };
         self.sim.reset(start);
