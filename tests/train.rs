@@ -263,6 +263,27 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
         let a = std::fs::read(run.join(format!("eval_{action}/test_0000000000.csv"))).unwrap();
         assert_ne!(a, std::fs::read(run.join("eval/test_0000000000.csv")).unwrap(), "{action}");
     }
+    // a standing start at 100 m goes into its own folder and starts there from rest; a negative
+    // lap distance is refused, naming the option
+    let out = bin()
+        .args(["eval", "--standing-start", "100", "--checkpoint"])
+        .arg(run.join("checkpoint"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let first =
+        griplimit::telemetry::read_csv(&run.join("eval_standing/test_0000000000.csv")).unwrap()[0];
+    assert!((first.s_m - 100.0).abs() < 1.0 && first.speed_mps < 1.0, "{first:?}");
+    let out = bin()
+        .args(["eval", "--standing-start", "-5", "--checkpoint"])
+        .arg(run.join("checkpoint"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("--standing-start") && err.contains("-5"),
+        "{err}"
+    );
     let out = bin()
         .args(["eval", "--action", "median", "--checkpoint"])
         .arg(run.join("checkpoint"))

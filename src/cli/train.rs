@@ -2,6 +2,7 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
+use griplimit::env::StartKind;
 use griplimit::ppo::{BackendKind, TestAction};
 use griplimit::study::manoeuvres::qss_laps;
 use griplimit::telemetry::{corner_losses, lap_start_m};
@@ -66,6 +67,11 @@ pub struct EvalArgs {
     /// run file's `ppo.test_action`.
     #[arg(long, value_enum)]
     action: Option<TestAction>,
+    /// Start every episode from rest on the centreline at this lap distance, m (a standing
+    /// start), instead of as the run file's `[env]` says; the telemetry goes to a folder ending
+    /// in `_standing`.
+    #[arg(long, value_name = "S_M", allow_negative_numbers = true)]
+    standing_start: Option<f64>,
 }
 
 pub fn train(a: TrainArgs) -> Result<()> {
@@ -148,12 +154,23 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     if let Some(t) = &a.track {
         run.env.track = t.clone();
     }
+    if let Some(s) = a.standing_start {
+        anyhow::ensure!(
+            s.is_finite() && s >= 0.0,
+            "--standing-start: expected a lap distance >= 0 m, got {s}"
+        );
+        // a line start from rest; the options of random starts do not apply to it
+        run.env.start = StartKind::Line;
+        run.env.start_s_m = s;
+        run.env.failure_start_fraction = 0.0;
+        run.env.start_speed_qss_fraction = 0.0;
+    }
     let mut learner = make_learner(&run, a.backend)?;
     learner.load(&a.checkpoint)?;
     let shared = run.shared()?;
     // eval/ for the run's checkpoint/, eval_NAME/ for another policy folder (best_lap/), so one
     // policy's episodes never overwrite another's; _ACTION appended for an action other than the
-    // mean, then _TRACK for --track
+    // mean, then _TRACK for --track, then _standing for --standing-start
     let folder =
         a.checkpoint.file_name().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default();
     let mut name = match folder {
@@ -171,6 +188,9 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     if let Some(t) = &a.track {
         name.push('_');
         name.push_str(&t.file_stem().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default());
+    }
+    if a.standing_start.is_some() {
+        name.push_str("_standing");
     }
     let dir = run_dir.join(name);
     // the reference of the time lost per corner: the QSS lap on the minimum-curvature line
