@@ -117,6 +117,19 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(rows(&run).len(), 2);
+    // the first rollout drew its actions with the initial noise, sigma = exp(-1) per component
+    let r0 = rows(&run)[0];
+    for s in [r0.action_std_throttle_brake.0, r0.action_std_steer.0] {
+        assert!((s - (-1.0f64).exp()).abs() < 1e-6, "{s}");
+    }
+    // a progress.csv from a build before those columns reads with NaN in them
+    let text = std::fs::read_to_string(run.join("progress.csv")).unwrap();
+    let old: String =
+        text.lines().map(|l| l.rsplitn(3, ',').nth(2).unwrap().to_string() + "\n").collect();
+    let old_file = dir.join("old_progress.csv");
+    std::fs::write(&old_file, old).unwrap();
+    let read = read_progress(&old_file).unwrap();
+    assert!(read[1].action_std_steer.0.is_nan() && read[1].global_step == 128);
     // a log (stderr not a terminal) shows the run moving in plain lines
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.lines().any(|l| l.starts_with("train: 0/256 steps (0 %)")), "{stderr}");

@@ -30,8 +30,10 @@ impl EpisodeEnds {
 /// split the update's wall time: stepping the environments (physics and camera), the rollout's
 /// forward passes, the gradient steps, the test episode; `grad_steps` is the number of minibatch
 /// steps taken (fewer than epochs × minibatches when `target_kl` stopped the update early);
-/// `ends_*` count the training episodes that ended this update by each reason. NaN where there is
-/// nothing to average.
+/// `ends_*` count the training episodes that ended this update by each reason; `action_std_*` are
+/// the policy's action noise σ = exp(log-std) per component that the update's rollout drew its
+/// actions with. NaN where there is nothing to average, and in the columns a file's older rows
+/// lack (a run resumed by a later build keeps its header: see [`RunLogs::append`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ProgressRow {
     pub update: u64,
@@ -71,6 +73,14 @@ pub struct ProgressRow {
     pub ends_backwards: u64,
     pub ends_low_progress: u64,
     pub ends_truncated: u64,
+    #[serde(default = "nan")]
+    pub action_std_throttle_brake: CsvF64,
+    #[serde(default = "nan")]
+    pub action_std_steer: CsvF64,
+}
+
+fn nan() -> CsvF64 {
+    CsvF64(f64::NAN)
 }
 
 impl ProgressRow {
@@ -115,6 +125,8 @@ impl ProgressRow {
             ("episodes/ends_backwards", self.ends_backwards as f64),
             ("episodes/ends_low_progress", self.ends_low_progress as f64),
             ("episodes/ends_truncated", self.ends_truncated as f64),
+            ("policy/action_std_throttle_brake", self.action_std_throttle_brake.0),
+            ("policy/action_std_steer", self.action_std_steer.0),
         ]
     }
 }
@@ -139,7 +151,9 @@ impl RunLogs {
         Ok(Self { progress_path, events: EventWriter::open(dir)? })
     }
 
-    /// Appends `row` to `progress.csv` and its scalars to the event file at `step`.
+    /// Appends `row` to `progress.csv` and its scalars to the event file at `step`. A file begun
+    /// by an older build keeps its header: the row is written in that file's columns (the new
+    /// ones go to the event file only).
     pub fn append(&mut self, row: &ProgressRow, step: u64) -> std::io::Result<()> {
         append_row(&self.progress_path, row)?;
         self.events.scalars(step, &row.scalars())?;
@@ -154,13 +168,58 @@ impl RunLogs {
     }
 }
 
-/// Appends one serialised row to a CSV file, with the header first if the file is empty.
+/// Appends one serialised row to a CSV file, with the header first if the file is empty. If the
+/// file's header differs from the row's fields (a run folder written by another build), the row is
+/// written in the file's columns, so the file stays one table; a column the row does not have is an
+/// error naming it.
 fn append_row(path: &Path, row: &impl Serialize) -> std::io::Result<()> {
+    let (names, values) = header_and_record(row)?;
     let f = OpenOptions::new().create(true).append(true).open(path)?;
     let empty = f.metadata()?.len() == 0;
-    let mut w = csv::WriterBuilder::new().has_headers(empty).from_writer(f);
-    w.serialize(row).map_err(std::io::Error::other)?;
+    let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(f);
+    if empty {
+        w.write_record(&names)?;
+        w.write_record(&values)?;
+        return w.flush();
+    }
+    let existing =
+        csv::Reader::from_path(path).and_then(|mut r| r.headers().cloned()).map_err(|e| {
+            std::io::Error::other(format!("{}: cannot read the header: {e}", path.display()))
+        })?;
+    if existing == names {
+        w.write_record(&values)?;
+    } else {
+        let mut cells = Vec::with_capacity(existing.len());
+        for column in &existing {
+            let i = names.iter().position(|n| n == column).ok_or_else(|| {
+                std::io::Error::other(format!(
+                    "{}: column `{column}` is not one this build writes (expected a subset of: {})",
+                    path.display(),
+                    names.iter().collect::<Vec<_>>().join(", ")
+                ))
+            })?;
+            cells.push(&values[i]);
+        }
+        w.write_record(cells)?;
+    }
     w.flush()
+}
+
+/// The CSV header (field names) and record of one serialised row.
+fn header_and_record(
+    row: &impl Serialize,
+) -> std::io::Result<(csv::StringRecord, csv::StringRecord)> {
+    let mut mem = csv::Writer::from_writer(Vec::new());
+    mem.serialize(row).map_err(std::io::Error::other)?;
+    let bytes = mem.into_inner().map_err(|e| std::io::Error::other(e.to_string()))?;
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
+    let names = r.headers().map_err(std::io::Error::other)?.clone();
+    let values = r
+        .records()
+        .next()
+        .ok_or_else(|| std::io::Error::other("a serialised row wrote no record"))?
+        .map_err(std::io::Error::other)?;
+    Ok((names, values))
 }
 
 /// One row of `sessions.csv`: when a start or resume happened, from which step, on which backend
@@ -181,4 +240,37 @@ pub struct SessionRow {
 /// Appends `row` to `dir/sessions.csv`.
 pub fn log_session(dir: &Path, row: &SessionRow) -> std::io::Result<()> {
     append_row(&dir.join("sessions.csv"), row)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Serialize)]
+    struct Wide {
+        a: u32,
+        b: CsvF64,
+        c: u32,
+    }
+
+    #[test]
+    fn rows_follow_an_existing_header() {
+        let dir = std::env::temp_dir().join(format!("griplimit-logs-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("t.csv");
+        // a fresh file: header and row
+        let _ = std::fs::remove_file(&p);
+        append_row(&p, &Wide { a: 1, b: CsvF64(0.5), c: 3 }).unwrap();
+        append_row(&p, &Wide { a: 2, b: CsvF64(0.25), c: 4 }).unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "a,b,c\n1,0.5,3\n2,0.25,4\n");
+        // a file with fewer (and reordered) columns keeps them
+        std::fs::write(&p, "c,a\n7,8\n").unwrap();
+        append_row(&p, &Wide { a: 1, b: CsvF64(0.5), c: 3 }).unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "c,a\n7,8\n3,1\n");
+        // a column this row lacks is an error naming the file and the column
+        std::fs::write(&p, "a,zeta\n1,2\n").unwrap();
+        let e = append_row(&p, &Wide { a: 1, b: CsvF64(0.5), c: 3 }).unwrap_err().to_string();
+        assert!(e.contains("t.csv") && e.contains("`zeta`"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

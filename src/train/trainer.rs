@@ -395,7 +395,8 @@ pub fn train_with_budget(
         for o in &obs {
             obs_to_f32(o, &mut flat);
         }
-        let last_values = learner.act(&flat, n_envs, &mut rng, true).values;
+        let last = learner.act(&flat, n_envs, &mut rng, true);
+        let (last_values, rollout_log_std) = (last.values, last.log_std);
         let (adv, ret) = gae(
             &buf.rewards,
             &buf.values,
@@ -514,6 +515,8 @@ pub fn train_with_budget(
             ends_backwards: 0,
             ends_low_progress: 0,
             ends_truncated: 0,
+            action_std_throttle_brake: CsvF64(f64::from(rollout_log_std[0]).exp()),
+            action_std_steer: CsvF64(f64::from(rollout_log_std[1]).exp()),
         }
         .with_ends(&roll.ends);
         logs.append(&row, state.global_step)?;
