@@ -833,3 +833,50 @@ fn the_expected_test_action_is_the_average_of_the_clipped_noisy_actions() {
     let e = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap_err().to_string();
     assert!(e.contains("paper.toml") && e.contains("test_action") && e.contains("expected"), "{e}");
 }
+
+/// `ppo.action_noise_correlation`: the rollout's noise is an AR(1) process with unit variance
+/// and lag-one correlation ρ, the actions μ + σ·ε with their Gaussian log-probabilities.
+#[test]
+fn correlated_noise_is_an_ar1_process_with_unit_variance() {
+    use griplimit::train::trainer::correlated_actions;
+    let c = cfg();
+    let mut learner =
+        BurnLearner::new(&c, BackendKind::Flex, 2, |d| MlpPolicy::new(2, &[8], -1.0, d)).unwrap();
+    let obs = vec![0.3f32, -0.2];
+    let mean = learner.act(&obs, 1, &mut ChaCha8Rng::seed_from_u64(0), true);
+    let (m, ls) = (mean.actions[0], mean.log_std);
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let eps_of = |rho: [f32; 2], rng: &mut ChaCha8Rng, learner: &mut BurnLearner<MlpPolicy>| {
+        let mut noise = Vec::new();
+        (0..20_000)
+            .map(|_| {
+                let out = correlated_actions(learner, &obs, 1, rng, rho, &mut noise);
+                let a = out.actions[0];
+                assert_eq!(out.logp[0], gaussian_logp(a, m, ls));
+                assert_eq!(out.values[0], mean.values[0]);
+                [(a[0] - m[0]) / ls[0].exp(), (a[1] - m[1]) / ls[1].exp()]
+            })
+            .collect::<Vec<_>>()
+    };
+    let stats = |e: &[[f32; 2]], k: usize| {
+        let n = e.len() as f64;
+        let x: Vec<f64> = e.iter().map(|v| f64::from(v[k])).collect();
+        let mu = x.iter().sum::<f64>() / n;
+        let var = x.iter().map(|v| (v - mu).powi(2)).sum::<f64>() / n;
+        let lag = x.windows(2).map(|w| (w[0] - mu) * (w[1] - mu)).sum::<f64>() / (n - 1.0);
+        (mu, var, lag / var)
+    };
+    for rho in [[0.9f32, 0.0], [0.0, 0.5]] {
+        let e = eps_of(rho, &mut rng, &mut learner);
+        for k in 0..2 {
+            let (mu, var, r1) = stats(&e, k);
+            // 20,000 draws of an AR(1) with rho 0.9: the mean's standard error is ~0.03
+            assert!(
+                mu.abs() < 0.15 && (var - 1.0).abs() < 0.1,
+                "rho {rho:?}: mean {mu}, var {var}"
+            );
+            let want = f64::from(rho[k]);
+            assert!((r1 - want).abs() < 0.03, "rho {rho:?}[{k}]: lag-one correlation {r1}");
+        }
+    }
+}

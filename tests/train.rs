@@ -643,12 +643,14 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
     let dir = std::env::temp_dir().join(format!("griplimit-kill-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let cfg = tiny_config(&dir, 9);
-    // with the reward scaling on: its statistics must come back bit for bit too
+    // with the reward scaling on and the pedal noise correlated in time: their state (the
+    // return statistics, each instance's noise) must come back bit for bit too
     let text = std::fs::read_to_string(&cfg)
         .unwrap()
         .replace("total_steps = 256", "total_steps = 1024")
-        .replace("reward_scaling = \"none\"", "reward_scaling = \"return_std\"");
-    assert!(text.contains("return_std"));
+        .replace("reward_scaling = \"none\"", "reward_scaling = \"return_std\"")
+        .replace("init_log_std", "action_noise_correlation = [0.9, 0.0]\ninit_log_std");
+    assert!(text.contains("return_std") && text.contains("[0.9, 0.0]"));
     std::fs::write(&cfg, text).unwrap();
     let run = dir.join("run");
     // on flex, whatever the build: bit for bit (libtorch rounds differently after a load)
@@ -702,6 +704,16 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
         b[0].mean_return.0.to_bits(),
         "logged returns are the env's"
     );
+    // and the noise is correlated: with independent draws the first update learns otherwise
+    let white = dir.join("white.toml");
+    std::fs::write(&white, text.replace("[0.9, 0.0]", "[0.0, 0.0]")).unwrap();
+    let w = dir.join("white");
+    train_ok_with(&white, &w, false, Some(64), &["--backend", "flex"]);
+    assert_ne!(rows(&w)[0].policy_loss.0, b[0].policy_loss.0);
+    // a correlation of 1 (noise that never changes) is refused by name
+    std::fs::write(&white, text.replace("[0.9, 0.0]", "[1.0, 0.0]")).unwrap();
+    let err = train_err(&white, &dir.join("bad"));
+    assert!(err.contains("ppo.action_noise_correlation[0]"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -66,6 +66,20 @@ pub struct PpoConfig {
     /// default when the key is absent, leaves it out (the paper).
     #[serde(default)]
     pub smoothness_coef: f64,
+    /// Exploration noise correlated in time, beyond the paper, per action component
+    /// `[throttle_brake, steer]` (default `[0, 0]`: independent draws, the paper): each training
+    /// instance's standard normal draws for component k follow the AR(1) process
+    /// ε_t = ρ_k·ε_{t−1} + √(1 − ρ_k²)·ξ_t (a discretised Ornstein–Uhlenbeck process, as DDPG's
+    /// exploration: Lillicrap et al. 2016; correlated noise in PPO: Hollenstein et al. 2024,
+    /// "Colored noise in proximal policy optimization"), begun afresh at each episode. Each ε_t
+    /// is still N(0, 1), so the actions μ + σ·ε_t have the Gaussian marginals the
+    /// log-probabilities assume; but a draw lasts about 1/(1 − ρ) control steps (ρ = 0.95: 20
+    /// steps, 1 s), long enough to change the car's speed, where independent draws average out
+    /// over a braking zone. The speed integrates the pedals slowly, the heading follows the
+    /// steering fast: so correlate the pedals, not the steering. Test episodes are unaffected
+    /// (`sampled` draws independently).
+    #[serde(default)]
+    pub action_noise_correlation: [f64; 2],
     /// Initial log standard deviation of the Gaussian policy.
     pub init_log_std: f64,
     /// A log-std schedule: the policy's log standard deviation is set before every rollout,
@@ -138,6 +152,9 @@ impl PpoConfig {
         ck.non_negative("ppo.vf_coef", self.vf_coef)?;
         ck.non_negative("ppo.ent_coef", self.ent_coef)?;
         ck.non_negative("ppo.smoothness_coef", self.smoothness_coef)?;
+        for (k, &rho) in self.action_noise_correlation.iter().enumerate() {
+            ck.range(&format!("ppo.action_noise_correlation[{k}]"), rho, 0.0, 0.999)?;
+        }
         if let Some(e) = self.ent_coef_end {
             ck.non_negative("ppo.ent_coef_end", e)?;
         }

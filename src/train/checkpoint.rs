@@ -47,6 +47,11 @@ pub struct TrainState {
     /// running statistics.
     #[serde(default)]
     pub reward_scaler: Option<RewardScaler>,
+    /// With `ppo.action_noise_correlation` above 0: each training instance's current standard
+    /// normal noise ε per action component (empty before the first rollout and after fresh
+    /// episodes: then drawn anew).
+    #[serde(default)]
+    pub action_noise: Vec<[f32; 2]>,
 }
 
 /// What the logs keep of a test episode.
@@ -84,6 +89,7 @@ impl TrainState {
             last_test: None,
             reward_scaler: (cfg.reward_scaling == RewardScaling::ReturnStd)
                 .then(|| RewardScaler::new(instances, cfg.gamma, cfg.reward_clip)),
+            action_noise: Vec::new(),
         }
     }
 

@@ -10,16 +10,16 @@ use crate::env::{Env, EpisodeSummary, Observation, Shared, VecEnv};
 use crate::files::{write_atomic, write_csv_atomic};
 use crate::ppo::buffer::RolloutBuffer;
 use crate::ppo::gae::gae;
-use crate::ppo::reward_scale::RewardScaler;
+use crate::ppo::model::gaussian_logp;
 use crate::ppo::update::{explained_variance, optimise};
-use crate::ppo::{Learner, Phase, PpoConfig, TestAction, UpdateStats};
+use crate::ppo::{ActOut, Learner, Phase, PpoConfig, TestAction, UpdateStats};
 use crate::progress::Progress;
 use crate::sim::Sample;
 use crate::study::manoeuvres::qss_laps;
 use crate::telemetry::{CsvF64, DrivingMetrics, corner_losses, driving_metrics};
 use anyhow::{Context, Result};
 use chacha20::ChaCha8Rng;
-use rand::SeedableRng;
+use rand::{RngExt, SeedableRng};
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -172,8 +172,12 @@ fn collect_rollout(
     buf: &mut RolloutBuffer,
     rng: &mut ChaCha8Rng,
     cfg: &PpoConfig,
-    mut scaler: Option<&mut RewardScaler>,
+    state: &mut TrainState,
 ) -> Result<RolloutStats> {
+    // the run's state the rollout carries on: the reward scaler's returns, the correlated noise
+    let TrainState { reward_scaler: scaler, action_noise: noise, .. } = state;
+    let rho = cfg.action_noise_correlation.map(|r| r as f32);
+    let correlated = rho.iter().any(|&r| r > 0.0);
     let n_envs = obs.len();
     let mut st = RolloutStats::default();
     let mut flat = Vec::with_capacity(n_envs * buf.obs_dim);
@@ -190,7 +194,11 @@ fn collect_rollout(
             }
         }
         let t0 = Instant::now();
-        let a = learner.act(&flat, n_envs, rng, false);
+        let a = if correlated {
+            correlated_actions(learner, &flat, n_envs, rng, rho, noise)
+        } else {
+            learner.act(&flat, n_envs, rng, false)
+        };
         let actions: Vec<[f64; 2]> = a.actions.iter().map(|x| [x[0] as f64, x[1] as f64]).collect();
         let t1 = Instant::now();
         let results = venv.step(&actions)?;
@@ -198,7 +206,7 @@ fn collect_rollout(
         st.env_s += t1.elapsed().as_secs_f64();
         let mut truncated = Vec::new();
         let rewards: Vec<f64> = results.iter().map(|r| r.reward).collect();
-        let rewards = match scaler.as_deref_mut() {
+        let rewards = match scaler.as_mut() {
             Some(s) => {
                 let done: Vec<bool> = results.iter().map(|r| r.terminated || r.truncated).collect();
                 s.scale(&rewards, &done)
@@ -212,6 +220,10 @@ fn collect_rollout(
             buf.values[i] = a.values[e];
             buf.rewards[i] = rewards[e] as f32;
             buf.dones[i] = if r.terminated || r.truncated { 1.0 } else { 0.0 };
+            if correlated && (r.terminated || r.truncated) {
+                // the next episode's noise begins afresh
+                noise[e] = [normal(rng), normal(rng)];
+            }
             if r.truncated {
                 truncated.push(e);
             }
@@ -243,6 +255,40 @@ fn collect_rollout(
         *obs = results.into_iter().map(|r| r.observation).collect();
     }
     Ok(st)
+}
+
+/// A standard normal draw (rand_distr's ziggurat sampler, as the learner's own).
+fn normal(rng: &mut ChaCha8Rng) -> f32 {
+    rng.sample(rand_distr::StandardNormal)
+}
+
+/// The rollout's actions with noise correlated in time (`ppo.action_noise_correlation`, ρ_k per
+/// action component): the policy's means, then each instance's noise advanced one step of the
+/// AR(1) process ε_k ← ρ_k·ε_k + √(1 − ρ_k²)·ξ (started from standard normal draws where `noise`
+/// has none), the action μ + σ·ε and its log-probability under N(μ, σ²).
+pub fn correlated_actions(
+    learner: &mut dyn Learner,
+    obs: &[f32],
+    n: usize,
+    rng: &mut ChaCha8Rng,
+    rho: [f32; 2],
+    noise: &mut Vec<[f32; 2]>,
+) -> ActOut {
+    let mut out = learner.act(obs, n, rng, true);
+    if noise.len() != n {
+        *noise = (0..n).map(|_| [normal(rng), normal(rng)]).collect();
+    }
+    let (c, sigma) = (rho.map(|r| (1.0 - r * r).sqrt()), out.log_std.map(f32::exp));
+    for (i, eps) in noise.iter_mut().enumerate() {
+        let m = out.actions[i];
+        for k in 0..2 {
+            eps[k] = rho[k] * eps[k] + c[k] * normal(rng);
+        }
+        let a = [m[0] + sigma[0] * eps[0], m[1] + sigma[1] * eps[1]];
+        out.logp[i] = gaussian_logp(a, m, out.log_std);
+        out.actions[i] = a;
+    }
+    out
 }
 
 /// The training instances for schedule index `k`, reset with `seed`: on `[tracks]`'s track `k`
@@ -335,12 +381,12 @@ pub fn train_with_budget(
             ),
         }
     }
-    if resume
-        && !restored
-        && let Some(s) = state.reward_scaler.as_mut()
-    {
-        // fresh episodes: the discounted returns of those in flight go with them
-        s.drop_episodes();
+    if resume && !restored {
+        // fresh episodes: the discounted returns and the noise of those in flight go with them
+        if let Some(s) = state.reward_scaler.as_mut() {
+            s.drop_episodes();
+        }
+        state.action_noise.clear();
     }
     let mut rng = state.rng();
     let batch = cfg.n_steps * n_envs;
@@ -371,6 +417,7 @@ pub fn train_with_budget(
             if let Some(s) = state.reward_scaler.as_mut() {
                 s.drop_episodes();
             }
+            state.action_noise.clear();
         }
 
         // with a log-std schedule the action noise is set, not learnt
@@ -380,15 +427,8 @@ pub fn train_with_budget(
 
         // rollout, then the advantages
         learner.set_phase(Phase::Rollout);
-        let roll = collect_rollout(
-            learner,
-            &mut venv,
-            &mut obs,
-            &mut buf,
-            &mut rng,
-            cfg,
-            state.reward_scaler.as_mut(),
-        )?;
+        let roll =
+            collect_rollout(learner, &mut venv, &mut obs, &mut buf, &mut rng, cfg, &mut state)?;
         state.global_step += batch as u64;
         state.episodes += roll.episodes;
         let mut flat = Vec::with_capacity(n_envs * buf.obs_dim);
