@@ -423,8 +423,9 @@ pub fn gaussian_logp(a: [f32; 2], mean: [f32; 2], log_std: [f32; 2]) -> f32 {
         .sum()
 }
 
-/// A standard normal draw (rand_distr's ziggurat sampler).
-fn normal(rng: &mut ChaCha8Rng) -> f32 {
+/// A standard normal draw (rand_distr's ziggurat sampler): the policy's noise, here and in the
+/// trainer's correlated noise.
+pub fn normal(rng: &mut ChaCha8Rng) -> f32 {
     rng.sample(rand_distr::StandardNormal)
 }
 

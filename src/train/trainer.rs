@@ -10,7 +10,7 @@ use crate::env::{Env, EpisodeSummary, Observation, Shared, VecEnv};
 use crate::files::{write_atomic, write_csv_atomic};
 use crate::ppo::buffer::RolloutBuffer;
 use crate::ppo::gae::gae;
-use crate::ppo::model::gaussian_logp;
+use crate::ppo::model::{gaussian_logp, normal};
 use crate::ppo::update::{explained_variance, optimise};
 use crate::ppo::{ActOut, Learner, Phase, PpoConfig, TestAction, UpdateStats};
 use crate::progress::Progress;
@@ -19,7 +19,7 @@ use crate::study::manoeuvres::qss_laps;
 use crate::telemetry::{CsvF64, DrivingMetrics, corner_losses, driving_metrics};
 use anyhow::{Context, Result};
 use chacha20::ChaCha8Rng;
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -255,11 +255,6 @@ fn collect_rollout(
         *obs = results.into_iter().map(|r| r.observation).collect();
     }
     Ok(st)
-}
-
-/// A standard normal draw (rand_distr's ziggurat sampler, as the learner's own).
-fn normal(rng: &mut ChaCha8Rng) -> f32 {
-    rng.sample(rand_distr::StandardNormal)
 }
 
 /// The rollout's actions with noise correlated in time (`ppo.action_noise_correlation`, ρ_k per
