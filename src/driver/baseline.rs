@@ -13,7 +13,7 @@
 
 use super::Driver;
 use crate::sim::Sim;
-use crate::track::Track;
+use crate::track::{Track, nearest_sample_index};
 use crate::vehicle::{CarSpec, Controls};
 
 /// Tuning of the baseline driver (dimensionless unless the name says).
@@ -111,9 +111,7 @@ impl BaselineDriver {
 
     /// Target speed at lap distance `s`, m/s.
     pub fn target_speed(&self, s: f64) -> f64 {
-        let n = self.profile_mps.len();
-        let i = ((s / self.ds_m).round() as isize).rem_euclid(n as isize) as usize;
-        self.profile_mps[i]
+        self.profile_mps[nearest_sample_index(s, self.ds_m, self.profile_mps.len())]
     }
 }
 

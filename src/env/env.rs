@@ -9,7 +9,7 @@ use crate::render::{CameraPose, RenderConfig, Renderer, camera_pose};
 use crate::sim::Sample;
 use crate::sim::{Sim, SimConfig, StartState};
 use crate::telemetry::Recorder;
-use crate::track::{Track, path::centreline};
+use crate::track::{Track, nearest_sample_index, path::centreline};
 use crate::vehicle::qss::{self, Envelope};
 use crate::vehicle::{CarSpec, Controls};
 use chacha20::ChaCha8Rng;
@@ -165,8 +165,7 @@ impl Shared {
             return self.env.start_speed_mps.min(self.baseline.target_speed(s));
         }
         let n = self.qss_start_speed_mps.len();
-        let i = ((s / self.track.ds_m).round() as isize).rem_euclid(n as isize) as usize;
-        self.qss_start_speed_mps[i]
+        self.qss_start_speed_mps[nearest_sample_index(s, self.track.ds_m, n)]
     }
 
     /// Reference time at distance `x` along the loop from the start line (laps unwrapped, so

@@ -103,6 +103,13 @@ pub struct Track {
 /// How far (m) around the hint `project` searches.
 pub const PROJECT_WINDOW_M: f64 = 40.0;
 
+/// Index of the sample nearest to lap distance `s_m` (any lap: wrapped) among `n` samples `ds_m`
+/// apart from the start line: how profiles kept per centreline sample are read.
+#[inline]
+pub fn nearest_sample_index(s_m: f64, ds_m: f64, n: usize) -> usize {
+    ((s_m / ds_m).round() as isize).rem_euclid(n as isize) as usize
+}
+
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
     let mut x = (a + PI).rem_euclid(TAU) - PI;
