@@ -381,6 +381,68 @@ fn the_smoothness_term_is_the_mean_squared_change_of_the_mean_and_smooths_the_po
     }
 }
 
+fn the_bounds_loss_penalises_only_the_mean_beyond_the_bound_and_pulls_it_in(bk: BackendKind) {
+    let dev = bk.device().unwrap();
+    let t2 =
+        |v: Vec<f32>, r: usize, k: usize| Tensor::<2>::from_data(TensorData::new(v, [r, k]), &dev);
+    let log_std = || Tensor::<1>::from_data(TensorData::new(vec![0.0f32, 0.0], [2]), &dev);
+    let actions = [[0.1f32, 0.0], [0.0, 0.2]];
+    let mb = Minibatch {
+        obs: &[],
+        n: 2,
+        actions: &actions,
+        old_logp: &[-2.0, -2.0],
+        advantages: &[1.0, -1.0],
+        returns: &[0.0, 1.0],
+        old_values: &[0.5, 0.5],
+        next_of: &[],
+    };
+    let loss = |coef: f64, mean: Vec<f32>| {
+        let mut c = cfg();
+        c.mean_bound_coef = coef;
+        let (l, s) = ppo_loss(t2(mean, 2, 2), log_std(), t2(vec![1.0, 0.0], 2, 1), &mb, &c, &dev);
+        (l.into_scalar::<f32>() as f64, s)
+    };
+    // means (1.5, -0.5) and (0.0, -2.0) against b = 1.1: beyond it by 0.4 and 0.9, so
+    // L_b = (0.16 + 0.81) / 2 = 0.485, weighted by 2; the other terms are unchanged
+    let m = vec![1.5f32, -0.5, 0.0, -2.0];
+    let ((l0, s0), (l1, s1)) = (loss(0.0, m.clone()), loss(2.0, m));
+    assert!((l1 - l0 - 2.0 * 0.485).abs() < 1e-5, "{l1} − {l0}");
+    assert_eq!((s1.policy_loss, s1.value_loss), (s0.policy_loss, s0.value_loss));
+    // inside the bound the term is 0
+    let inside = vec![1.05f32, -1.0, 0.3, 0.0];
+    assert_eq!(loss(2.0, inside.clone()).0, loss(0.0, inside).0);
+
+    // training that pushes the mean towards (2, -2) (every sample that action, advantage 1):
+    // without the term it runs past the bound, with it it is held near it
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let obs: Vec<f32> =
+        (0..8 * 5).map(|_| rand::RngExt::random_range(&mut rng, -1.0..1.0)).collect();
+    let acts = vec![[2.0f32, -2.0]; 8];
+    let mb = Minibatch {
+        obs: &obs,
+        n: 8,
+        actions: &acts,
+        old_logp: &[-2.0; 8],
+        advantages: &[1.0; 8],
+        returns: &[0.0; 8],
+        old_values: &[0.0; 8],
+        next_of: &[],
+    };
+    let beyond = |coef: f64| {
+        let mut c = cfg();
+        (c.mean_bound_coef, c.normalize_advantages) = (coef, false);
+        let mut l = BurnLearner::new(&c, bk, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d)).unwrap();
+        for _ in 0..100 {
+            l.update(&mb, 3e-2);
+        }
+        let m = l.act(&obs, 8, &mut ChaCha8Rng::seed_from_u64(0), true).actions;
+        m.iter().flat_map(|a| a.iter()).map(|x| (x.abs() - 1.1).max(0.0).powi(2)).sum::<f32>() / 8.0
+    };
+    let (free, held) = (beyond(0.0), beyond(10.0));
+    assert!(free > 0.1 && held < 0.25 * free, "beyond the bound: {free} free, {held} held");
+}
+
 /// The minibatch's following observations: the same instance's next step, not across an episode's
 /// end nor past the rollout.
 #[test]
@@ -427,6 +489,10 @@ macro_rules! on_backend {
             #[test]
             fn the_smoothness_term_is_the_mean_squared_change_of_the_mean_and_smooths_the_policy() {
                 super::the_smoothness_term_is_the_mean_squared_change_of_the_mean_and_smooths_the_policy($b)
+            }
+            #[test]
+            fn the_bounds_loss_penalises_only_the_mean_beyond_the_bound_and_pulls_it_in() {
+                super::the_bounds_loss_penalises_only_the_mean_beyond_the_bound_and_pulls_it_in($b)
             }
             #[test]
             fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value() {
@@ -879,4 +945,42 @@ fn correlated_noise_is_an_ar1_process_with_unit_variance() {
             assert!((r1 - want).abs() < 0.03, "rho {rho:?}[{k}]: lag-one correlation {r1}");
         }
     }
+}
+
+#[test]
+fn the_bounds_loss_settings_default_off_and_bad_ones_are_refused_by_name() {
+    let paper =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
+            .unwrap();
+    let c = RunFile::from_toml_str(&paper, Path::new("paper.toml")).unwrap().ppo;
+    assert_eq!((c.mean_bound_coef, c.mean_bound), (0.0, 1.1));
+    for (line, key) in
+        [("mean_bound_coef = -1.0", "ppo.mean_bound_coef"), ("mean_bound = 0.0", "ppo.mean_bound")]
+    {
+        let text = paper.replace("test_every_steps", &format!("{line}\ntest_every_steps"));
+        let e = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap_err().to_string();
+        assert!(e.contains("paper.toml") && e.contains(key), "{e}");
+    }
+}
+
+#[test]
+fn the_action_bound_diagnostics_count_and_penalise_the_raw_actions() {
+    use griplimit::train::trainer::ActionBoundStats;
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
+            .unwrap();
+    let reward = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap().reward;
+    // paper.toml: bound 1.2, scale 15; beyond it: -1.5 (by 0.3) and 2.0 (by 0.8) of 4 components
+    assert_eq!((reward.action_bound, reward.action_scale), (1.2, 15.0));
+    let s = ActionBoundStats::of(&[[0.5, -1.5], [2.0, 0.0]], &reward);
+    assert_eq!(s.out_of_bound_share, 0.5);
+    let by_hand = (15.0 * 0.3 * 0.3 + 15.0 * 0.8 * 0.8) / 2.0;
+    assert!(
+        (s.penalty_per_step - by_hand).abs() < 1e-9,
+        "{} against {by_hand}",
+        s.penalty_per_step
+    );
+    // inside the bound: neither counted nor penalised
+    let at = ActionBoundStats::of(&[[1.0, -1.1]], &reward);
+    assert_eq!((at.out_of_bound_share, at.penalty_per_step), (0.0, 0.0));
 }

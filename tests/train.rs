@@ -122,14 +122,20 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     for s in [r0.action_std_throttle_brake.0, r0.action_std_steer.0] {
         assert!((s - (-1.0f64).exp()).abs() < 1e-6, "{s}");
     }
-    // a progress.csv from a build before those columns reads with NaN in them
+    // the action-bound columns: a share of the components, a penalty that is 0 with none beyond
+    for r in rows(&run) {
+        let (share, pen) = (r.action_out_of_bound_share.0, r.action_penalty_per_step.0);
+        assert!((0.0..=1.0).contains(&share) && pen >= 0.0 && (share > 0.0 || pen == 0.0), "{r:?}");
+    }
+    // a progress.csv from a build before the sigma and action-bound columns reads with NaN in them
     let text = std::fs::read_to_string(run.join("progress.csv")).unwrap();
     let old: String =
-        text.lines().map(|l| l.rsplitn(3, ',').nth(2).unwrap().to_string() + "\n").collect();
+        text.lines().map(|l| l.rsplitn(5, ',').nth(4).unwrap().to_string() + "\n").collect();
     let old_file = dir.join("old_progress.csv");
     std::fs::write(&old_file, old).unwrap();
     let read = read_progress(&old_file).unwrap();
     assert!(read[1].action_std_steer.0.is_nan() && read[1].global_step == 128);
+    assert!(read[1].action_penalty_per_step.0.is_nan());
     // a log (stderr not a terminal) shows the run moving in plain lines
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.lines().any(|l| l.starts_with("train: 0/256 steps (0 %)")), "{stderr}");

@@ -181,6 +181,13 @@ struct LearningRow {
     clip_frac: f64,
     explained_variance: f64,
     steps_per_s: f64,
+    /// Absent from files begun by older builds: NaN, not drawn.
+    #[serde(default = "f64_nan")]
+    action_out_of_bound_share: f64,
+}
+
+fn f64_nan() -> f64 {
+    f64::NAN
 }
 
 /// The learning plot of a run folder (its `progress.csv`): distance reached by the test episodes
@@ -215,7 +222,12 @@ pub fn learning(run_dir: &Path, path: &Path) -> Result<(), PlotError> {
         Panel::new("Diagnostics", "training steps", "value")
             .with(Series::line("approx KL ×100", 3, xy(|r| 100.0 * r.approx_kl)))
             .with(Series::line("clip fraction", 4, xy(|r| r.clip_frac)))
-            .with(Series::line("explained variance", 5, xy(|r| r.explained_variance))),
+            .with(Series::line("explained variance", 5, xy(|r| r.explained_variance)))
+            .with(Series::line(
+                "raw actions beyond the bound (share)",
+                6,
+                xy(|r| r.action_out_of_bound_share),
+            )),
         Panel::new("Speed", "training steps", "steps per second").with(Series::line(
             "",
             0,

@@ -66,6 +66,17 @@ pub struct PpoConfig {
     /// default when the key is absent, leaves it out (the paper).
     #[serde(default)]
     pub smoothness_coef: f64,
+    /// Weight of a penalty on the policy's mean beyond ±`mean_bound` in the loss, beyond the paper:
+    /// c_b·mean_i Σ_k max(|μ_ik| − b, 0)² (the bounds loss of rl_games' PPO, as used for Isaac Gym
+    /// tasks). The paper's action-bound penalty r_act in the reward reaches the mean only through
+    /// the noisy policy gradient; this term pulls a mean that runs past the bound straight back,
+    /// and is 0 inside it. 0, the default when the key is absent, leaves it out (the paper).
+    #[serde(default)]
+    pub mean_bound_coef: f64,
+    /// The bound b of `mean_bound_coef` (default 1.1 when the key is absent, rl_games' soft bound;
+    /// the environment clips actions to ±1).
+    #[serde(default = "default_mean_bound")]
+    pub mean_bound: f64,
     /// Exploration noise correlated in time, beyond the paper, per action component
     /// `[throttle_brake, steer]` (default `[0, 0]`: independent draws, the paper): each training
     /// instance's standard normal draws for component k follow the AR(1) process
@@ -130,6 +141,10 @@ fn default_reward_clip() -> f64 {
     10.0
 }
 
+fn default_mean_bound() -> f64 {
+    1.1
+}
+
 impl PpoConfig {
     pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         let ck = Check { file };
@@ -152,6 +167,8 @@ impl PpoConfig {
         ck.non_negative("ppo.vf_coef", self.vf_coef)?;
         ck.non_negative("ppo.ent_coef", self.ent_coef)?;
         ck.non_negative("ppo.smoothness_coef", self.smoothness_coef)?;
+        ck.non_negative("ppo.mean_bound_coef", self.mean_bound_coef)?;
+        ck.range("ppo.mean_bound", self.mean_bound, 0.1, 10.0)?;
         for (k, &rho) in self.action_noise_correlation.iter().enumerate() {
             ck.range(&format!("ppo.action_noise_correlation[{k}]"), rho, 0.0, 0.999)?;
         }

@@ -1,7 +1,8 @@
 //! The PPO loss on one minibatch: the clipped surrogate, the clipped value loss and the entropy
 //! bonus (Schulman et al. 2017, eq. 7 and 9; CleanRL's `ppo_continuous_action.py`), and
 //! optionally a temporal smoothness term on the policy's mean (CAPS: Mysore et al. 2021,
-//! "Regularizing Action Policies for Smooth Control with Reinforcement Learning", L_T).
+//! "Regularizing Action Policies for Smooth Control with Reinforcement Learning", L_T), and a
+//! bounds loss on the mean (rl_games' PPO).
 
 use super::PpoConfig;
 use super::learner::{Minibatch, UpdateStats};
@@ -13,9 +14,10 @@ pub const LOG_2PI: f32 = 1.837_877_1;
 /// The PPO losses on one minibatch (CleanRL `ppo_continuous_action.py`):
 /// ratio = exp(log π(a|s) − log π_old(a|s)); L_pg = mean(max(−A·ratio, −A·clip(ratio, 1±ε)));
 /// L_v = ½·mean(max((V − R)², (V_old + clip(V − V_old, ±ε_v) − R)²)) (unclipped when ε_v = 0);
-/// loss = L_pg − c_ent·H + c_v·L_v + c_s·L_s, where L_s = mean_j ‖μ(s′_j) − μ(s_j)‖² over the
-/// minibatch's pairs of a sample s_j and the observation s′_j that followed it (`mb.next_of`;
-/// none unless `smoothness_coef` > 0). `mean` and `value` hold a row per observation row of the
+/// loss = L_pg − c_ent·H + c_v·L_v + c_s·L_s + c_b·L_b, where L_s = mean_j ‖μ(s′_j) − μ(s_j)‖²
+/// over the minibatch's pairs of a sample s_j and the observation s′_j that followed it
+/// (`mb.next_of`; none unless `smoothness_coef` > 0) and L_b = mean_i Σ_k max(|μ_ik| − b, 0)²
+/// with b = `mean_bound` (computed only when `mean_bound_coef` > 0). `mean` and `value` hold a row per observation row of the
 /// minibatch ([`Minibatch::rows`]). Returns the loss tensor and the diagnostics.
 pub fn ppo_loss(
     mean: Tensor<2>,
@@ -42,6 +44,10 @@ pub fn ppo_loss(
     } else {
         (mean, None)
     };
+    let bounds = (cfg.mean_bound_coef > 0.0).then(|| {
+        let over = mean.clone().abs().sub_scalar(cfg.mean_bound as f32).clamp_min(0.0);
+        over.square().sum_dim(1).mean()
+    });
     let value = if rows > b { value.slice([0..b, 0..1]) } else { value };
     let t1 = |v: &[f32]| Tensor::<1>::from_data(TensorData::new(v.to_vec(), [b]), device);
     let actions: Vec<f32> = mb.actions.iter().flat_map(|a| [a[0], a[1]]).collect();
@@ -95,6 +101,10 @@ pub fn ppo_loss(
         pg_loss - entropy.mul_scalar(cfg.ent_coef as f32) + v_loss.mul_scalar(cfg.vf_coef as f32);
     let loss = match smoothness {
         Some(s) => loss + s.mul_scalar(cfg.smoothness_coef as f32),
+        None => loss,
+    };
+    let loss = match bounds {
+        Some(l) => loss + l.mul_scalar(cfg.mean_bound_coef as f32),
         None => loss,
     };
     (loss, stats)

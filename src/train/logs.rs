@@ -32,7 +32,10 @@ impl EpisodeEnds {
 /// steps taken (fewer than epochs × minibatches when `target_kl` stopped the update early);
 /// `ends_*` count the training episodes that ended this update by each reason; `action_std_*` are
 /// the policy's action noise σ = exp(log-std) per component that the update's rollout drew its
-/// actions with. NaN where there is nothing to average, and in the columns a file's older rows
+/// actions with; `action_out_of_bound_share` is the share of the rollout's raw action components
+/// beyond `reward.action_bound` and `action_penalty_per_step` the rollout's mean action-bound
+/// penalty r_act per step (both of the actions as drawn, before the environment clips them: a
+/// policy whose means run out of the bounds shows here before its returns fall). NaN where there is nothing to average, and in the columns a file's older rows
 /// lack (a run resumed by a later build keeps its header: see [`RunLogs::append`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ProgressRow {
@@ -77,6 +80,10 @@ pub struct ProgressRow {
     pub action_std_throttle_brake: CsvF64,
     #[serde(default = "nan")]
     pub action_std_steer: CsvF64,
+    #[serde(default = "nan")]
+    pub action_out_of_bound_share: CsvF64,
+    #[serde(default = "nan")]
+    pub action_penalty_per_step: CsvF64,
 }
 
 fn nan() -> CsvF64 {
@@ -127,6 +134,8 @@ impl ProgressRow {
             ("episodes/ends_truncated", self.ends_truncated as f64),
             ("policy/action_std_throttle_brake", self.action_std_throttle_brake.0),
             ("policy/action_std_steer", self.action_std_steer.0),
+            ("policy/action_out_of_bound_share", self.action_out_of_bound_share.0),
+            ("policy/action_penalty_per_step", self.action_penalty_per_step.0),
         ]
     }
 }

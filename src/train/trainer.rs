@@ -5,8 +5,9 @@ use super::checkpoint::{TestRecord, TrainState, checkpoint, cut_log, load_envs};
 use super::logs::{EpisodeEnds, ProgressRow, RunLogs, SessionRow, log_session};
 use super::run_file::TrainingTrack;
 use super::{RunFile, obs_to_f32};
+use crate::env::reward::action_penalty;
 use crate::env::workers::available_cores;
-use crate::env::{Env, EpisodeSummary, Observation, Shared, VecEnv};
+use crate::env::{Env, EpisodeSummary, Observation, RewardConfig, Shared, VecEnv};
 use crate::files::{write_atomic, write_csv_atomic};
 use crate::ppo::buffer::RolloutBuffer;
 use crate::ppo::gae::gae;
@@ -257,6 +258,29 @@ fn collect_rollout(
     Ok(st)
 }
 
+/// How far a rollout's raw actions run past the reward's action bound (the paper's r_act term).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActionBoundStats {
+    /// Share of the action components with |a| > `action_bound`.
+    pub out_of_bound_share: f64,
+    /// Mean action-bound penalty r_act per step ([`action_penalty`]).
+    pub penalty_per_step: f64,
+}
+
+impl ActionBoundStats {
+    /// Of the raw actions `actions` (one per step and instance); NaN for none.
+    pub fn of(actions: &[[f32; 2]], reward: &RewardConfig) -> Self {
+        let n = actions.len() as f64;
+        let (mut out, mut penalty) = (0usize, 0.0f64);
+        for a in actions {
+            let a = a.map(f64::from);
+            out += a.iter().filter(|x| x.abs() > reward.action_bound).count();
+            penalty += action_penalty(a, reward);
+        }
+        Self { out_of_bound_share: out as f64 / (2.0 * n), penalty_per_step: penalty / n }
+    }
+}
+
 /// The rollout's actions with noise correlated in time (`ppo.action_noise_correlation`, ρ_k per
 /// action component): the policy's means, then each instance's noise advanced one step of the
 /// AR(1) process ε_k ← ρ_k·ε_k + √(1 − ρ_k²)·ξ (started from standard normal draws where `noise`
@@ -442,6 +466,8 @@ pub fn train_with_budget(
             cfg.gae_lambda as f32,
         );
 
+        let bounds = ActionBoundStats::of(&buf.actions, &run.reward);
+
         // optimise: epochs of shuffled minibatches
         learner.set_phase(Phase::Learn);
         learner.set_ent_coef(ent_coef);
@@ -552,6 +578,8 @@ pub fn train_with_budget(
             ends_truncated: 0,
             action_std_throttle_brake: CsvF64(f64::from(rollout_log_std[0]).exp()),
             action_std_steer: CsvF64(f64::from(rollout_log_std[1]).exp()),
+            action_out_of_bound_share: CsvF64(bounds.out_of_bound_share),
+            action_penalty_per_step: CsvF64(bounds.penalty_per_step),
         }
         .with_ends(&roll.ends);
         logs.append(&row, state.global_step)?;
