@@ -292,6 +292,21 @@ fn the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels(bk:
 }
 
 /// Every check above, on each backend compiled in: flex always, libtorch on the CPU with `--features tch`.
+/// Two samples with their old log-probabilities, advantages, returns and values, for the tests of
+/// the loss's extra terms (which leave the clipped losses of these samples alone).
+fn two_samples() -> Minibatch<'static> {
+    Minibatch {
+        obs: &[],
+        n: 2,
+        actions: &[[0.1, 0.0], [0.0, 0.2]],
+        old_logp: &[-2.0, -2.0],
+        advantages: &[1.0, -1.0],
+        returns: &[0.0, 1.0],
+        old_values: &[0.5, 0.5],
+        next_of: &[],
+    }
+}
+
 /// The smoothness term (CAPS's temporal one): the mean squared change of the mean action from a
 /// sample to the observation after it, weighted into the loss; training on it alone brings the
 /// means of consecutive observations together, and without it they do not move.
@@ -304,17 +319,7 @@ fn the_smoothness_term_is_the_mean_squared_change_of_the_mean_and_smooths_the_po
     let t2 =
         |v: Vec<f32>, r: usize, k: usize| Tensor::<2>::from_data(TensorData::new(v, [r, k]), &dev);
     let log_std = || Tensor::<1>::from_data(TensorData::new(vec![0.0f32, 0.0], [2]), &dev);
-    let actions = [[0.1f32, 0.0], [0.0, 0.2]];
-    let base = Minibatch {
-        obs: &[],
-        n: 2,
-        actions: &actions,
-        old_logp: &[-2.0, -2.0],
-        advantages: &[1.0, -1.0],
-        returns: &[0.0, 1.0],
-        old_values: &[0.5, 0.5],
-        next_of: &[],
-    };
+    let base = two_samples();
     let (l0, s0) = ppo_loss(
         t2(vec![0.0, 0.0, 0.2, -0.1], 2, 2),
         log_std(),
@@ -386,17 +391,7 @@ fn the_bounds_loss_penalises_only_the_mean_beyond_the_bound_and_pulls_it_in(bk: 
     let t2 =
         |v: Vec<f32>, r: usize, k: usize| Tensor::<2>::from_data(TensorData::new(v, [r, k]), &dev);
     let log_std = || Tensor::<1>::from_data(TensorData::new(vec![0.0f32, 0.0], [2]), &dev);
-    let actions = [[0.1f32, 0.0], [0.0, 0.2]];
-    let mb = Minibatch {
-        obs: &[],
-        n: 2,
-        actions: &actions,
-        old_logp: &[-2.0, -2.0],
-        advantages: &[1.0, -1.0],
-        returns: &[0.0, 1.0],
-        old_values: &[0.5, 0.5],
-        next_of: &[],
-    };
+    let mb = two_samples();
     let loss = |coef: f64, mean: Vec<f32>| {
         let mut c = cfg();
         c.mean_bound_coef = coef;
