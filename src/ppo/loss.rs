@@ -17,8 +17,9 @@ pub const LOG_2PI: f32 = 1.837_877_1;
 /// loss = L_pg − c_ent·H + c_v·L_v + c_s·L_s + c_b·L_b, where L_s = mean_j ‖μ(s′_j) − μ(s_j)‖²
 /// over the minibatch's pairs of a sample s_j and the observation s′_j that followed it
 /// (`mb.next_of`; none unless `smoothness_coef` > 0) and L_b = mean_i Σ_k max(|μ_ik| − b, 0)²
-/// with b = `mean_bound` (computed only when `mean_bound_coef` > 0). `mean` and `value` hold a row per observation row of the
-/// minibatch ([`Minibatch::rows`]). Returns the loss tensor and the diagnostics.
+/// with b = `mean_bound` (computed only when `mean_bound_coef` > 0). `mean` and `value` hold a
+/// row per observation row of the minibatch ([`Minibatch::rows`]). Returns the loss tensor and
+/// the diagnostics.
 pub fn ppo_loss(
     mean: Tensor<2>,
     log_std: Tensor<1>,
