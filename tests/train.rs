@@ -723,6 +723,39 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `env.finish_truncates` changes what the critic learns at a finish (a bootstrap instead of a
+/// terminal value) and nothing the episodes do: the same finishes, other value losses.
+#[test]
+fn finishes_as_truncations_bootstrap_the_critic() {
+    let dir = std::env::temp_dir().join(format!("griplimit-fintrunc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = std::fs::read_to_string(tiny_config(&dir, 2))
+        .unwrap()
+        // a "lap" of 5 m of the 677 m oval, so training episodes finish
+        .replace("finish_margin_m = 5.0", "finish_margin_m = 672.0");
+    let mut runs = Vec::new();
+    for (name, text) in [
+        ("terminal", base.clone()),
+        ("truncated", base.replace("instances = 2", "instances = 2\nfinish_truncates = true")),
+    ] {
+        assert!(
+            text.contains("672.0") && (name == "terminal") != text.contains("finish_truncates")
+        );
+        let cfg = dir.join(format!("{name}.toml"));
+        std::fs::write(&cfg, text).unwrap();
+        train_ok(&cfg, &dir.join(name), false, None);
+        runs.push(rows(&dir.join(name)));
+    }
+    let finished = |r: &[ProgressRow]| r.iter().map(|x| x.ends_finished).collect::<Vec<_>>();
+    assert!(finished(&runs[0]).iter().sum::<u64>() > 0, "no training episode finished");
+    // the first update's episodes are the same, and a finish is still counted as one
+    assert_eq!(finished(&runs[0])[0], finished(&runs[1])[0]);
+    assert_eq!(runs[0][0].ends_truncated, runs[1][0].ends_truncated);
+    let vloss = |r: &[ProgressRow]| r.iter().map(|x| x.value_loss.0).collect::<Vec<_>>();
+    assert_ne!(vloss(&runs[0])[0], vloss(&runs[1])[0], "the value targets did not change");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The fastest test lap's policy is kept in `best_lap/`, which `eval --checkpoint` reads.
 #[test]
 fn the_fastest_test_lap_keeps_its_policy() {

@@ -53,6 +53,15 @@ pub struct EnvConfig {
     pub start_speed_mps: f64,
     /// The lap counts as finished this far before a full lap (Brondehach: 3919.3 − 19.3 = 3900 m).
     pub finish_margin_m: f64,
+    /// Beyond the paper (default false): an episode that finishes ends *truncated*, not
+    /// terminated, so the learner bootstraps from the value of its final observation as it does at
+    /// `max_steps` (partial-episode bootstrapping: Pardo et al. 2018, "Time limits in
+    /// reinforcement learning"). From random starts the finish lies a lap after wherever the
+    /// episode began, which the observation does not show; as a terminal state it asks the critic
+    /// for a drop in value it cannot see coming. The episode's termination stays `finished`, with
+    /// its lap time, and the finish reward is still paid (`reward.finish`).
+    #[serde(default)]
+    pub finish_truncates: bool,
     /// Number of parallel instances (the paper: 24).
     pub instances: usize,
     /// Worker threads that step the instances (0: one per core).

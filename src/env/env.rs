@@ -449,8 +449,9 @@ impl EnvCore {
         let StepReward { total: reward, action_penalty: penalty, termination: term } =
             step_reward(cfg, signal, raw_action, facts);
         self.episode_return += reward;
-        let terminated = term.is_some();
-        let truncated = !terminated && self.steps >= sh.env.max_steps;
+        let finish_truncates = sh.env.finish_truncates && term == Some(Termination::Finished);
+        let terminated = term.is_some() && !finish_truncates;
+        let truncated = finish_truncates || (!terminated && self.steps >= sh.env.max_steps);
         if let Some(r) = self.recorder.as_mut() {
             r.record(&sample, raw_action, reward)?;
         }

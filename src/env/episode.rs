@@ -13,9 +13,10 @@ pub struct EpisodeSummary {
     pub distance_m: f64,
     /// Lap time when the lap was finished, s.
     pub lap_time_s: Option<f64>,
-    /// Why it terminated; `None` when it was truncated (`env.max_steps`).
+    /// Why it ended; `None` when it was truncated by `env.max_steps` (a finish that
+    /// `env.finish_truncates` reports as truncated keeps `Finished`).
     pub termination: Option<Termination>,
-    /// Ended by `env.max_steps` (Gymnasium's truncation), not by a termination rule.
+    /// Ended by `env.max_steps` (Gymnasium's truncation), or a finish with `env.finish_truncates`.
     pub truncated: bool,
     /// Sum of the rewards.
     pub episode_return: f64,
