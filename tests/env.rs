@@ -100,9 +100,8 @@ fn out_of_bound_actions_are_clipped_and_penalised() {
     assert_eq!(r.info.sample.throttle, 1.0, "the car sees the clipped action");
 }
 
-#[test]
-fn finishing_the_lap_gives_the_finish_reward() {
-    let sh = shared(state);
+/// The baseline driver from instance 1's seeded start until the episode ends (a lap of the oval).
+fn baseline_lap(sh: &Arc<Shared>) -> (Vec<f64>, griplimit::env::Info, bool) {
     let mut env = Env::new(sh.clone(), 1).unwrap();
     env.reset(Some(1)).unwrap();
     let driver = std::cell::RefCell::new(BaselineDriver::new(
@@ -111,46 +110,35 @@ fn finishing_the_lap_gives_the_finish_reward() {
         BaselineConfig::default(),
         9.81,
     ));
-    let (rewards, info, terminated) = run(&mut env, 2000, |_, e| {
+    run(&mut env, 2000, |_, e| {
         let c = driver.borrow_mut().act(&e.core.sim);
         [c.throttle_brake(), c.steer]
-    });
-    assert!(terminated);
-    assert_eq!(info.termination, Some(Termination::Finished));
-    let last = *rewards.last().unwrap();
-    assert!((last - (info.progress_m + 100.0)).abs() < 1e-9, "last reward {last}");
-    let ep = info.episode.unwrap();
-    assert!(ep.distance_m > sh.track.length_m - 19.3);
-    assert!(ep.lap_time_s.is_some());
+    })
 }
 
-/// With `env.finish_truncates` the same lap ends truncated, keeping its termination, lap time
-/// and finish reward (the learner then bootstraps from its final observation's value).
+/// A lap ends terminated, with the finish reward and its lap time; with `env.finish_truncates`
+/// the same lap ends truncated, keeping its termination, lap time and finish reward (the learner
+/// then bootstraps from its final observation's value).
 #[test]
-fn a_finish_ends_truncated_where_asked() {
-    let sh =
-        shared(|t| state(t).replace("instances = 24", "instances = 24\nfinish_truncates = true"));
-    assert!(sh.env.finish_truncates);
-    let mut env = Env::new(sh.clone(), 1).unwrap();
-    env.reset(Some(1)).unwrap();
-    let driver = std::cell::RefCell::new(BaselineDriver::new(
-        &sh.track,
-        &sh.car,
-        BaselineConfig::default(),
-        9.81,
-    ));
-    let (rewards, info, terminated) = run(&mut env, 2000, |_, e| {
-        let c = driver.borrow_mut().act(&e.core.sim);
-        [c.throttle_brake(), c.steer]
-    });
-    assert!(!terminated, "a finish is no termination with the option");
-    assert_eq!(info.termination, Some(Termination::Finished));
-    let last = *rewards.last().unwrap();
-    assert!((last - (info.progress_m + 100.0)).abs() < 1e-9, "last reward {last}");
-    let ep = info.episode.unwrap();
-    assert!(ep.truncated && ep.end_name() == "finished");
-    assert!(ep.distance_m > sh.track.length_m - 19.3);
-    assert!(ep.lap_time_s.is_some());
+fn finishing_the_lap_gives_the_finish_reward() {
+    for truncates in [false, true] {
+        let sh = shared(|t| {
+            state(t).replace(
+                "instances = 24",
+                &format!("instances = 24\nfinish_truncates = {truncates}"),
+            )
+        });
+        assert_eq!(sh.env.finish_truncates, truncates);
+        let (rewards, info, terminated) = baseline_lap(&sh);
+        assert_eq!(terminated, !truncates);
+        assert_eq!(info.termination, Some(Termination::Finished));
+        let last = *rewards.last().unwrap();
+        assert!((last - (info.progress_m + 100.0)).abs() < 1e-9, "last reward {last}");
+        let ep = info.episode.unwrap();
+        assert_eq!((ep.truncated, ep.end_name()), (truncates, "finished"));
+        assert!(ep.distance_m > sh.track.length_m - 19.3);
+        assert!(ep.lap_time_s.is_some());
+    }
 }
 
 #[test]

@@ -724,7 +724,7 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
 }
 
 /// `env.finish_truncates` changes what the critic learns at a finish (a bootstrap instead of a
-/// terminal value) and nothing the episodes do: the same finishes, other value losses.
+/// terminal value), not the first update's episodes: the same finishes, another value loss.
 #[test]
 fn finishes_as_truncations_bootstrap_the_critic() {
     let dir = std::env::temp_dir().join(format!("griplimit-fintrunc-{}", std::process::id()));
