@@ -3,7 +3,7 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use griplimit::env::StartKind;
-use griplimit::ppo::{BackendKind, Phase, TestAction};
+use griplimit::ppo::{BackendKind, TestAction};
 use griplimit::study::manoeuvres::qss_laps;
 use griplimit::telemetry::{corner_losses, lap_start_m};
 use griplimit::train::{
@@ -167,9 +167,6 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     }
     let mut learner = make_learner(&run, a.backend)?;
     learner.load(&a.checkpoint)?;
-    // one sample per forward pass, as in the trainer's test episodes: on libtorch's CPU backend
-    // one thread (its OpenMP workers would spin between the passes)
-    learner.set_phase(Phase::Rollout);
     let shared = run.shared()?;
     // eval/ for the run's checkpoint/, eval_NAME/ for another policy folder (best_lap/), so one
     // policy's episodes never overwrite another's; _ACTION appended for an action other than the

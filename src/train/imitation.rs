@@ -215,7 +215,6 @@ pub fn imitate(
         let c = collect(cfg, &shared, learner, expert.as_mut(), run.ppo.seed, k, &mut data)?;
         let loss_new = policy_error(cfg, learner, &data, first);
         let loss = fit(cfg, learner, &data, run.ppo.seed, k);
-        learner.set_phase(Phase::Rollout);
         let test = test_episode(
             learner,
             shared.clone(),

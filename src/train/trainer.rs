@@ -35,8 +35,8 @@ pub struct TestEpisode {
     pub samples: Vec<Sample>,
 }
 
-/// Runs a test episode with `action` (the paper: the mean action); records it to
-/// `dir/test_<step>.{csv,json}`.
+/// Runs a test episode with `action` (the paper: the mean action) in the learner's rollout phase
+/// (one sample per forward pass); records it to `dir/test_<step>.{csv,json}`.
 pub fn test_episode(
     learner: &mut dyn Learner,
     shared: Arc<Shared>,
@@ -46,6 +46,7 @@ pub fn test_episode(
     step: u64,
     seed: u64,
 ) -> Result<TestEpisode> {
+    learner.set_phase(Phase::Rollout);
     let mut env = Env::new(shared.clone(), seed)?;
     env.core.record_to(Some(dir.to_path_buf()));
     let (mut obs, _) = env.reset(Some(seed))?;
@@ -480,7 +481,6 @@ pub fn train_with_budget(
         // every `test_every_steps`
         let t_test = Instant::now();
         if state.global_step >= state.next_test_step {
-            learner.set_phase(Phase::Rollout);
             let test = test_episode(
                 learner,
                 shared.clone(),
