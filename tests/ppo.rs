@@ -756,6 +756,26 @@ fn reward_scaling_divides_by_the_running_std_of_the_discounted_return() {
 }
 
 #[test]
+fn the_learning_rate_decays_over_lr_decay_steps_then_holds() {
+    let mut c = cfg();
+    (c.total_steps, c.lr_start, c.lr_end) = (10_000, 1e-3, 1e-4);
+    let near = |a: f64, b: f64| (a - b).abs() < 1e-15;
+    assert_eq!(c.lr_decay_steps, None, "paper.toml decays over the whole run");
+    assert!(near(c.learning_rate(0), 1e-3) && near(c.learning_rate(10_000), 1e-4));
+    assert!(near(c.learning_rate(5_000), 5.5e-4));
+    c.lr_decay_steps = Some(2_000);
+    assert!(near(c.learning_rate(0), 1e-3) && near(c.learning_rate(1_000), 5.5e-4));
+    assert!(near(c.learning_rate(2_000), 1e-4) && near(c.learning_rate(7_000), 1e-4));
+    assert!(c.learning_rate(1_999) > c.learning_rate(2_000));
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
+            .unwrap()
+            .replace("lr_end", "lr_decay_steps = 0\nlr_end");
+    let e = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap_err().to_string();
+    assert!(e.contains("paper.toml") && e.contains("ppo.lr_decay_steps"), "{e}");
+}
+
+#[test]
 fn the_entropy_coefficient_follows_its_schedule_and_the_learner_uses_it() {
     let mut c = cfg();
     c.ent_coef = 0.01;

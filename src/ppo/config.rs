@@ -36,6 +36,10 @@ pub struct PpoConfig {
     /// Learning rate, decaying linearly from `lr_start` to `lr_end` over training (Table 2: 2.5e-4 → 0.5e-4).
     pub lr_start: f64,
     pub lr_end: f64,
+    /// Steps over which the learning rate decays to `lr_end`, then held there (so a long run can
+    /// learn at the rate a short one ends with); left out: `total_steps`, the paper's schedule.
+    #[serde(default)]
+    pub lr_decay_steps: Option<u64>,
     /// Adam ε.
     pub adam_eps: f64,
     /// Gradient-norm clipping.
@@ -177,6 +181,9 @@ impl PpoConfig {
         }
         ck.range("ppo.lr_start", self.lr_start, 1e-9, 1.0)?;
         ck.range("ppo.lr_end", self.lr_end, 0.0, 1.0)?;
+        if self.lr_decay_steps == Some(0) {
+            return Err(ck.fail("ppo.lr_decay_steps", "expected at least 1 (or the key left out)"));
+        }
         ck.range("ppo.adam_eps", self.adam_eps, 1e-12, 1.0)?;
         ck.positive("ppo.max_grad_norm", self.max_grad_norm)?;
         ck.non_negative("ppo.target_kl", self.target_kl)?;
@@ -200,9 +207,12 @@ impl PpoConfig {
         Ok(())
     }
 
-    /// Learning rate after `done` of `total` steps (linear decay).
+    /// Learning rate after `done` steps: linear from `lr_start` to `lr_end` over `lr_decay_steps`
+    /// (or `total_steps`), then `lr_end`.
     pub fn learning_rate(&self, done: u64) -> f64 {
-        self.lr_start + self.progress(done) * (self.lr_end - self.lr_start)
+        let over = self.lr_decay_steps.unwrap_or(self.total_steps);
+        let decayed = (done as f64 / over as f64).clamp(0.0, 1.0);
+        self.lr_start + decayed * (self.lr_end - self.lr_start)
     }
 
     /// Entropy coefficient after `done` of `total` steps: `ent_coef`, or linear to `ent_coef_end`.
