@@ -2,7 +2,7 @@
 //! checkpoints, resume without lost or repeated steps, reproducibility, eval.
 
 use griplimit::telemetry::CsvF64;
-use griplimit::train::logs::{ProgressRow, read_progress};
+use griplimit::train::logs::{ProgressRow, read_episodes, read_progress};
 use std::path::{Path, PathBuf};
 
 mod common;
@@ -216,6 +216,28 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
             assert!((0.0..=1.0).contains(&share), "{row:?}");
         }
         assert!(row.test_peak_lateral_mps2.0 >= 0.0 && row.test_peak_braking_of_bound.0 >= 0.0);
+    }
+    // episodes.csv: one row per ended episode, in the update that counted it, at its place on the
+    // oval, across the resume above
+    let eps = read_episodes(&run.join("episodes.csv")).unwrap();
+    assert!(!eps.is_empty());
+    assert_eq!(eps.len() as u64, r.iter().map(|x| x.episodes).sum::<u64>());
+    for row in &r {
+        let of: Vec<_> = eps
+            .iter()
+            .filter(|e| e.global_step > row.global_step - 64 && e.global_step <= row.global_step)
+            .collect();
+        let count = |end: &str| of.iter().filter(|e| e.end == end).count() as u64;
+        assert_eq!(of.len() as u64, row.episodes, "{row:?}");
+        assert_eq!(count("off_track"), row.ends_off_track, "{row:?}");
+        assert_eq!(count("truncated"), row.ends_truncated, "{row:?}");
+    }
+    let oval = griplimit::track::Track::load(Path::new(&common::root("tracks/oval.toml"))).unwrap();
+    for e in &eps {
+        assert!(e.instance < 2 && (0.0..oval.length_m).contains(&e.end_s_m.0), "{e:?}");
+        // max_steps = 60: truncated at 60 steps, terminated before; off the road past its limit
+        assert!(if e.end == "truncated" { e.steps == 60 } else { e.steps <= 60 }, "{e:?}");
+        assert!(e.end != "off_track" || e.max_abs_track_pos.0 > 1.2, "{e:?}");
     }
     let state: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/state.json")).unwrap())
@@ -698,6 +720,10 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
         assert_eq!(untimed(x), untimed(y), "update {}", x.update);
     }
     assert_same_model(&run, &straight);
+    // the episodes the killed run logged after its checkpoint were cut, then logged again once
+    assert!(!read_episodes(&straight.join("episodes.csv")).unwrap().is_empty());
+    let (x, y) = (run.join("episodes.csv"), straight.join("episodes.csv"));
+    assert!(std::fs::read(&x).unwrap() == std::fs::read(&y).unwrap(), "{x:?} differs from {y:?}");
     // and the scaling is on: without it the first update's value loss is another
     let plain = dir.join("plain.toml");
     let text = std::fs::read_to_string(&cfg).unwrap();

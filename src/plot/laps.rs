@@ -207,7 +207,7 @@ pub fn learning(run_dir: &Path, path: &Path) -> Result<(), PlotError> {
         .filter(|r| r.test_lap_time_s.is_finite() && r.test_s > 1e-4)
         .map(|r| (r.global_step, r.test_lap_time_s))
         .collect();
-    let panels = [
+    let mut panels = vec![
         Panel::new("Distance reached by the test episode", "training steps", "distance (m)")
             .with(Series::line("", 0, xy(|r| r.test_distance_m))),
         Panel::new("Lap time of the test episode", "training steps", "lap time (s)")
@@ -234,8 +234,37 @@ pub fn learning(run_dir: &Path, path: &Path) -> Result<(), PlotError> {
             xy(|r| r.steps_per_s),
         )),
     ];
-    save(path, 1600, 1500, 3, 2, &panels)?;
+    // where the training episodes ended, from `episodes.csv` (runs of builds before it have none;
+    // it is empty until an episode has ended)
+    let episodes = run_dir.join("episodes.csv");
+    if std::fs::metadata(&episodes).is_ok_and(|m| m.len() > 0) {
+        let ends: Vec<EndRow> = read_rows(&episodes)?;
+        let at = |keep: fn(&str) -> bool| -> Vec<(f64, f64)> {
+            ends.iter().filter(|e| keep(&e.end)).map(|e| (e.global_step, e.end_s_m)).collect()
+        };
+        let failed = |e: &str| !matches!(e, "finished" | "truncated" | "low_progress");
+        panels.push(
+            Panel::new("Where the training episodes ended", "training steps", "lap distance (m)")
+                .with(Series::points(
+                    "off the road, turned back, damaged, backwards",
+                    1,
+                    at(failed),
+                ))
+                .with(Series::points("low progress", 3, at(|e| e == "low_progress"))),
+        );
+        save(path, 1600, 2000, 4, 2, &panels)?;
+    } else {
+        save(path, 1600, 1500, 3, 2, &panels)?;
+    }
     Ok(())
+}
+
+/// The columns of a run's `episodes.csv` that its learning plot draws.
+#[derive(Debug, Clone, Deserialize)]
+struct EndRow {
+    global_step: f64,
+    end_s_m: f64,
+    end: String,
 }
 
 /// The columns of an imitation run's `imitation.csv` that its plot draws.

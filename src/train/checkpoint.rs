@@ -40,6 +40,10 @@ pub struct TrainState {
     /// logged twice.
     pub progress_bytes: u64,
     pub events_bytes: u64,
+    /// Length of `episodes.csv` when the checkpoint was taken, bytes (0 in a checkpoint from a
+    /// build before that log: `--resume` then begins it anew).
+    #[serde(default)]
+    pub episodes_bytes: u64,
     /// The latest test episode, which every row until the next test repeats.
     #[serde(default)]
     pub last_test: Option<TestRecord>,
@@ -86,6 +90,7 @@ impl TrainState {
             wall_s: 0.0,
             progress_bytes: 0,
             events_bytes: 0,
+            episodes_bytes: 0,
             last_test: None,
             reward_scaler: (cfg.reward_scaling == RewardScaling::ReturnStd)
                 .then(|| RewardScaler::new(instances, cfg.gamma, cfg.reward_clip)),

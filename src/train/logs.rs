@@ -1,5 +1,6 @@
 //! A run folder's logs: `progress.csv` (one [`ProgressRow`] per update), the same scalars as
-//! TensorBoard events, and `sessions.csv` (one [`SessionRow`] per start or resume).
+//! TensorBoard events, `episodes.csv` (one [`EpisodeRow`] per training episode that ended, like
+//! Stable-Baselines3's `Monitor` file) and `sessions.csv` (one [`SessionRow`] per start or resume).
 
 use super::tensorboard::EventWriter;
 use crate::config::ConfigError;
@@ -140,24 +141,79 @@ impl ProgressRow {
     }
 }
 
+/// One row of `episodes.csv`: a training episode that ended, and where on the track it did (the
+/// place a collapse shows first: a policy that forgets a corner ends its episodes there).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRow {
+    /// Environment steps of the run (all instances) when the episode ended.
+    pub global_step: u64,
+    /// The training instance, 0-based.
+    pub instance: usize,
+    /// Lap distance along the centreline where the episode ended, m.
+    pub end_s_m: CsvF64,
+    /// Distance along the centreline from the episode's start, m.
+    pub distance_m: CsvF64,
+    /// Control steps.
+    pub steps: u64,
+    pub episode_return: CsvF64,
+    /// The termination's name (`finished`, `off_track`, ...) or `truncated`.
+    pub end: String,
+    /// Lap time of a finished lap, s (NaN otherwise).
+    pub lap_time_s: CsvF64,
+    pub max_abs_track_pos: CsvF64,
+}
+
+impl EpisodeRow {
+    /// The row of `ep`, which ended at lap distance `end_s_m` on `instance` at `global_step`.
+    pub fn new(global_step: u64, instance: usize, end_s_m: f64, ep: &EpisodeSummary) -> Self {
+        Self {
+            global_step,
+            instance,
+            end_s_m: CsvF64(end_s_m),
+            distance_m: CsvF64(ep.distance_m),
+            steps: ep.steps,
+            episode_return: CsvF64(ep.episode_return),
+            end: ep.end_name().to_string(),
+            lap_time_s: CsvF64(ep.lap_time_s.unwrap_or(f64::NAN)),
+            max_abs_track_pos: CsvF64(ep.max_abs_track_pos),
+        }
+    }
+}
+
+/// Reads a run's `episodes.csv`.
+pub fn read_episodes(path: &Path) -> Result<Vec<EpisodeRow>, ConfigError> {
+    read_rows(path)
+}
+
 /// Reads a run's `progress.csv`.
 pub fn read_progress(path: &Path) -> Result<Vec<ProgressRow>, ConfigError> {
     read_rows(path)
 }
 
+/// The file name of a run folder's episode log.
+pub const EPISODES_FILE: &str = "episodes.csv";
+
 /// The logs a training run appends to.
 pub struct RunLogs {
     pub progress_path: PathBuf,
+    pub episodes_path: PathBuf,
     pub events: EventWriter,
 }
 
 impl RunLogs {
-    /// Opens `progress.csv` (created empty if missing: its header comes with the first row) and
-    /// the TensorBoard event file of `dir`.
+    /// Opens `progress.csv` and `episodes.csv` (created empty if missing: a header comes with
+    /// the first row) and the TensorBoard event file of `dir`.
     pub fn open(dir: &Path) -> std::io::Result<Self> {
-        let progress_path = dir.join("progress.csv");
-        OpenOptions::new().create(true).append(true).open(&progress_path)?;
-        Ok(Self { progress_path, events: EventWriter::open(dir)? })
+        let (progress_path, episodes_path) = (dir.join("progress.csv"), dir.join(EPISODES_FILE));
+        for p in [&progress_path, &episodes_path] {
+            OpenOptions::new().create(true).append(true).open(p)?;
+        }
+        Ok(Self { progress_path, episodes_path, events: EventWriter::open(dir)? })
+    }
+
+    /// Appends the ended episodes `rows` to `episodes.csv`.
+    pub fn append_episodes(&mut self, rows: &[EpisodeRow]) -> std::io::Result<()> {
+        rows.iter().try_for_each(|r| append_row(&self.episodes_path, r))
     }
 
     /// Appends `row` to `progress.csv` and its scalars to the event file at `step`. A file begun
@@ -169,11 +225,15 @@ impl RunLogs {
         self.events.flush()
     }
 
-    /// Lengths of `progress.csv` and of the event file once everything written is on disk, bytes.
-    pub fn synced_lens(&mut self) -> std::io::Result<(u64, u64)> {
-        let f = File::open(&self.progress_path)?;
-        f.sync_data()?;
-        Ok((f.metadata()?.len(), self.events.synced_len()?))
+    /// Lengths of `progress.csv`, of the event file and of `episodes.csv` once everything
+    /// written is on disk, bytes.
+    pub fn synced_lens(&mut self) -> std::io::Result<(u64, u64, u64)> {
+        let synced = |p: &Path| -> std::io::Result<u64> {
+            let f = File::open(p)?;
+            f.sync_data()?;
+            Ok(f.metadata()?.len())
+        };
+        Ok((synced(&self.progress_path)?, self.events.synced_len()?, synced(&self.episodes_path)?))
     }
 }
 

@@ -2,7 +2,9 @@
 //! rollout → GAE → epochs of shuffled minibatches → log → test episode → checkpoint.
 
 use super::checkpoint::{TestRecord, TrainState, checkpoint, cut_log, load_envs};
-use super::logs::{EpisodeEnds, ProgressRow, RunLogs, SessionRow, log_session};
+use super::logs::{
+    EPISODES_FILE, EpisodeEnds, EpisodeRow, ProgressRow, RunLogs, SessionRow, log_session,
+};
 use super::run_file::TrainingTrack;
 use super::{RunFile, obs_to_f32};
 use crate::env::reward::action_penalty;
@@ -123,6 +125,10 @@ fn open_run(
         if let Some(ev) = super::tensorboard::event_file(out) {
             cut_log(&ev, s.events_bytes)?;
         }
+        let episodes = out.join(EPISODES_FILE);
+        if episodes.exists() {
+            cut_log(&episodes, s.episodes_bytes)?;
+        }
         return Ok(s);
     }
     anyhow::ensure!(
@@ -131,7 +137,7 @@ fn open_run(
         out.display()
     );
     // logs of an attempt that crashed before its first checkpoint belong to no run: start them anew
-    for stale in [out.join("progress.csv"), out.join("sessions.csv")]
+    for stale in [out.join("progress.csv"), out.join("sessions.csv"), out.join(EPISODES_FILE)]
         .into_iter()
         .chain(super::tensorboard::event_file(out))
     {
@@ -152,6 +158,8 @@ struct RolloutStats {
     length_sum: f64,
     distance_sum: f64,
     ends: EpisodeEnds,
+    /// The episodes that ended, for `episodes.csv`.
+    ended: Vec<EpisodeRow>,
     env_s: f64,
     policy_s: f64,
 }
@@ -177,6 +185,7 @@ fn collect_rollout(
     state: &mut TrainState,
 ) -> Result<RolloutStats> {
     // the run's state the rollout carries on: the reward scaler's returns, the correlated noise
+    let step0 = state.global_step;
     let TrainState { reward_scaler: scaler, action_noise: noise, .. } = state;
     let rho = cfg.action_noise_correlation.map(|r| r as f32);
     let correlated = rho.iter().any(|&r| r > 0.0);
@@ -235,6 +244,8 @@ fn collect_rollout(
                 st.distance_sum += ep.distance_m;
                 st.episodes += 1;
                 st.ends.count(ep);
+                let step = step0 + ((t + 1) * n_envs) as u64;
+                st.ended.push(EpisodeRow::new(step, e, r.info.sample.s_m, ep));
             }
         }
         if !truncated.is_empty() {
@@ -583,17 +594,19 @@ pub fn train_with_budget(
         }
         .with_ends(&roll.ends);
         logs.append(&row, state.global_step)?;
+        logs.append_episodes(&roll.ended)?;
         progress.set_message(format!("{:.0} steps/s  test {:.0} m", sps, row.test_distance_m.0));
         progress.set_position(state.global_step);
 
         // checkpoint
         if state.update % cfg.checkpoint_every_updates == 0 {
-            (state.progress_bytes, state.events_bytes) = logs.synced_lens()?;
+            (state.progress_bytes, state.events_bytes, state.episodes_bytes) =
+                logs.synced_lens()?;
             checkpoint(learner, &venv.snapshot(), &state, &rng, &ck_dir)?;
             crate::plot::laps::learning(out, &out.join("learning.png")).context("learning plot")?;
         }
     }
-    (state.progress_bytes, state.events_bytes) = logs.synced_lens()?;
+    (state.progress_bytes, state.events_bytes, state.episodes_bytes) = logs.synced_lens()?;
     checkpoint(learner, &venv.snapshot(), &state, &rng, &ck_dir)?;
     progress.finish();
     Ok(state)
