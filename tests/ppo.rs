@@ -12,10 +12,14 @@ use griplimit::train::RunFile;
 use rand::SeedableRng;
 use std::path::Path;
 
+/// The text of `configs/train/paper.toml`.
+fn paper_text() -> String {
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
+        .unwrap()
+}
+
 fn cfg() -> PpoConfig {
-    let text =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
-            .unwrap();
+    let text = paper_text();
     RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap().ppo
 }
 
@@ -767,10 +771,7 @@ fn the_learning_rate_decays_over_lr_decay_steps_then_holds() {
     assert!(near(c.learning_rate(0), 1e-3) && near(c.learning_rate(1_000), 5.5e-4));
     assert!(near(c.learning_rate(2_000), 1e-4) && near(c.learning_rate(7_000), 1e-4));
     assert!(c.learning_rate(1_999) > c.learning_rate(2_000));
-    let text =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
-            .unwrap()
-            .replace("lr_end", "lr_decay_steps = 0\nlr_end");
+    let text = paper_text().replace("lr_end", "lr_decay_steps = 0\nlr_end");
     let e = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap_err().to_string();
     assert!(e.contains("paper.toml") && e.contains("ppo.lr_decay_steps"), "{e}");
 }
@@ -826,10 +827,7 @@ fn the_entropy_coefficient_follows_its_schedule_and_the_learner_uses_it() {
         b.act(&obs, 3, &mut rng(3), true).actions
     );
     // a negative end value is refused by name
-    let text =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
-            .unwrap()
-            .replace("ent_coef = 0.01", "ent_coef = 0.01\nent_coef_end = -0.5");
+    let text = paper_text().replace("ent_coef = 0.01", "ent_coef = 0.01\nent_coef_end = -0.5");
     let e = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap_err().to_string();
     assert!(e.contains("paper.toml") && e.contains("ppo.ent_coef_end"), "{e}");
 }
@@ -908,9 +906,7 @@ fn the_expected_test_action_is_the_average_of_the_clipped_noisy_actions() {
     );
     // a run file's unknown test action is refused by name
     let text =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
-            .unwrap()
-            .replace("test_every_steps", "test_action = \"median\"\ntest_every_steps");
+        paper_text().replace("test_every_steps", "test_action = \"median\"\ntest_every_steps");
     let e = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap_err().to_string();
     assert!(e.contains("paper.toml") && e.contains("test_action") && e.contains("expected"), "{e}");
 }
@@ -964,9 +960,7 @@ fn correlated_noise_is_an_ar1_process_with_unit_variance() {
 
 #[test]
 fn the_bounds_loss_settings_default_off_and_bad_ones_are_refused_by_name() {
-    let paper =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
-            .unwrap();
+    let paper = paper_text();
     let c = RunFile::from_toml_str(&paper, Path::new("paper.toml")).unwrap().ppo;
     assert_eq!((c.mean_bound_coef, c.mean_bound), (0.0, 1.1));
     for (line, key) in
@@ -981,9 +975,7 @@ fn the_bounds_loss_settings_default_off_and_bad_ones_are_refused_by_name() {
 #[test]
 fn the_action_bound_diagnostics_count_and_penalise_the_raw_actions() {
     use griplimit::train::trainer::ActionBoundStats;
-    let text =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/train/paper.toml"))
-            .unwrap();
+    let text = paper_text();
     let reward = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap().reward;
     // paper.toml: bound 1.2, scale 15; beyond it: -1.5 (by 0.3) and 2.0 (by 0.8) of 4 components
     assert_eq!((reward.action_bound, reward.action_scale), (1.2, 15.0));
