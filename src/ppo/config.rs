@@ -210,8 +210,7 @@ impl PpoConfig {
     /// Learning rate after `done` steps: linear from `lr_start` to `lr_end` over `lr_decay_steps`
     /// (or `total_steps`), then `lr_end`.
     pub fn learning_rate(&self, done: u64) -> f64 {
-        let over = self.lr_decay_steps.unwrap_or(self.total_steps);
-        let decayed = (done as f64 / over as f64).clamp(0.0, 1.0);
+        let decayed = share_of(done, self.lr_decay_steps.unwrap_or(self.total_steps));
         self.lr_start + decayed * (self.lr_end - self.lr_start)
     }
 
@@ -232,6 +231,11 @@ impl PpoConfig {
 
     /// Share of training done after `done` steps, in [0, 1].
     fn progress(&self, done: u64) -> f64 {
-        (done as f64 / self.total_steps as f64).clamp(0.0, 1.0)
+        share_of(done, self.total_steps)
     }
+}
+
+/// `done` of `over` steps as a share in [0, 1].
+fn share_of(done: u64, over: u64) -> f64 {
+    (done as f64 / over as f64).clamp(0.0, 1.0)
 }

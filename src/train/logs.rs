@@ -213,7 +213,7 @@ impl RunLogs {
 
     /// Appends the ended episodes `rows` to `episodes.csv`.
     pub fn append_episodes(&mut self, rows: &[EpisodeRow]) -> std::io::Result<()> {
-        rows.iter().try_for_each(|r| append_row(&self.episodes_path, r))
+        append_rows(&self.episodes_path, rows)
     }
 
     /// Appends `row` to `progress.csv` and its scalars to the event file at `step`. A file begun
@@ -237,39 +237,46 @@ impl RunLogs {
     }
 }
 
-/// Appends one serialised row to a CSV file, with the header first if the file is empty. If the
-/// file's header differs from the row's fields (a run folder written by another build), the row is
-/// written in the file's columns, so the file stays one table; a column the row does not have is an
-/// error naming it.
+/// Appends one serialised row to a CSV file: [`append_rows`] of one.
 fn append_row(path: &Path, row: &impl Serialize) -> std::io::Result<()> {
-    let (names, values) = header_and_record(row)?;
+    append_rows(path, std::slice::from_ref(row))
+}
+
+/// Appends serialised rows of one type to a CSV file, opened once, with the header first if the
+/// file is empty. If the file's header differs from the rows' fields (a run folder written by
+/// another build), the rows are written in the file's columns, so the file stays one table; a
+/// column the rows do not have is an error naming it.
+fn append_rows<R: Serialize>(path: &Path, rows: &[R]) -> std::io::Result<()> {
+    let Some(first) = rows.first() else { return Ok(()) };
+    let names = header_and_record(first)?.0;
     let f = OpenOptions::new().create(true).append(true).open(path)?;
     let empty = f.metadata()?.len() == 0;
     let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(f);
-    if empty {
+    // for each column of the file, the index of the rows' field that fills it
+    let columns: Vec<usize> = if empty {
         w.write_record(&names)?;
-        w.write_record(&values)?;
-        return w.flush();
-    }
-    let existing =
-        csv::Reader::from_path(path).and_then(|mut r| r.headers().cloned()).map_err(|e| {
-            std::io::Error::other(format!("{}: cannot read the header: {e}", path.display()))
-        })?;
-    if existing == names {
-        w.write_record(&values)?;
+        (0..names.len()).collect()
     } else {
-        let mut cells = Vec::with_capacity(existing.len());
-        for column in &existing {
-            let i = names.iter().position(|n| n == column).ok_or_else(|| {
-                std::io::Error::other(format!(
-                    "{}: column `{column}` is not one this build writes (expected a subset of: {})",
-                    path.display(),
-                    names.iter().collect::<Vec<_>>().join(", ")
-                ))
+        let existing =
+            csv::Reader::from_path(path).and_then(|mut r| r.headers().cloned()).map_err(|e| {
+                std::io::Error::other(format!("{}: cannot read the header: {e}", path.display()))
             })?;
-            cells.push(&values[i]);
-        }
-        w.write_record(cells)?;
+        existing
+            .iter()
+            .map(|column| {
+                names.iter().position(|n| n == column).ok_or_else(|| {
+                    std::io::Error::other(format!(
+                        "{}: column `{column}` is not one this build writes (expected a subset of: {})",
+                        path.display(),
+                        names.iter().collect::<Vec<_>>().join(", ")
+                    ))
+                })
+            })
+            .collect::<std::io::Result<_>>()?
+    };
+    for row in rows {
+        let values = header_and_record(row)?.1;
+        w.write_record(columns.iter().map(|&i| &values[i]))?;
     }
     w.flush()
 }
