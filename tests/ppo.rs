@@ -777,6 +777,39 @@ fn the_learning_rate_decays_over_lr_decay_steps_then_holds() {
 }
 
 #[test]
+fn the_learning_rate_anneals_again_from_lr_anneal_from_steps() {
+    let mut c = cfg();
+    (c.total_steps, c.lr_start, c.lr_end) = (10_000, 1e-3, 4e-4);
+    (c.lr_decay_steps, c.lr_anneal_from_steps, c.lr_final) = (Some(2_000), Some(6_000), Some(0.0));
+    let near = |a: f64, b: f64| (a - b).abs() < 1e-15;
+    assert!(near(c.learning_rate(1_000), 7e-4) && near(c.learning_rate(2_000), 4e-4));
+    // held until the anneal begins, the same rates as without it
+    assert!(near(c.learning_rate(6_000), 4e-4));
+    assert!(near(c.learning_rate(8_000), 2e-4) && near(c.learning_rate(9_000), 1e-4));
+    assert!(near(c.learning_rate(10_000), 0.0) && near(c.learning_rate(12_000), 0.0));
+    let paper = paper_text();
+    let with = |extra: &str| {
+        paper.replace("lr_end", &format!("lr_decay_steps = 2_000_000\n{extra}\nlr_end"))
+    };
+    let ok = RunFile::from_toml_str(
+        &with("lr_anneal_from_steps = 5_000_000\nlr_final = 1e-5"),
+        Path::new("paper.toml"),
+    );
+    assert!(ok.is_ok(), "{:?}", ok.err());
+    for (extra, key) in [
+        ("lr_final = 1e-5", "ppo.lr_anneal_from_steps / lr_final"),
+        ("lr_anneal_from_steps = 5_000_000", "ppo.lr_anneal_from_steps / lr_final"),
+        ("lr_anneal_from_steps = 20_000_000\nlr_final = 1e-5", "ppo.lr_anneal_from_steps"),
+        ("lr_anneal_from_steps = 1_000_000\nlr_final = 1e-5", "ppo.lr_anneal_from_steps"),
+        ("lr_anneal_from_steps = 5_000_000\nlr_final = -1.0", "ppo.lr_final"),
+    ] {
+        let e = RunFile::from_toml_str(&with(extra), Path::new("paper.toml")).unwrap_err();
+        let e = e.to_string();
+        assert!(e.contains("paper.toml") && e.contains(key), "{extra}: {e}");
+    }
+}
+
+#[test]
 fn the_entropy_coefficient_follows_its_schedule_and_the_learner_uses_it() {
     let mut c = cfg();
     c.ent_coef = 0.01;

@@ -40,6 +40,15 @@ pub struct PpoConfig {
     /// learn at the rate a short one ends with); left out: `total_steps`, the paper's schedule.
     #[serde(default)]
     pub lr_decay_steps: Option<u64>,
+    /// With `lr_final`: from this step on the learning rate falls again, linearly from `lr_end`
+    /// to `lr_final` at `total_steps` (the linear anneal of Stable-Baselines3's and CleanRL's
+    /// PPO, begun late, so a long run's converged policy takes ever smaller steps); left out,
+    /// with `lr_final`: `lr_end` is held to the end.
+    #[serde(default)]
+    pub lr_anneal_from_steps: Option<u64>,
+    /// The learning rate at `total_steps` under `lr_anneal_from_steps`.
+    #[serde(default)]
+    pub lr_final: Option<f64>,
     /// Adam ε.
     pub adam_eps: f64,
     /// Gradient-norm clipping.
@@ -184,6 +193,28 @@ impl PpoConfig {
         if self.lr_decay_steps == Some(0) {
             return Err(ck.fail("ppo.lr_decay_steps", "expected at least 1 (or the key left out)"));
         }
+        match (self.lr_anneal_from_steps, self.lr_final) {
+            (None, None) => {}
+            (Some(from), Some(last)) => {
+                let decayed_by = self.lr_decay_steps.unwrap_or(self.total_steps);
+                if from < decayed_by || from >= self.total_steps {
+                    return Err(ck.fail(
+                        "ppo.lr_anneal_from_steps",
+                        format!(
+                            "expected a step from the end of the first decay ({decayed_by}) to \
+                             before ppo.total_steps ({}), got {from}",
+                            self.total_steps
+                        ),
+                    ));
+                }
+                ck.range("ppo.lr_final", last, 0.0, 1.0)?;
+            }
+            _ => {
+                return Err(
+                    ck.fail("ppo.lr_anneal_from_steps / lr_final", "expected both keys or neither")
+                );
+            }
+        }
         ck.range("ppo.adam_eps", self.adam_eps, 1e-12, 1.0)?;
         ck.positive("ppo.max_grad_norm", self.max_grad_norm)?;
         ck.non_negative("ppo.target_kl", self.target_kl)?;
@@ -208,8 +239,15 @@ impl PpoConfig {
     }
 
     /// Learning rate after `done` steps: linear from `lr_start` to `lr_end` over `lr_decay_steps`
-    /// (or `total_steps`), then `lr_end`.
+    /// (or `total_steps`), then `lr_end`; under `lr_anneal_from_steps`, from there linear to
+    /// `lr_final` at `total_steps`.
     pub fn learning_rate(&self, done: u64) -> f64 {
+        if let (Some(from), Some(last)) = (self.lr_anneal_from_steps, self.lr_final) {
+            if done > from {
+                let annealed = share_of(done - from, self.total_steps.saturating_sub(from));
+                return self.lr_end + annealed * (last - self.lr_end);
+            }
+        }
         let decayed = share_of(done, self.lr_decay_steps.unwrap_or(self.total_steps));
         self.lr_start + decayed * (self.lr_end - self.lr_start)
     }
