@@ -787,6 +787,9 @@ fn the_learning_rate_anneals_again_from_lr_anneal_from_steps() {
     assert!(near(c.learning_rate(6_000), 4e-4));
     assert!(near(c.learning_rate(8_000), 2e-4) && near(c.learning_rate(9_000), 1e-4));
     assert!(near(c.learning_rate(10_000), 0.0) && near(c.learning_rate(12_000), 0.0));
+    // begun inside the first decay: from the rate reached there (7e-4 at 1,000 steps)
+    c.lr_anneal_from_steps = Some(1_000);
+    assert!(near(c.learning_rate(1_000), 7e-4) && near(c.learning_rate(5_500), 3.5e-4));
     let paper = paper_text();
     let with = |extra: &str| {
         paper.replace("lr_end", &format!("lr_decay_steps = 2_000_000\n{extra}\nlr_end"))
@@ -800,7 +803,6 @@ fn the_learning_rate_anneals_again_from_lr_anneal_from_steps() {
         ("lr_final = 1e-5", "ppo.lr_anneal_from_steps / lr_final"),
         ("lr_anneal_from_steps = 5_000_000", "ppo.lr_anneal_from_steps / lr_final"),
         ("lr_anneal_from_steps = 20_000_000\nlr_final = 1e-5", "ppo.lr_anneal_from_steps"),
-        ("lr_anneal_from_steps = 1_000_000\nlr_final = 1e-5", "ppo.lr_anneal_from_steps"),
         ("lr_anneal_from_steps = 5_000_000\nlr_final = -1.0", "ppo.lr_final"),
     ] {
         let e = RunFile::from_toml_str(&with(extra), Path::new("paper.toml")).unwrap_err();

@@ -40,10 +40,10 @@ pub struct PpoConfig {
     /// learn at the rate a short one ends with); left out: `total_steps`, the paper's schedule.
     #[serde(default)]
     pub lr_decay_steps: Option<u64>,
-    /// With `lr_final`: from this step on the learning rate falls again, linearly from `lr_end`
-    /// to `lr_final` at `total_steps` (the linear anneal of Stable-Baselines3's and CleanRL's
-    /// PPO, begun late, so a long run's converged policy takes ever smaller steps); left out,
-    /// with `lr_final`: `lr_end` is held to the end.
+    /// With `lr_final`: from this step on the learning rate falls linearly from the rate the
+    /// schedule above has reached there to `lr_final` at `total_steps` (the linear anneal of
+    /// Stable-Baselines3's and CleanRL's PPO, begun late, so a long run's converged policy takes
+    /// ever smaller steps; the rates before it are unchanged); left out: no second decay.
     #[serde(default)]
     pub lr_anneal_from_steps: Option<u64>,
     /// The learning rate at `total_steps` under `lr_anneal_from_steps`.
@@ -196,13 +196,11 @@ impl PpoConfig {
         match (self.lr_anneal_from_steps, self.lr_final) {
             (None, None) => {}
             (Some(from), Some(last)) => {
-                let decayed_by = self.lr_decay_steps.unwrap_or(self.total_steps);
-                if from < decayed_by || from >= self.total_steps {
+                if from >= self.total_steps {
                     return Err(ck.fail(
                         "ppo.lr_anneal_from_steps",
                         format!(
-                            "expected a step from the end of the first decay ({decayed_by}) to \
-                             before ppo.total_steps ({}), got {from}",
+                            "expected a step before ppo.total_steps ({}), got {from}",
                             self.total_steps
                         ),
                     ));
@@ -244,10 +242,16 @@ impl PpoConfig {
     pub fn learning_rate(&self, done: u64) -> f64 {
         if let (Some(from), Some(last)) = (self.lr_anneal_from_steps, self.lr_final) {
             if done > from {
+                let reached = self.decayed_rate(from);
                 let annealed = share_of(done - from, self.total_steps.saturating_sub(from));
-                return self.lr_end + annealed * (last - self.lr_end);
+                return reached + annealed * (last - reached);
             }
         }
+        self.decayed_rate(done)
+    }
+
+    /// The first decay alone: `lr_start` to `lr_end` over `lr_decay_steps` (or `total_steps`).
+    fn decayed_rate(&self, done: u64) -> f64 {
         let decayed = share_of(done, self.lr_decay_steps.unwrap_or(self.total_steps));
         self.lr_start + decayed * (self.lr_end - self.lr_start)
     }
