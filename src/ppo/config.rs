@@ -240,12 +240,12 @@ impl PpoConfig {
     /// (or `total_steps`), then `lr_end`; under `lr_anneal_from_steps`, from there linear to
     /// `lr_final` at `total_steps`.
     pub fn learning_rate(&self, done: u64) -> f64 {
-        if let (Some(from), Some(last)) = (self.lr_anneal_from_steps, self.lr_final) {
-            if done > from {
-                let reached = self.decayed_rate(from);
-                let annealed = share_of(done - from, self.total_steps.saturating_sub(from));
-                return reached + annealed * (last - reached);
-            }
+        if let (Some(from), Some(last)) = (self.lr_anneal_from_steps, self.lr_final)
+            && done > from
+        {
+            let reached = self.decayed_rate(from);
+            let annealed = share_of(done - from, self.total_steps.saturating_sub(from));
+            return reached + annealed * (last - reached);
         }
         self.decayed_rate(done)
     }
