@@ -743,6 +743,29 @@ fn the_state_vector_previews_the_road_ahead_where_asked() {
         e.contains("bad.toml") && e.contains("env.state_preview_m[1]") && e.contains("(0, 1000]"),
         "{e}"
     );
+    // a pixel policy reads no state vector, so there the preview is refused by name, except for
+    // the asymmetric critic, whose state vector carries it
+    let px = |t: String| {
+        t.replace("tracks/brondehach.toml", "tracks/oval.toml")
+            .replace("threads = 0", "threads = 0\nstate_preview_m = [50.0, 200.0]")
+    };
+    let e = RunFile::from_toml_str(&px(paper()), Path::new("configs/train/bad.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bad.toml") && e.contains("env.state_preview_m") && e.contains("ppo.critic"),
+        "{e}"
+    );
+    let asym = px(paper()).replace("[ppo]", "[ppo]\ncritic = \"state\"");
+    let sh = RunFile::from_toml_str(&asym, Path::new("configs/train/asym.toml"))
+        .unwrap()
+        .shared()
+        .unwrap();
+    let mut core = griplimit::env::EnvCore::new(sh, 1);
+    core.begin_episode(Some(1)).unwrap();
+    core.sim.reset(griplimit::sim::StartState::at(20.0));
+    let critic = core.critic_state().unwrap();
+    assert_eq!(&critic[..], &b[..], "the critic's state vector with the preview");
 }
 
 #[test]

@@ -206,6 +206,15 @@ impl EnvConfig {
                 format!("expected at most 16 distances, got {}", self.state_preview_m.len()),
             ));
         }
+        if self.observation == ObservationKind::Pixels
+            && !self.critic_state
+            && !self.state_preview_m.is_empty()
+        {
+            return Err(ck.fail(
+                "env.state_preview_m",
+                "a pixel observation carries no state vector unless ppo.critic = \"state\" (`griplimit train`'s asymmetric critic): expected no distances",
+            ));
+        }
         for (i, &d) in self.state_preview_m.iter().enumerate() {
             if !(d > 0.0 && d <= 1000.0) {
                 return Err(ck.fail(

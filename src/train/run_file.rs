@@ -55,7 +55,7 @@ impl TrackSchedule {
 
 impl Validate for RunFile {
     fn validate(&self, file: &Path) -> Result<(), ConfigError> {
-        self.env.validate(file)?;
+        self.env_config().validate(file)?;
         self.reward.validate(file)?;
         self.ppo.validate(file)?;
         if let Some(i) = &self.imitation {
@@ -100,9 +100,13 @@ impl RunFile {
         let track = Arc::new(Track::load(&self.env.track)?);
         let car = CarSpec::load(&self.env.car)?;
         let sim = SimConfig::load(&self.env.sim)?;
-        let env =
-            EnvConfig { critic_state: self.ppo.critic == CriticKind::State, ..self.env.clone() };
-        Ok(Shared::new(track, car, sim, env, self.reward.clone()))
+        Ok(Shared::new(track, car, sim, self.env_config(), self.reward.clone()))
+    }
+
+    /// `[env]` with what `[ppo]` adds to it: the state vector beside the pixels for an asymmetric
+    /// critic.
+    fn env_config(&self) -> EnvConfig {
+        EnvConfig { critic_state: self.ppo.critic == CriticKind::State, ..self.env.clone() }
     }
 
     /// Which of `[tracks]`'s tracks the training episodes of PPO update `update` (0-based) run on:
