@@ -496,6 +496,54 @@ fn a_log_std_schedule_sets_the_action_noise_of_every_update() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A floor under the learnt log-std (`ppo.log_std_min`) holds the policy's noise up where it
+/// would shrink, leaves a run whose log-std stays above it bit for bit as it was, and is refused
+/// with a schedule or above the initial log-std.
+#[test]
+fn a_log_std_floor_holds_the_learnt_noise_up() {
+    let dir = std::env::temp_dir().join(format!("griplimit-logstdmin-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = std::fs::read_to_string(tiny_config(&dir, 4)).unwrap();
+    let init: f64 = base
+        .lines()
+        .find_map(|l| l.strip_prefix("init_log_std = "))
+        .and_then(|v| v.trim().parse().ok())
+        .expect("the tiny run file sets init_log_std");
+    let with =
+        |floor: f64| base.replace("init_log_std", &format!("log_std_min = {floor}\ninit_log_std"));
+    let mut logs = Vec::new();
+    for (name, text) in [("free", base.clone()), ("floor", with(init)), ("deep", with(-5.0))] {
+        let cfg = dir.join(format!("{name}.toml"));
+        std::fs::write(&cfg, text).unwrap();
+        train_ok(&cfg, &dir.join(name), false, None);
+        logs.push(rows(&dir.join(name)));
+    }
+    // the entropy of the diagonal Gaussian, 2 · (0.5 + 0.5 ln 2π + log σ), averaged over an
+    // update's gradient steps: without the floor the learnt log-std falls below its start, with
+    // the floor at the start no step's is below it
+    let h = |ls: f64| 2.0 * (0.5 + 0.5 * (2.0 * std::f64::consts::PI).ln() + ls);
+    let free: Vec<f64> = logs[0].iter().map(|r| r.entropy.0).collect();
+    let floor: Vec<f64> = logs[1].iter().map(|r| r.entropy.0).collect();
+    assert!(free.iter().any(|&e| e < h(init) - 1e-3), "{free:?} vs {}", h(init));
+    assert!(floor.iter().all(|&e| e >= h(init) - 1e-5), "{floor:?} vs {}", h(init));
+    assert_ne!(free, floor);
+    // a floor the log-std never reaches changes nothing
+    assert_eq!(
+        logs[0].iter().map(untimed).collect::<Vec<_>>(),
+        logs[2].iter().map(untimed).collect::<Vec<_>>()
+    );
+    // with a schedule, or above the initial log-std, it is refused by name
+    let cfg = dir.join("bad.toml");
+    std::fs::write(&cfg, with(init).replace("init_log_std", "log_std_end = -2.0\ninit_log_std"))
+        .unwrap();
+    let err = train_err(&cfg, &dir.join("bad"));
+    assert!(err.contains("ppo.log_std_min") && err.contains("log_std_end"), "{err}");
+    std::fs::write(&cfg, with(init + 0.5)).unwrap();
+    let err = train_err(&cfg, &dir.join("bad2"));
+    assert!(err.contains("ppo.log_std_min") && err.contains("at most"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The smoothness term (`ppo.smoothness_coef`) changes what a run learns, reproduces, and is
 /// refused by name when negative.
 #[test]

@@ -111,6 +111,12 @@ pub struct PpoConfig {
     /// instead of being learnt; left out: learnt from `init_log_std`.
     #[serde(default)]
     pub log_std_end: Option<f64>,
+    /// Beyond the paper: a floor under the learnt log-std (left out: none). After every gradient
+    /// step a component below it is set back to it (projected gradient descent), so the policy's
+    /// noise never shrinks below e^floor: a σ of 0.01 makes a mean shift of one hundredth an
+    /// update of KL ~0.5 and leaves the rollouts no exploration. Not with `log_std_end`.
+    #[serde(default)]
+    pub log_std_min: Option<f64>,
     /// A test episode every this many steps (the paper: 10 000).
     pub test_every_steps: u64,
     /// The test episode's action: `"mean"` (the paper; the default when the key is absent),
@@ -219,6 +225,21 @@ impl PpoConfig {
         ck.range("ppo.init_log_std", self.init_log_std, -5.0, 2.0)?;
         if let Some(l) = self.log_std_end {
             ck.range("ppo.log_std_end", l, -5.0, 2.0)?;
+        }
+        if let Some(l) = self.log_std_min {
+            ck.range("ppo.log_std_min", l, -5.0, 2.0)?;
+            if self.log_std_end.is_some() {
+                return Err(ck.fail(
+                    "ppo.log_std_min",
+                    "a floor under the learnt log-std: expected no log_std_end (a schedule sets the log-std, nothing is learnt)",
+                ));
+            }
+            if l > self.init_log_std {
+                return Err(ck.fail(
+                    "ppo.log_std_min",
+                    format!("expected at most ppo.init_log_std ({}), got {l}", self.init_log_std),
+                ));
+            }
         }
         ck.range("ppo.reward_clip", self.reward_clip, 1e-3, 1e6)?;
         if self.test_every_steps == 0

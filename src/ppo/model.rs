@@ -29,6 +29,16 @@ pub trait PolicyNet: Module + Clone + std::fmt::Debug {
     /// The network with its log standard deviation set to `log_std` (same parameter id, so the
     /// optimiser's state and the records follow it).
     fn with_log_std(self, log_std: f32) -> Self;
+    /// Raises each component of the log standard deviation to at least `floor` (same parameter
+    /// id); one below none leaves the network untouched.
+    fn raise_log_std_to(&mut self, floor: f32) {
+        let ls = self.log_std().into_data().try_into_vec::<f32>().expect("f32 log_std");
+        if ls.iter().any(|&l| l < floor) {
+            self.set_log_std_components([ls[0].max(floor), ls[1].max(floor)]);
+        }
+    }
+    /// Sets both components of the log standard deviation (same parameter id).
+    fn set_log_std_components(&mut self, log_std: [f32; 2]);
     /// The PPO loss's parameter gradients and diagnostics on one minibatch (`obs_dim` values per
     /// observation): burn's autodiff through [`PolicyNet::forward`], unless the network has a
     /// faster way on `backend` that gives the same gradients.
@@ -61,9 +71,15 @@ pub fn autodiff_loss_grads<M: PolicyNet>(
 
 /// `p` with both components set to `value`, keeping its id and whether it takes gradients.
 fn set_log_std_param(p: Param<Tensor<1>>, value: f32) -> Param<Tensor<1>> {
+    set_log_std_components_param(p, [value, value])
+}
+
+/// `p` set to `values`, keeping its id and whether it takes gradients.
+fn set_log_std_components_param(p: Param<Tensor<1>>, values: [f32; 2]) -> Param<Tensor<1>> {
     p.map(|t| {
         let grad = t.is_require_grad();
-        Tensor::full([2], value, &t.device()).set_require_grad(grad)
+        Tensor::<1>::from_data(TensorData::new(values.to_vec(), [2]), &t.device())
+            .set_require_grad(grad)
     })
 }
 
@@ -183,6 +199,9 @@ impl PolicyNet for CnnPolicy {
         self.log_std = set_log_std_param(self.log_std, log_std);
         self
     }
+    fn set_log_std_components(&mut self, log_std: [f32; 2]) {
+        self.log_std = set_log_std_components_param(self.log_std.clone(), log_std);
+    }
     fn loss_grads(
         &self,
         mb: &Minibatch,
@@ -249,6 +268,9 @@ impl PolicyNet for CnnStateCritic {
         self.cnn.log_std = set_log_std_param(self.cnn.log_std, log_std);
         self
     }
+    fn set_log_std_components(&mut self, log_std: [f32; 2]) {
+        self.cnn.log_std = set_log_std_components_param(self.cnn.log_std.clone(), log_std);
+    }
 }
 
 /// Separate actor and critic MLPs with tanh hidden layers.
@@ -301,6 +323,9 @@ impl PolicyNet for MlpPolicy {
     fn with_log_std(mut self, log_std: f32) -> Self {
         self.log_std = set_log_std_param(self.log_std, log_std);
         self
+    }
+    fn set_log_std_components(&mut self, log_std: [f32; 2]) {
+        self.log_std = set_log_std_components_param(self.log_std.clone(), log_std);
     }
 }
 
@@ -451,6 +476,9 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
         let (mut grads, stats) = self.gradients(mb);
         clip_grad_norm(&self.model, &mut grads, self.cfg.max_grad_norm);
         self.model = self.optim.step(lr, self.model.clone(), grads);
+        if let Some(floor) = self.cfg.log_std_min {
+            self.model.raise_log_std_to(floor as f32);
+        }
         stats
     }
 
