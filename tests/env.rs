@@ -847,3 +847,57 @@ fn qss_start_speeds_are_the_centreline_lap_speed_there() {
     let e = err(with(random_start(paper()), "1.5"));
     assert!(e.contains("env.start_speed_qss_fraction") && e.contains("[0, 1]"), "{e}");
 }
+
+#[test]
+fn an_episode_of_two_laps_finishes_a_lap_later_and_its_second_lap_is_flying() {
+    let one = shared(state);
+    let two = shared(|t| state(t).replace("threads = 0", "threads = 0\nlaps = 2"));
+    let length_m = one.track.length_m;
+    let margin_m = one.env.finish_margin_m;
+    assert_eq!(two.finish_distance_m(), 2.0 * length_m - margin_m);
+    // the baseline driver from the line, the same in both: the one-lap episode finishes where the
+    // two-lap one drives on
+    let (mut a, mut b) = (Env::new(one.clone(), 1).unwrap(), Env::new(two.clone(), 1).unwrap());
+    a.reset(Some(1)).unwrap();
+    b.reset(Some(1)).unwrap();
+    let mut driver = BaselineDriver::new(&one.track, &one.car, BaselineConfig::default(), 9.81);
+    let mut samples = Vec::new();
+    let mut first_lap_s = None;
+    for _ in 0..6000 {
+        let c = driver.act(&b.core.sim);
+        let rb = b.step([c.throttle_brake(), c.steer]).unwrap();
+        samples.push(rb.info.sample);
+        if first_lap_s.is_none() {
+            let ra = a.step([c.throttle_brake(), c.steer]).unwrap();
+            assert_eq!(ra.info.sample, rb.info.sample);
+            if let Some(ep) = ra.info.episode {
+                assert_eq!(ep.termination, Some(Termination::Finished));
+                first_lap_s = ep.lap_time_s;
+                assert!(rb.info.episode.is_none(), "the two-lap episode drives on");
+            }
+        }
+        if let Some(ep) = rb.info.episode {
+            assert_eq!(ep.termination, Some(Termination::Finished), "{ep:?}");
+            assert!(ep.distance_m > 2.0 * length_m - margin_m, "{ep:?}");
+            break;
+        }
+    }
+    let first_lap_s = first_lap_s.expect("the one-lap episode finished");
+    let total_s = samples.last().unwrap().time_s;
+    assert!(b.core.sim.odometer.distance_m > 2.0 * length_m - margin_m, "{total_s}");
+    // the second lap, from where the first finished, is a flying one: faster than the first from
+    // rest, and with it the whole episode to within a step
+    let lap = griplimit::telemetry::lap_between(&samples, length_m - margin_m, length_m).unwrap();
+    assert!(lap.lap_time_s < first_lap_s - 0.5, "{lap:?} vs {first_lap_s}");
+    let dt_s = one.sim.control_dt_s();
+    assert!((first_lap_s + lap.lap_time_s - total_s).abs() < 2.0 * dt_s, "{lap:?} {total_s}");
+    assert_eq!(lap.damage_added, 0.0);
+    // no laps is refused by name
+    let e = RunFile::from_toml_str(
+        &state(paper()).replace("threads = 0", "threads = 0\nlaps = 0"),
+        Path::new("configs/train/bad.toml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("bad.toml") && e.contains("env.laps"), "{e}");
+}

@@ -5,7 +5,7 @@ use clap::Args;
 use griplimit::env::StartKind;
 use griplimit::ppo::{BackendKind, TestAction};
 use griplimit::study::manoeuvres::qss_laps;
-use griplimit::telemetry::{corner_losses, lap_start_m};
+use griplimit::telemetry::{corner_losses, driving_metrics, lap_between, lap_start_m};
 use griplimit::train::{
     RunFile, imitate as run_imitation, make_learner, test_episode, train_with_budget,
 };
@@ -72,6 +72,11 @@ pub struct EvalArgs {
     /// in `_standing`.
     #[arg(long, value_name = "S_M", allow_negative_numbers = true)]
     standing_start: Option<f64>,
+    /// Drive each episode two laps (`env.laps = 2`, twice the steps) and time the second, a
+    /// flying lap from where the first finished; the telemetry goes to a folder ending in
+    /// `_flying`.
+    #[arg(long)]
+    flying: bool,
 }
 
 pub fn train(a: TrainArgs) -> Result<()> {
@@ -165,6 +170,11 @@ pub fn eval(a: EvalArgs) -> Result<()> {
         run.env.failure_start_fraction = 0.0;
         run.env.start_speed_qss_fraction = 0.0;
     }
+    if a.flying {
+        run.env.laps = 2;
+        run.env.max_steps *= 2;
+        run.ppo.test_max_steps *= 2;
+    }
     let mut learner = make_learner(&run, a.backend)?;
     learner.load(&a.checkpoint)?;
     let shared = run.shared()?;
@@ -192,11 +202,14 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     if a.standing_start.is_some() {
         name.push_str("_standing");
     }
+    if a.flying {
+        name.push_str("_flying");
+    }
     let dir = run_dir.join(name);
     // the reference of the time lost per corner: the QSS lap on the minimum-curvature line
     let qss = qss_laps(&shared.track, &shared.car, shared.sim.gravity_mps2);
     let reference = qss.line_trace(&shared.track);
-    let (mut laps, mut ends) = (Vec::new(), Vec::new());
+    let (mut laps, mut ends, mut flying) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..a.episodes {
         let test = test_episode(
             learner.as_mut(),
@@ -211,24 +224,51 @@ pub fn eval(a: EvalArgs) -> Result<()> {
         println!(
             "episode {k}: distance {:.1} m, {}, {} steps, termination {}",
             ep.distance_m,
-            ep.lap_time_s.map(|t| format!("lap time {t:.2} s")).unwrap_or_else(|| "no lap".into()),
+            match ep.lap_time_s {
+                Some(t) if a.flying => format!("two laps in {t:.2} s"),
+                Some(t) => format!("lap time {t:.2} s"),
+                None => "no lap".into(),
+            },
             ep.steps,
             ep.end_name()
         );
-        println!("  {m}");
         match ep.lap_time_s {
             Some(t) => laps.push(t),
             None => ends.push(test.samples.last().map_or(f64::NAN, |x| x.s_m)),
         }
+        // the lap the measures are of: the episode's, or with --flying its second lap
+        let mut lap_samples = &test.samples[..];
+        if a.flying && ep.lap_time_s.is_some() {
+            let length_m = shared.track.length_m;
+            let first_m = length_m - shared.env.finish_margin_m;
+            let Some(lap) = lap_between(&test.samples, first_m, length_m) else {
+                anyhow::bail!("episode {k} finished two laps but its second lap has no split");
+            };
+            let clean = lap.max_abs_track_pos <= 1.0 && lap.damage_added == 0.0;
+            println!(
+                "  flying lap {:.2} s (the second, from {first_m:.0} m of the episode), max |track_pos| {:.2}, damage {:.0}{}",
+                lap.lap_time_s,
+                lap.max_abs_track_pos,
+                lap.damage_added,
+                if clean { ", clean" } else { "" }
+            );
+            flying.push((lap.lap_time_s, clean));
+            lap_samples = &test.samples[lap.steps.clone()];
+            let road = shared.track.spec.surfaces.road.friction;
+            let fm = driving_metrics(lap_samples, &shared.car, road, shared.sim.gravity_mps2);
+            println!("  {fm}");
+        } else {
+            println!("  {m}");
+        }
         if ep.lap_time_s.is_some() {
-            let losses = corner_losses(&test.samples, &shared.track, &reference);
+            let losses = corner_losses(lap_samples, &shared.track, &reference);
             let cells: Vec<String> =
                 losses.iter().map(|c| format!("{} {:+.2} s", c.corner, c.loss_s)).collect();
-            let start_m = lap_start_m(&test.samples, shared.track.length_m).unwrap_or(0.0);
+            let start_m = lap_start_m(lap_samples, shared.track.length_m).unwrap_or(0.0);
             println!(
                 "  time lost per corner against the QSS lap on the line ({:.2} s, flying; this lap starts at {start_m:.0} m, {:.1} m/s after its first step): {}",
                 qss.line_lap.lap_time_s,
-                test.samples.first().map_or(0.0, |x| x.speed_mps),
+                lap_samples.first().map_or(0.0, |x| x.speed_mps),
                 cells.join(", ")
             );
         }
@@ -238,7 +278,11 @@ pub fn eval(a: EvalArgs) -> Result<()> {
         "finished {} of {} episodes{}{}",
         laps.len(),
         a.episodes,
-        if laps.is_empty() { String::new() } else { format!(", fastest lap {fastest:.2} s") },
+        match (laps.is_empty(), a.flying) {
+            (true, _) => String::new(),
+            (false, true) => format!(", fastest two laps {fastest:.2} s"),
+            (false, false) => format!(", fastest lap {fastest:.2} s"),
+        },
         if ends.is_empty() {
             String::new()
         } else {
@@ -246,6 +290,21 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             format!("; the others ended at lap distance {} m", at.join(", "))
         }
     );
+    if a.flying && !flying.is_empty() {
+        let best = |it: &mut dyn Iterator<Item = f64>| it.fold(f64::INFINITY, f64::min);
+        let clean: Vec<f64> = flying.iter().filter(|f| f.1).map(|f| f.0).collect();
+        println!(
+            "flying laps: {} (fastest {:.2} s), {} clean{}",
+            flying.len(),
+            best(&mut flying.iter().map(|f| f.0)),
+            clean.len(),
+            if clean.is_empty() {
+                String::new()
+            } else {
+                format!(" (fastest {:.2} s)", best(&mut clean.iter().copied()))
+            }
+        );
+    }
     println!("telemetry in {}", dir.display());
     Ok(())
 }

@@ -53,6 +53,10 @@ pub struct EnvConfig {
     pub start_speed_mps: f64,
     /// The lap counts as finished this far before a full lap (Brondehach: 3919.3 − 19.3 = 3900 m).
     pub finish_margin_m: f64,
+    /// Laps to the finish (default 1, the paper's): an episode finishes `laps` lap lengths less
+    /// `finish_margin_m` from its start. `eval --flying` drives 2, timing the second.
+    #[serde(default = "default_laps")]
+    pub laps: u32,
     /// Beyond the paper (default false): an episode that finishes ends *truncated*, not
     /// terminated, so the learner bootstraps from the value of its final observation as it does at
     /// `max_steps` (partial-episode bootstrapping: Pardo et al. 2018, "Time limits in
@@ -101,6 +105,10 @@ pub struct EnvConfig {
 
 fn default_failure_start_lead_m() -> f64 {
     300.0
+}
+
+fn default_laps() -> u32 {
+    1
 }
 
 /// Which per-step progress signal the reward uses.
@@ -185,6 +193,9 @@ impl EnvConfig {
         ck.non_negative("env.start_s_m", self.start_s_m)?;
         ck.range("env.start_speed_mps", self.start_speed_mps, 0.0, 100.0)?;
         ck.non_negative("env.finish_margin_m", self.finish_margin_m)?;
+        if !(1..=100).contains(&self.laps) {
+            return Err(ck.fail("env.laps", format!("expected 1..=100 laps, got {}", self.laps)));
+        }
         ck.range("env.failure_start_fraction", self.failure_start_fraction, 0.0, 1.0)?;
         ck.range("env.failure_start_lead_m", self.failure_start_lead_m, 0.0, 10_000.0)?;
         if self.failure_start_fraction > 0.0 && self.start != StartKind::Random {

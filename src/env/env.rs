@@ -187,8 +187,9 @@ impl Shared {
         self.reference_time_s[n - 1] + self.track.ds_m / v.max(1.0)
     }
 
+    /// Distance from an episode's start to its finish, m: `env.laps` lap lengths less the margin.
     pub fn finish_distance_m(&self) -> f64 {
-        self.track.length_m - self.env.finish_margin_m
+        f64::from(self.env.laps) * self.track.length_m - self.env.finish_margin_m
     }
 
     /// The render configuration of the agent's camera.

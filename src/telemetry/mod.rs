@@ -3,11 +3,13 @@
 //!
 //! Files are written to a temporary file and renamed on finish, so a telemetry file on disk is
 //! always complete. [`metrics`]: how a lap was driven against the car's limits; [`corners`]: the
-//! time it lost per corner against a reference lap.
+//! time it lost per corner against a reference lap; [`laps`]: one lap of an episode of several.
 
 pub mod corners;
+pub mod laps;
 pub mod metrics;
 pub use corners::{CornerLoss, Sector, corner_losses, corner_sectors, lap_start_m, sector_times};
+pub use laps::{LapSplit, lap_between};
 pub use metrics::{DrivingMetrics, driving_metrics};
 
 use crate::config::ConfigError;
