@@ -465,9 +465,10 @@ fn target_kl_stops_the_update_early() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-#[test]
-fn a_log_std_schedule_sets_the_action_noise_of_every_update() {
-    let dir = std::env::temp_dir().join(format!("griplimit-logstd-{}", std::process::id()));
+/// A fresh temporary folder named `prefix`-PID, the tiny run file of seed 4 in it (its text) and
+/// that file's `init_log_std`.
+fn tiny_with_init_log_std(prefix: &str) -> (PathBuf, String, f64) {
+    let dir = std::env::temp_dir().join(format!("{prefix}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let base = std::fs::read_to_string(tiny_config(&dir, 4)).unwrap();
     let init: f64 = base
@@ -475,6 +476,12 @@ fn a_log_std_schedule_sets_the_action_noise_of_every_update() {
         .find_map(|l| l.strip_prefix("init_log_std = "))
         .and_then(|v| v.trim().parse().ok())
         .expect("the tiny run file sets init_log_std");
+    (dir, base, init)
+}
+
+#[test]
+fn a_log_std_schedule_sets_the_action_noise_of_every_update() {
+    let (dir, base, init) = tiny_with_init_log_std("griplimit-logstd");
     let cfg = dir.join("sched.toml");
     std::fs::write(&cfg, base.replace("init_log_std", "log_std_end = -2.0\ninit_log_std")).unwrap();
     train_ok(&cfg, &dir.join("run"), false, None);
@@ -501,14 +508,7 @@ fn a_log_std_schedule_sets_the_action_noise_of_every_update() {
 /// with a schedule or above the initial log-std.
 #[test]
 fn a_log_std_floor_holds_the_learnt_noise_up() {
-    let dir = std::env::temp_dir().join(format!("griplimit-logstdmin-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let base = std::fs::read_to_string(tiny_config(&dir, 4)).unwrap();
-    let init: f64 = base
-        .lines()
-        .find_map(|l| l.strip_prefix("init_log_std = "))
-        .and_then(|v| v.trim().parse().ok())
-        .expect("the tiny run file sets init_log_std");
+    let (dir, base, init) = tiny_with_init_log_std("griplimit-logstdmin");
     let with =
         |floor: f64| base.replace("init_log_std", &format!("log_std_min = {floor}\ninit_log_std"));
     let mut logs = Vec::new();
