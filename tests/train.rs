@@ -315,6 +315,15 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     let first =
         griplimit::telemetry::read_csv(&run.join("eval_standing/test_0000000000.csv")).unwrap()[0];
     assert!((first.s_m - 100.0).abs() < 1.0 && first.speed_mps < 1.0, "{first:?}");
+    // episodes of two laps go into their own folder
+    let out = bin()
+        .args(["eval", "--flying", "--checkpoint"])
+        .arg(run.join("checkpoint"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("episode 0: distance"));
+    assert!(run.join("eval_flying/test_0000000000.json").exists());
     let out = bin()
         .args(["eval", "--standing-start", "-5", "--checkpoint"])
         .arg(run.join("checkpoint"))

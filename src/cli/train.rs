@@ -291,18 +291,13 @@ pub fn eval(a: EvalArgs) -> Result<()> {
         }
     );
     if a.flying && !flying.is_empty() {
-        let best = |it: &mut dyn Iterator<Item = f64>| it.fold(f64::INFINITY, f64::min);
-        let clean: Vec<f64> = flying.iter().filter(|f| f.1).map(|f| f.0).collect();
+        let all_s = flying.iter().map(|f| f.0).fold(f64::INFINITY, f64::min);
+        let clean_s = flying.iter().filter(|f| f.1).map(|f| f.0).fold(f64::INFINITY, f64::min);
+        let n_clean = flying.iter().filter(|f| f.1).count();
         println!(
-            "flying laps: {} (fastest {:.2} s), {} clean{}",
+            "flying laps: {} (fastest {all_s:.2} s), {n_clean} clean{}",
             flying.len(),
-            best(&mut flying.iter().map(|f| f.0)),
-            clean.len(),
-            if clean.is_empty() {
-                String::new()
-            } else {
-                format!(" (fastest {:.2} s)", best(&mut clean.iter().copied()))
-            }
+            if n_clean == 0 { String::new() } else { format!(" (fastest {clean_s:.2} s)") }
         );
     }
     println!("telemetry in {}", dir.display());

@@ -28,7 +28,10 @@ pub trait PolicyNet: Module + Clone + std::fmt::Debug {
     fn log_std(&self) -> Tensor<1>;
     /// The network with its log standard deviation set to `log_std` (same parameter id, so the
     /// optimiser's state and the records follow it).
-    fn with_log_std(self, log_std: f32) -> Self;
+    fn with_log_std(mut self, log_std: f32) -> Self {
+        self.set_log_std_components([log_std, log_std]);
+        self
+    }
     /// Raises each component of the log standard deviation to at least `floor` (same parameter
     /// id); one below none leaves the network untouched.
     fn raise_log_std_to(&mut self, floor: f32) {
@@ -37,7 +40,8 @@ pub trait PolicyNet: Module + Clone + std::fmt::Debug {
             self.set_log_std_components([ls[0].max(floor), ls[1].max(floor)]);
         }
     }
-    /// Sets both components of the log standard deviation (same parameter id).
+    /// Sets both components of the log standard deviation (same parameter id, so the optimiser's
+    /// state and the records follow it).
     fn set_log_std_components(&mut self, log_std: [f32; 2]);
     /// The PPO loss's parameter gradients and diagnostics on one minibatch (`obs_dim` values per
     /// observation): burn's autodiff through [`PolicyNet::forward`], unless the network has a
@@ -67,11 +71,6 @@ pub fn autodiff_loss_grads<M: PolicyNet>(
     let (mean, value) = net.forward(x);
     let (loss, stats) = ppo_loss(mean, net.log_std(), value, mb, cfg, device);
     (GradientsParams::from_grads(loss.backward(), net), stats)
-}
-
-/// `p` with both components set to `value`, keeping its id and whether it takes gradients.
-fn set_log_std_param(p: Param<Tensor<1>>, value: f32) -> Param<Tensor<1>> {
-    set_log_std_components_param(p, [value, value])
 }
 
 /// `p` set to `values`, keeping its id and whether it takes gradients.
@@ -195,10 +194,6 @@ impl PolicyNet for CnnPolicy {
     fn log_std(&self) -> Tensor<1> {
         self.log_std.val()
     }
-    fn with_log_std(mut self, log_std: f32) -> Self {
-        self.log_std = set_log_std_param(self.log_std, log_std);
-        self
-    }
     fn set_log_std_components(&mut self, log_std: [f32; 2]) {
         self.log_std = set_log_std_components_param(self.log_std.clone(), log_std);
     }
@@ -264,10 +259,6 @@ impl PolicyNet for CnnStateCritic {
     fn log_std(&self) -> Tensor<1> {
         self.cnn.log_std.val()
     }
-    fn with_log_std(mut self, log_std: f32) -> Self {
-        self.cnn.log_std = set_log_std_param(self.cnn.log_std, log_std);
-        self
-    }
     fn set_log_std_components(&mut self, log_std: [f32; 2]) {
         self.cnn.log_std = set_log_std_components_param(self.cnn.log_std.clone(), log_std);
     }
@@ -319,10 +310,6 @@ impl PolicyNet for MlpPolicy {
     }
     fn log_std(&self) -> Tensor<1> {
         self.log_std.val()
-    }
-    fn with_log_std(mut self, log_std: f32) -> Self {
-        self.log_std = set_log_std_param(self.log_std, log_std);
-        self
     }
     fn set_log_std_components(&mut self, log_std: [f32; 2]) {
         self.log_std = set_log_std_components_param(self.log_std.clone(), log_std);
