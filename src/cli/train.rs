@@ -237,7 +237,8 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             None => ends.push(test.samples.last().map_or(f64::NAN, |x| x.s_m)),
         }
         // the lap the measures are of: the episode's, or with --flying its second lap
-        let mut lap_samples = &test.samples[..];
+        // and the odometer reading at which that lap began
+        let (mut lap_samples, mut lap_from_m) = (&test.samples[..], 0.0);
         if a.flying && ep.lap_time_s.is_some() {
             let length_m = shared.track.length_m;
             let first_m = length_m - shared.env.finish_margin_m;
@@ -254,6 +255,7 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             );
             flying.push((lap.lap_time_s, clean));
             lap_samples = &test.samples[lap.steps.clone()];
+            lap_from_m = first_m;
             let road = shared.track.spec.surfaces.road.friction;
             let fm = driving_metrics(lap_samples, &shared.car, road, shared.sim.gravity_mps2);
             println!("  {fm}");
@@ -261,10 +263,11 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             println!("  {m}");
         }
         if ep.lap_time_s.is_some() {
-            let losses = corner_losses(lap_samples, &shared.track, &reference);
+            let losses = corner_losses(lap_samples, lap_from_m, &shared.track, &reference);
             let cells: Vec<String> =
                 losses.iter().map(|c| format!("{} {:+.2} s", c.corner, c.loss_s)).collect();
-            let start_m = lap_start_m(lap_samples, shared.track.length_m).unwrap_or(0.0);
+            let start_m =
+                lap_start_m(lap_samples, lap_from_m, shared.track.length_m).unwrap_or(0.0);
             println!(
                 "  time lost per corner against the QSS lap on the line ({:.2} s, flying; this lap starts at {start_m:.0} m, {:.1} m/s after its first step): {}",
                 qss.line_lap.lap_time_s,

@@ -178,7 +178,10 @@ impl Runner<'_> {
             corners_held[margins.corner_at(summary.end_s_m)] = false;
         }
         let sector_times_s: Vec<f64> = if done && flying.len() > 1 {
-            sector_times(&flying, self.track).into_iter().map(|(_, t)| t).collect()
+            sector_times(&flying, self.track.length_m, self.track)
+                .into_iter()
+                .map(|(_, t)| t)
+                .collect()
         } else {
             Vec::new()
         };

@@ -988,8 +988,10 @@ fn qss_report(
         );
         // time lost per corner against the QSS lap on the line
         let reference = qss::lap_trace(&rl, &b, track.length_m);
-        let losses: Vec<Vec<CornerLoss>> =
-            laps.iter().map(|l| corner_losses(&l.trace, &track, &reference)).collect();
+        let losses: Vec<Vec<CornerLoss>> = laps
+            .iter()
+            .map(|l| corner_losses(&l.trace, track.length_m, &track, &reference))
+            .collect();
         let csv: Vec<CornerLossRow> = laps
             .iter()
             .zip(&losses)

@@ -110,35 +110,41 @@ fn sector_time(trace: &[(f64, f64)], s: &Sector, length_m: f64) -> f64 {
     }
 }
 
-/// Where a lap's samples start: the lap distance of the episode's start point (m, from the first
-/// sample's lap distance less the distance driven to it) and the distance driven to the first
-/// sample (m).
-fn lap_origin(first: &Sample, length_m: f64) -> (f64, f64) {
-    let driven = first.distance_m.rem_euclid(length_m);
-    ((first.s_m - first.distance_m).rem_euclid(length_m), driven)
+/// Where a lap's samples start: the lap distance of the lap's start point (m, from the first
+/// sample's lap distance less the distance driven to it since the lap began) and the distance
+/// driven from that point to the first sample (m). `lap_from_m` is the odometer reading
+/// (`Sample::distance_m`) at which the lap began: 0 for an episode's first lap, where its
+/// start point is the episode's, or the reading at a later lap's start (a flying lap's).
+fn lap_origin(first: &Sample, lap_from_m: f64, length_m: f64) -> (f64, f64) {
+    let driven = first.distance_m - lap_from_m;
+    ((first.s_m - driven).rem_euclid(length_m), driven)
 }
 
-/// The lap distance (m) at which a lap given by its control steps starts: the start line for a
-/// lap from the line or a flying lap, anywhere for an episode with a random start.
-pub fn lap_start_m(samples: &[Sample], length_m: f64) -> Option<f64> {
-    samples.first().map(|f| lap_origin(f, length_m).0)
+/// The lap distance (m) at which a lap given by its control steps starts (`lap_from_m` as for
+/// [`corner_losses`]): the start line for a lap from the line, anywhere for an episode with a
+/// random start or a flying lap after one.
+pub fn lap_start_m(samples: &[Sample], lap_from_m: f64, length_m: f64) -> Option<f64> {
+    samples.first().map(|f| lap_origin(f, lap_from_m, length_m).0)
 }
 
 /// The losses per corner of one lap against `reference` ((lap distance, time) pairs of the
 /// reference lap from 0 to `length_m`, the time at `length_m` its lap time). `samples` are the
-/// lap's control steps in driving order: from the start line (a flying lap or one from the line)
-/// or from anywhere on the track (an episode with a random start), one lap of distance driven
-/// (`Sample::distance_m`). The lap is cut where it started: the sector holding its start point
-/// gets the lap's last metres and its first ones.
+/// lap's control steps in driving order, from the lap's start point (the start line, or anywhere
+/// on the track for an episode with a random start) to one lap of distance driven
+/// (`Sample::distance_m`) after `lap_from_m`, the odometer reading at which the lap began (0
+/// for an episode's first lap; a flying lap's start, [`super::laps::LapSplit`]). The lap is cut
+/// where it started: the sector holding its start point gets the lap's last metres and its
+/// first ones.
 pub fn corner_losses(
     samples: &[Sample],
+    lap_from_m: f64,
     track: &Track,
     reference: &[(f64, f64)],
 ) -> Vec<CornerLoss> {
     if reference.len() < 2 {
         return Vec::new();
     }
-    sector_times(samples, track)
+    sector_times(samples, lap_from_m, track)
         .into_iter()
         .map(|(s, time_s)| {
             let reference_s = sector_time(reference, &s, track.length_m);
@@ -154,10 +160,10 @@ pub fn corner_losses(
         .collect()
 }
 
-/// The time one lap (its control steps, as for [`corner_losses`]) spent in each corner's sector,
+/// The time one lap (its control steps and `lap_from_m`, as for [`corner_losses`]) spent in each corner's sector,
 /// s, in the order of [`corner_sectors`]; times between samples are interpolated, so they add up
 /// to the lap time without the control step's rounding. Empty for fewer than two samples.
-pub fn sector_times(samples: &[Sample], track: &Track) -> Vec<(Sector, f64)> {
+pub fn sector_times(samples: &[Sample], lap_from_m: f64, track: &Track) -> Vec<(Sector, f64)> {
     if samples.len() < 2 {
         return Vec::new();
     }
@@ -165,7 +171,7 @@ pub fn sector_times(samples: &[Sample], track: &Track) -> Vec<(Sector, f64)> {
     let (first, last) = (&samples[0], &samples[samples.len() - 1]);
     // distance driven from the start point (0) to the lap's end (length_m), and the times the lap
     // passed both, from the first and last samples at their speeds
-    let (origin_m, first_driven_m) = lap_origin(first, length_m);
+    let (origin_m, first_driven_m) = lap_origin(first, lap_from_m, length_m);
     let driven = |s: &Sample| first_driven_m + (s.distance_m - first.distance_m);
     let t0 = first.time_s - first_driven_m / first.speed_mps.max(1.0);
     let mut lap: Vec<(f64, f64)> = Vec::with_capacity(samples.len() + 2);
@@ -261,7 +267,7 @@ mod tests {
                 ..Default::default()
             })
             .collect();
-        let l = corner_losses(&samples, &t, &constant_speed_reference(&t));
+        let l = corner_losses(&samples, 0.0, &t, &constant_speed_reference(&t));
         assert_eq!(l.len(), 2);
         for c in &l {
             let d = (c.end_m - c.start_m).rem_euclid(t.length_m);
@@ -289,14 +295,14 @@ mod tests {
             .take_while(|s| s.distance_m < t.length_m + 1.3)
             .collect();
         assert!(samples.last().unwrap().distance_m > t.length_m);
-        let times = sector_times(&samples, &t);
+        let times = sector_times(&samples, 0.0, &t);
         let total: f64 = times.iter().map(|(_, x)| x).sum();
         assert!((total - t.length_m / 20.0).abs() < 1e-9, "{total}");
         for (sector, x) in &times {
             let d = (sector.end_m - sector.start_m).rem_euclid(t.length_m);
             assert!((x - d / 20.0).abs() < 1e-9, "{sector:?}: {x}");
         }
-        assert!(sector_times(&samples[..1], &t).is_empty());
+        assert!(sector_times(&samples[..1], 0.0, &t).is_empty());
     }
 
     /// A reference lap at 25 m/s as (lap distance, time) pairs.
@@ -322,10 +328,10 @@ mod tests {
             })
             .collect();
         assert_eq!(
-            lap_start_m(&samples, t.length_m).map(|x| (x - start_m).abs() < 1e-6),
+            lap_start_m(&samples, 0.0, t.length_m).map(|x| (x - start_m).abs() < 1e-6),
             Some(true)
         );
-        let l = corner_losses(&samples, &t, &constant_speed_reference(&t));
+        let l = corner_losses(&samples, 0.0, &t, &constant_speed_reference(&t));
         assert_eq!(l.len(), 2);
         for c in &l {
             let d = (c.end_m - c.start_m).rem_euclid(t.length_m);
@@ -334,5 +340,44 @@ mod tests {
         }
         let total: f64 = l.iter().map(|c| c.time_s).sum();
         assert!((total - t.length_m / 20.0).abs() < 1e-6, "{total}");
+    }
+
+    #[test]
+    fn a_flying_lap_after_a_short_first_lap_is_timed_from_where_it_began() {
+        let t = oval();
+        let l_m = t.length_m;
+        // an episode from a random start 180 m into the lap at 20 m/s, sampled every 0.05 s, whose
+        // first lap ends 5 m short of a full one (a finish margin): the second, flying, lap begins
+        // at odometer reading l_m - 5 m, at lap distance 175 m, and runs one full lap from there
+        let (start_m, margin_m) = (180.0, 5.0);
+        let samples: Vec<Sample> = (1..)
+            .map(|k| k as f64 * 0.05)
+            .take_while(|&time_s| 20.0 * time_s < 2.0 * l_m - margin_m + 1.0)
+            .map(|time_s| Sample {
+                time_s,
+                s_m: (start_m + 20.0 * time_s).rem_euclid(l_m),
+                distance_m: 20.0 * time_s,
+                speed_mps: 20.0,
+                ..Default::default()
+            })
+            .collect();
+        let from_m = l_m - margin_m;
+        let split = crate::telemetry::lap_between(&samples, from_m, l_m).unwrap();
+        let flying = &samples[split.steps.clone()];
+        let began = lap_start_m(flying, from_m, l_m).unwrap();
+        assert!((began - (start_m - margin_m)).abs() < 1e-6, "{began}");
+        let l = corner_losses(flying, from_m, &t, &constant_speed_reference(&t));
+        assert_eq!(l.len(), 2);
+        for c in &l {
+            let d = (c.end_m - c.start_m).rem_euclid(l_m);
+            assert!((c.time_s - d / 20.0).abs() < 1e-6, "{c:?} (sector {d} m)");
+            assert!((c.loss_s - d / 100.0).abs() < 1e-6, "{c:?} (sector {d} m)");
+        }
+        let total: f64 = l.iter().map(|c| c.time_s).sum();
+        assert!((total - split.lap_time_s).abs() < 1e-6, "{total} against {}", split.lap_time_s);
+        // the same samples read as an episode's first lap (the odometer from 0) put the lap's start
+        // a lap's worth of driving before them: not where this lap began
+        let wrong = lap_start_m(flying, 0.0, l_m).unwrap();
+        assert!((wrong - began).abs() > 1.0, "{wrong}");
     }
 }

@@ -524,7 +524,7 @@ pub fn train_with_budget(
                     qss_laps(&shared.track, &shared.car, shared.sim.gravity_mps2)
                         .line_trace(&shared.track)
                 });
-                let losses = corner_losses(&test.samples, &shared.track, reference);
+                let losses = corner_losses(&test.samples, 0.0, &shared.track, reference);
                 let path = tests_dir.join(format!("test_{:010}_corners.csv", state.global_step));
                 write_csv_atomic(&path, &losses)
                     .with_context(|| format!("cannot write {}", path.display()))?;
