@@ -142,14 +142,19 @@ where
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| e.to_string())?;
+    // plotters draws a line wider than one pixel as a polygon whose corners overshoot, out of
+    // the panel, where a dense series turns sharply (plotters-rs/plotters#549): a series with
+    // more points than the panel has pixel columns is drawn one pixel wide
+    let columns = area.dim_in_pixel().0 as usize;
     let mut named = false;
     for s in &p.series {
         let c = PALETTE[s.color % PALETTE.len()];
         let pts: Vec<(f64, f64)> =
             s.points.iter().copied().filter(|q| q.0.is_finite() && q.1.is_finite()).collect();
+        let width = if pts.len() > columns { 1 } else { 2 };
         let anno = match s.style {
             Style::Line => chart
-                .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                .draw_series(LineSeries::new(pts, c.stroke_width(width)))
                 .map_err(|e| e.to_string())?,
             Style::Points => chart
                 .draw_series(pts.into_iter().map(|q| Circle::new(q, 2, c.filled())))
