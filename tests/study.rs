@@ -454,3 +454,40 @@ fn qss_with_axle_loads_matches_hand_computed_load_transfer_and_equivalent_mass()
     let (a, b) = (qss::solve(&line, &pm, 100.0), qss::solve(&line, &al, 100.0));
     assert!(b.lap_time_s > a.lap_time_s && b.lap_time_s < 1.1 * a.lap_time_s);
 }
+
+/// `plot compare --qss` draws the QSS profile under every lap a drive covers, from where the drive
+/// began on the lap: a 1,000 m lap, a drive from lap distance 900 m over 1,500 m.
+#[test]
+fn the_reference_profile_repeats_for_each_lap_from_the_drives_start() {
+    let r = griplimit::plot::laps::ReferenceLap {
+        name: "ref".into(),
+        speed_kmh: (0..10).map(|i| (i as f64 * 100.0, i as f64)).collect(),
+        gg_g: Vec::new(),
+        track_length_m: 1000.0,
+    };
+    let pts = r.speed_along(900.0, 1500.0);
+    // lap distance 900 m is the drive's 0 m, 0 m its 100 m; the second lap from 1,000 m to 1,500 m
+    let want: Vec<(f64, f64)> = [
+        (0.0, 9.0),
+        (100.0, 0.0),
+        (200.0, 1.0),
+        (300.0, 2.0),
+        (400.0, 3.0),
+        (500.0, 4.0),
+        (600.0, 5.0),
+        (700.0, 6.0),
+        (800.0, 7.0),
+        (900.0, 8.0),
+        (1000.0, 9.0),
+        (1100.0, 0.0),
+        (1200.0, 1.0),
+        (1300.0, 2.0),
+        (1400.0, 3.0),
+        (1500.0, 4.0),
+    ]
+    .to_vec();
+    assert_eq!(pts.len(), want.len(), "{pts:?}");
+    for (p, w) in pts.iter().zip(&want) {
+        assert!((p.0 - w.0).abs() < 1e-9 && p.1 == w.1, "{pts:?}");
+    }
+}

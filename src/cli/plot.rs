@@ -77,6 +77,7 @@ fn qss_reference(files: &Files) -> Result<ReferenceLap> {
         name: format!("QSS, min-curvature line ({:.2} s)", lap.lap_time_s),
         speed_kmh: (0..n).map(|i| (line.track_s_m[i], lap.v_mps[i] * 3.6)).collect(),
         gg_g,
+        track_length_m: track.length_m,
     })
 }
 

@@ -96,6 +96,28 @@ pub struct ReferenceLap {
     pub name: String,
     pub speed_kmh: Vec<(f64, f64)>,
     pub gg_g: Vec<(f64, f64)>,
+    /// The lap's length along the centreline, m: the profile repeats with it.
+    pub track_length_m: f64,
+}
+
+impl ReferenceLap {
+    /// The speed profile against the distance axis of a drive that began at lap distance
+    /// `start_s_m` and ran `end_m` metres: lap distance s is drawn at (s − start) mod L + k·L for
+    /// each lap k the drive covers (a standing and a flying lap show the profile twice).
+    pub fn speed_along(&self, start_s_m: f64, end_m: f64) -> Vec<(f64, f64)> {
+        let l = self.track_length_m;
+        let laps = (end_m / l).ceil().max(1.0) as usize;
+        let mut pts: Vec<(f64, f64)> = (0..laps)
+            .flat_map(|k| {
+                self.speed_kmh
+                    .iter()
+                    .map(move |&(s, v)| ((s - start_s_m).rem_euclid(l) + k as f64 * l, v))
+            })
+            .filter(|&(x, _)| x <= end_m)
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        pts
+    }
 }
 
 /// Laps overlaid: speed, time difference to the first, throttle/brake, track position against
@@ -148,7 +170,12 @@ pub fn compare(
     }
     if let Some(r) = reference {
         let c = laps.len();
-        speed.series.push(Series::line(r.name.clone(), c, r.speed_kmh.clone()));
+        let start_s_m = ref0.first().map(|q| q.s_m).unwrap_or(0.0);
+        let longest = laps
+            .iter()
+            .map(|(_, s)| s.last().map(|x| x.distance_m).unwrap_or(0.0))
+            .fold(0.0, f64::max);
+        speed.series.push(Series::line(r.name.clone(), c, r.speed_along(start_s_m, longest)));
         gg.series.push(Series::points(r.name.clone(), c, r.gg_g.clone()));
     }
     save(path, 1600, 1800, 3, 2, &[speed, delta, pedals, tp, gg])
