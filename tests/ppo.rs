@@ -6,7 +6,7 @@ use chacha20::ChaCha8Rng;
 use griplimit::config::Validate;
 use griplimit::ppo::gae::gae;
 use griplimit::ppo::model::{BurnLearner, MlpPolicy, gaussian_logp, ppo_loss};
-use griplimit::ppo::{BackendKind, PpoConfig};
+use griplimit::ppo::{BackendKind, LrAfterFirstLap, PpoConfig};
 use griplimit::ppo::{Learner, Minibatch};
 use griplimit::train::RunFile;
 use rand::SeedableRng;
@@ -765,12 +765,12 @@ fn the_learning_rate_decays_over_lr_decay_steps_then_holds() {
     (c.total_steps, c.lr_start, c.lr_end) = (10_000, 1e-3, 1e-4);
     let near = |a: f64, b: f64| (a - b).abs() < 1e-15;
     assert_eq!(c.lr_decay_steps, None, "paper.toml decays over the whole run");
-    assert!(near(c.learning_rate(0), 1e-3) && near(c.learning_rate(10_000), 1e-4));
-    assert!(near(c.learning_rate(5_000), 5.5e-4));
+    assert!(near(c.learning_rate(0, None), 1e-3) && near(c.learning_rate(10_000, None), 1e-4));
+    assert!(near(c.learning_rate(5_000, None), 5.5e-4));
     c.lr_decay_steps = Some(2_000);
-    assert!(near(c.learning_rate(0), 1e-3) && near(c.learning_rate(1_000), 5.5e-4));
-    assert!(near(c.learning_rate(2_000), 1e-4) && near(c.learning_rate(7_000), 1e-4));
-    assert!(c.learning_rate(1_999) > c.learning_rate(2_000));
+    assert!(near(c.learning_rate(0, None), 1e-3) && near(c.learning_rate(1_000, None), 5.5e-4));
+    assert!(near(c.learning_rate(2_000, None), 1e-4) && near(c.learning_rate(7_000, None), 1e-4));
+    assert!(c.learning_rate(1_999, None) > c.learning_rate(2_000, None));
     let text = paper_text().replace("lr_end", "lr_decay_steps = 0\nlr_end");
     let e = RunFile::from_toml_str(&text, Path::new("paper.toml")).unwrap_err().to_string();
     assert!(e.contains("paper.toml") && e.contains("ppo.lr_decay_steps"), "{e}");
@@ -782,14 +782,14 @@ fn the_learning_rate_anneals_again_from_lr_anneal_from_steps() {
     (c.total_steps, c.lr_start, c.lr_end) = (10_000, 1e-3, 4e-4);
     (c.lr_decay_steps, c.lr_anneal_from_steps, c.lr_final) = (Some(2_000), Some(6_000), Some(0.0));
     let near = |a: f64, b: f64| (a - b).abs() < 1e-15;
-    assert!(near(c.learning_rate(1_000), 7e-4) && near(c.learning_rate(2_000), 4e-4));
+    assert!(near(c.learning_rate(1_000, None), 7e-4) && near(c.learning_rate(2_000, None), 4e-4));
     // held until the anneal begins, the same rates as without it
-    assert!(near(c.learning_rate(6_000), 4e-4));
-    assert!(near(c.learning_rate(8_000), 2e-4) && near(c.learning_rate(9_000), 1e-4));
-    assert!(near(c.learning_rate(10_000), 0.0) && near(c.learning_rate(12_000), 0.0));
+    assert!(near(c.learning_rate(6_000, None), 4e-4));
+    assert!(near(c.learning_rate(8_000, None), 2e-4) && near(c.learning_rate(9_000, None), 1e-4));
+    assert!(near(c.learning_rate(10_000, None), 0.0) && near(c.learning_rate(12_000, None), 0.0));
     // begun inside the first decay: from the rate reached there (7e-4 at 1,000 steps)
     c.lr_anneal_from_steps = Some(1_000);
-    assert!(near(c.learning_rate(1_000), 7e-4) && near(c.learning_rate(5_500), 3.5e-4));
+    assert!(near(c.learning_rate(1_000, None), 7e-4) && near(c.learning_rate(5_500, None), 3.5e-4));
     let paper = paper_text();
     let with = |extra: &str| {
         paper.replace("lr_end", &format!("lr_decay_steps = 2_000_000\n{extra}\nlr_end"))
@@ -809,6 +809,50 @@ fn the_learning_rate_anneals_again_from_lr_anneal_from_steps() {
         let e = e.to_string();
         assert!(e.contains("paper.toml") && e.contains(key), "{extra}: {e}");
     }
+}
+
+#[test]
+fn the_learning_rate_follows_lr_after_first_lap_from_the_first_test_lap() {
+    let mut c = cfg();
+    (c.total_steps, c.lr_start, c.lr_end) = (10_000, 1e-3, 5e-4);
+    c.lr_after_first_lap =
+        Some(LrAfterFirstLap { lr_start: 2e-4, lr_end: 2e-5, decay_steps: 2_000 });
+    let near = |a: f64, b: f64| (a - b).abs() < 1e-15;
+    // before any lap, and before the lap's step: the run's own schedule
+    assert!(near(c.learning_rate(4_000, None), 8e-4));
+    assert!(near(c.learning_rate(2_999, Some(3_000)), c.learning_rate(2_999, None)));
+    // from the lap: its schedule, then held at its end
+    assert!(near(c.learning_rate(3_000, Some(3_000)), 2e-4));
+    assert!(near(c.learning_rate(4_000, Some(3_000)), 1.1e-4));
+    assert!(near(c.learning_rate(5_000, Some(3_000)), 2e-5));
+    assert!(near(c.learning_rate(9_000, Some(3_000)), 2e-5));
+    let paper = paper_text();
+    let with = |table: &str| format!("{paper}\n[ppo.lr_after_first_lap]\n{table}\n");
+    let ok = RunFile::from_toml_str(
+        &with("lr_start = 1e-4\nlr_end = 1e-5\ndecay_steps = 2_000_000"),
+        Path::new("paper.toml"),
+    )
+    .unwrap();
+    assert_eq!(
+        ok.ppo.lr_after_first_lap,
+        Some(LrAfterFirstLap { lr_start: 1e-4, lr_end: 1e-5, decay_steps: 2_000_000 })
+    );
+    for (table, key) in [
+        ("lr_start = 1e-4\nlr_end = 1e-5\ndecay_steps = 0", "ppo.lr_after_first_lap.decay_steps"),
+        ("lr_start = 0.0\nlr_end = 1e-5\ndecay_steps = 10", "ppo.lr_after_first_lap.lr_start"),
+        ("lr_start = 1e-4\nlr_end = 1e-5", "decay_steps"),
+        ("lr_start = 1e-4\nlr_end = 1e-5\ndecay_steps = 10\nlr = 1", "lr"),
+    ] {
+        let e = RunFile::from_toml_str(&with(table), Path::new("paper.toml")).unwrap_err();
+        let e = e.to_string();
+        assert!(e.contains("paper.toml") && e.contains(key), "{table}: {e}");
+    }
+    let both = paper.replace("lr_end", "lr_anneal_from_steps = 5_000_000\nlr_final = 1e-5\nlr_end");
+    let both = format!(
+        "{both}\n[ppo.lr_after_first_lap]\nlr_start = 1e-4\nlr_end = 1e-5\ndecay_steps = 10\n"
+    );
+    let e = RunFile::from_toml_str(&both, Path::new("paper.toml")).unwrap_err().to_string();
+    assert!(e.contains("ppo.lr_after_first_lap") && e.contains("lr_anneal_from_steps"), "{e}");
 }
 
 #[test]

@@ -845,17 +845,35 @@ fn the_fastest_test_lap_keeps_its_policy() {
     let dir = std::env::temp_dir().join(format!("griplimit-best-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let cfg = tiny_config(&dir, 4);
-    // a "lap" of 5 m of the 677 m oval, so the tiny run's test episodes finish
+    // a "lap" of 5 m of the 677 m oval, so the tiny run's test episodes finish; and from the
+    // first one, the learning rate of `ppo.lr_after_first_lap`
     let text = std::fs::read_to_string(&cfg)
         .unwrap()
         .replace("finish_margin_m = 5.0", "finish_margin_m = 672.0");
     assert!(text.contains("672.0"));
+    let text = format!(
+        "{text}\n[ppo.lr_after_first_lap]\nlr_start = 3e-5\nlr_end = 1e-5\ndecay_steps = 128\n"
+    );
     std::fs::write(&cfg, text).unwrap();
     let run = dir.join("run");
     train_ok(&cfg, &run, false, None);
     let laps: Vec<f64> =
         rows(&run).iter().map(|r| r.test_lap_time_s.0).filter(|t| t.is_finite()).collect();
     assert!(!laps.is_empty(), "no test lap finished");
+    let all = rows(&run);
+    let lap_row = all.iter().position(|r| r.test_lap_time_s.0.is_finite()).unwrap();
+    assert!(lap_row + 1 < all.len(), "no update after the first lap");
+    let first_lap_step = all[lap_row].global_step;
+    for (i, r) in all.iter().enumerate() {
+        let lr = r.learning_rate.0;
+        if i <= lap_row {
+            assert!(lr > 3e-5, "update {}: {lr} before the first lap", r.update);
+        } else {
+            let from = all[i - 1].global_step - first_lap_step;
+            let want = 3e-5 + (from as f64 / 128.0).min(1.0) * (1e-5 - 3e-5);
+            assert!((lr - want).abs() < 1e-12, "update {}: {lr}, expected {want}", r.update);
+        }
+    }
     let best = laps.iter().cloned().fold(f64::INFINITY, f64::min);
     let state: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/state.json")).unwrap())

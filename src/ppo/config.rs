@@ -49,6 +49,13 @@ pub struct PpoConfig {
     /// The learning rate at `total_steps` under `lr_anneal_from_steps`.
     #[serde(default)]
     pub lr_final: Option<f64>,
+    /// Beyond the paper: from the first finished test lap on, the learning rate follows this
+    /// schedule instead (the run's phase of learning to get round ends there, its phase of keeping
+    /// the lap and making it faster begins: measured, a rate held at 1e-4–3e-4 loses the laps again,
+    /// approx_kl 0.1–0.3 per update); left out: the schedule above throughout. Not with
+    /// `lr_anneal_from_steps`.
+    #[serde(default)]
+    pub lr_after_first_lap: Option<LrAfterFirstLap>,
     /// Adam ε.
     pub adam_eps: f64,
     /// Gradient-norm clipping.
@@ -132,6 +139,16 @@ pub struct PpoConfig {
     pub mlp_hidden: Vec<usize>,
     /// Seed of the network initialisation, the action sampling and the environments.
     pub seed: u64,
+}
+
+/// The learning rate from the first finished test lap on: linear from `lr_start` to `lr_end` over
+/// `decay_steps` steps from the update after that test, then held at `lr_end`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LrAfterFirstLap {
+    pub lr_start: f64,
+    pub lr_end: f64,
+    pub decay_steps: u64,
 }
 
 /// What the value function of a pixel policy reads.
@@ -219,6 +236,19 @@ impl PpoConfig {
                 );
             }
         }
+        if let Some(a) = self.lr_after_first_lap {
+            if self.lr_anneal_from_steps.is_some() {
+                return Err(ck.fail(
+                    "ppo.lr_after_first_lap",
+                    "expected no lr_anneal_from_steps beside it (two schedules for the same steps)",
+                ));
+            }
+            ck.range("ppo.lr_after_first_lap.lr_start", a.lr_start, 1e-9, 1.0)?;
+            ck.range("ppo.lr_after_first_lap.lr_end", a.lr_end, 0.0, 1.0)?;
+            if a.decay_steps == 0 {
+                return Err(ck.fail("ppo.lr_after_first_lap.decay_steps", "expected at least 1"));
+            }
+        }
         ck.range("ppo.adam_eps", self.adam_eps, 1e-12, 1.0)?;
         ck.positive("ppo.max_grad_norm", self.max_grad_norm)?;
         ck.non_negative("ppo.target_kl", self.target_kl)?;
@@ -259,8 +289,14 @@ impl PpoConfig {
 
     /// Learning rate after `done` steps: linear from `lr_start` to `lr_end` over `lr_decay_steps`
     /// (or `total_steps`), then `lr_end`; under `lr_anneal_from_steps`, from there linear to
-    /// `lr_final` at `total_steps`.
-    pub fn learning_rate(&self, done: u64) -> f64 {
+    /// `lr_final` at `total_steps`; under `lr_after_first_lap`, its schedule from
+    /// `first_lap_step` (the step count at the first finished test lap, if there has been one).
+    pub fn learning_rate(&self, done: u64, first_lap_step: Option<u64>) -> f64 {
+        if let (Some(a), Some(lap)) = (self.lr_after_first_lap, first_lap_step)
+            && done >= lap
+        {
+            return a.lr_start + share_of(done - lap, a.decay_steps) * (a.lr_end - a.lr_start);
+        }
         if let (Some(from), Some(last)) = (self.lr_anneal_from_steps, self.lr_final)
             && done > from
         {

@@ -20,6 +20,6 @@ pub mod test_action;
 pub mod update;
 
 pub use backend::BackendKind;
-pub use config::{CriticKind, PpoConfig, RewardScaling};
+pub use config::{CriticKind, LrAfterFirstLap, PpoConfig, RewardScaling};
 pub use learner::{ActOut, Learner, Minibatch, Phase, UpdateStats};
 pub use test_action::TestAction;

@@ -438,7 +438,7 @@ pub fn train_with_budget(
         && budget.is_none_or(|b| state.global_step - start_step < b)
     {
         let t_update = Instant::now();
-        let lr = cfg.learning_rate(state.global_step);
+        let lr = cfg.learning_rate(state.global_step, state.first_lap_step);
         let ent_coef = cfg.entropy_coef(state.global_step);
         if run.training_track_index(state.update) != track_index {
             // the next track: fresh episodes on it, seeded as a restart at this update would be
