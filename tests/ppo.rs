@@ -465,6 +465,131 @@ fn a_minibatch_takes_the_observation_after_each_sample_within_its_episode() {
     assert_eq!((mb.rows(), mb.obs.len()), (6, 6));
 }
 
+/// While the policy is frozen (`ppo.critic_warmup_steps`) an update with advantages that would
+/// move it trains the critic alone: the means and the log-std stay bit for bit, the values move;
+/// unfrozen, the same update moves the policy. On the state MLPs, the asymmetric critic and the
+/// shared CNN (whose value head alone learns).
+fn a_frozen_policy_leaves_the_policy_and_trains_the_critic(bk: BackendKind) {
+    use griplimit::ppo::model::{CnnPolicy, CnnStateCritic};
+    let c = cfg();
+    let (px, sd) = (4 * 84 * 84, 6);
+    let frames = |n: usize, extra: usize| -> Vec<f32> {
+        (0..n)
+            .flat_map(|k| {
+                (0..px)
+                    .map(move |i| ((i * 7919 + k * 31) % 255) as f32 / 255.0)
+                    .chain((0..extra).map(move |i| (i as f32 * 0.3 - 0.5) * (k as f32 + 1.0)))
+            })
+            .collect()
+    };
+    fn check<M: griplimit::ppo::model::PolicyNet>(mut l: BurnLearner<M>, obs: &[f32], what: &str) {
+        let mut r = ChaCha8Rng::seed_from_u64(0);
+        let before = l.act(obs, 2, &mut r, true);
+        let acts = vec![[0.5f32, -0.5]; 2];
+        let mb = Minibatch {
+            obs,
+            n: 2,
+            actions: &acts,
+            old_logp: &[-2.0, -2.0],
+            advantages: &[1.0, -1.0],
+            returns: &[3.0, -2.0],
+            old_values: &before.values,
+            next_of: &[],
+        };
+        l.set_policy_frozen(true);
+        l.update(&mb, 1e-3);
+        let frozen = l.act(obs, 2, &mut r, true);
+        assert_eq!(frozen.actions, before.actions, "{what}: the frozen policy's mean moved");
+        assert_eq!(frozen.log_std, before.log_std, "{what}: the frozen log-std moved");
+        assert_ne!(frozen.values, before.values, "{what}: the critic did not learn");
+        l.set_policy_frozen(false);
+        l.update(&mb, 1e-3);
+        let after = l.act(obs, 2, &mut r, true);
+        assert_ne!(after.actions, frozen.actions, "{what}: the policy did not learn once unfrozen");
+        assert_ne!(
+            after.log_std, frozen.log_std,
+            "{what}: the log-std did not learn once unfrozen"
+        );
+    }
+    let state: Vec<f32> = (0..10).map(|i| (i as f32 * 0.37).sin()).collect();
+    check(
+        BurnLearner::new(&c, bk, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d)).unwrap(),
+        &state,
+        "mlp",
+    );
+    let s2d = bk.prefers_space_to_depth();
+    let asym = BurnLearner::new(&c, bk, px + sd, |d| {
+        CnnStateCritic::new(CnnPolicy::new(4, 84, 84, 0.0, s2d, d), sd, &[16], d)
+    })
+    .unwrap();
+    check(asym, &frames(2, sd), "asymmetric critic");
+    let shared = BurnLearner::new(&c, bk, px, |d| CnnPolicy::new(4, 84, 84, 0.0, s2d, d)).unwrap();
+    check(shared, &frames(2, 0), "shared critic");
+}
+
+/// `train --init-from` a pixel network with its critic on the CNN (an imitation run's) into a run
+/// with the asymmetric critic: the policy comes along (the same means for the same frames), the
+/// critic keeps its own initialisation; a network of neither kind is an error naming the file.
+fn the_asymmetric_critic_takes_the_policy_of_a_shared_critic_network(bk: BackendKind) {
+    use griplimit::ppo::model::{CnnPolicy, CnnStateCritic};
+    let c = cfg();
+    let (px, sd) = (4 * 84 * 84, 6);
+    let s2d = bk.prefers_space_to_depth();
+    let mut shared =
+        BurnLearner::new(&c, bk, px, |d| CnnPolicy::new(4, 84, 84, -1.0, s2d, d)).unwrap();
+    let obs: Vec<f32> = (0..2 * px).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
+    let acts = vec![[0.5f32, -0.5]; 2];
+    let mb = Minibatch {
+        obs: &obs,
+        n: 2,
+        actions: &acts,
+        old_logp: &[-2.0, -2.0],
+        advantages: &[1.0, -1.0],
+        returns: &[1.0, 0.0],
+        old_values: &[0.0, 0.0],
+        next_of: &[],
+    };
+    shared.update(&mb, 1e-3);
+    let dir = std::env::temp_dir().join(format!(
+        "griplimit-init-asym-{}-{}",
+        bk.name(),
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    shared.save(&dir).unwrap();
+    let mut c2 = c.clone();
+    c2.seed = 5;
+    let new_asym = || {
+        BurnLearner::new(&c2, bk, px + sd, |d| {
+            CnnStateCritic::new(CnnPolicy::new(4, 84, 84, 0.0, s2d, d), sd, &[16], d)
+        })
+        .unwrap()
+    };
+    let mut asym = new_asym();
+    let with_state: Vec<f32> = obs
+        .chunks(px)
+        .flat_map(|f| f.iter().copied().chain((0..sd).map(|i| i as f32 * 0.2)))
+        .collect();
+    let mut r = ChaCha8Rng::seed_from_u64(0);
+    let fresh = asym.act(&with_state, 2, &mut r, true);
+    asym.load_model(&dir).unwrap();
+    let (x, y) = (shared.act(&obs, 2, &mut r, true), asym.act(&with_state, 2, &mut r, true));
+    let tol = if bk == BackendKind::Flex { 0.0 } else { 1e-6 };
+    for (p, q) in x.actions.iter().flatten().zip(y.actions.iter().flatten()) {
+        assert!((p - q).abs() <= tol, "the policy did not come along: {p} vs {q}");
+    }
+    assert_eq!(x.log_std, y.log_std);
+    assert_eq!(y.values, fresh.values, "the critic must keep its initialisation");
+    // a state-vector network fits neither
+    let mlp = BurnLearner::new(&c, bk, 5, |d| MlpPolicy::new(5, &[16, 16], 0.0, d)).unwrap();
+    let other = dir.join("mlp");
+    std::fs::create_dir_all(&other).unwrap();
+    mlp.save(&other).unwrap();
+    let e = format!("{:#}", new_asym().load_model(&other).unwrap_err());
+    assert!(e.contains("model.bpk") && e.contains("critic on the CNN"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 macro_rules! on_backend {
     ($modname:ident, $b:expr) => {
         mod $modname {
@@ -492,6 +617,14 @@ macro_rules! on_backend {
             #[test]
             fn the_bounds_loss_penalises_only_the_mean_beyond_the_bound_and_pulls_it_in() {
                 super::the_bounds_loss_penalises_only_the_mean_beyond_the_bound_and_pulls_it_in($b)
+            }
+            #[test]
+            fn a_frozen_policy_leaves_the_policy_and_trains_the_critic() {
+                super::a_frozen_policy_leaves_the_policy_and_trains_the_critic($b)
+            }
+            #[test]
+            fn the_asymmetric_critic_takes_the_policy_of_a_shared_critic_network() {
+                super::the_asymmetric_critic_takes_the_policy_of_a_shared_critic_network($b)
             }
             #[test]
             fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value() {
@@ -853,6 +986,25 @@ fn the_learning_rate_follows_lr_after_first_lap_from_the_first_test_lap() {
     );
     let e = RunFile::from_toml_str(&both, Path::new("paper.toml")).unwrap_err().to_string();
     assert!(e.contains("ppo.lr_after_first_lap") && e.contains("lr_anneal_from_steps"), "{e}");
+}
+
+/// `ppo.critic_warmup_steps`: off by default; the updates that begin before that step train the
+/// critic alone; as many steps as the run has or more is refused by name.
+#[test]
+fn the_critic_warmup_covers_the_updates_before_its_step() {
+    let paper = paper_text();
+    let c = cfg();
+    assert_eq!(c.critic_warmup_steps, 0);
+    assert!(!c.policy_frozen(0));
+    let with = |n: &str| paper.replace("adam_eps", &format!("critic_warmup_steps = {n}\nadam_eps"));
+    let c = RunFile::from_toml_str(&with("50_000"), Path::new("paper.toml")).unwrap().ppo;
+    assert!(c.policy_frozen(0) && c.policy_frozen(49_999));
+    assert!(!c.policy_frozen(50_000) && !c.policy_frozen(1_000_000));
+    let e = RunFile::from_toml_str(&with("10_000_000"), Path::new("paper.toml")).unwrap_err();
+    let e = e.to_string();
+    assert!(e.contains("paper.toml") && e.contains("ppo.critic_warmup_steps"), "{e}");
+    let e = RunFile::from_toml_str(&with("-1"), Path::new("paper.toml")).unwrap_err().to_string();
+    assert!(e.contains("critic_warmup_steps"), "{e}");
 }
 
 #[test]

@@ -512,6 +512,45 @@ fn a_log_std_schedule_sets_the_action_noise_of_every_update() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A critic warm-up (`ppo.critic_warmup_steps`): the updates that begin before it leave the policy
+/// as it was (the same log-std, so the same entropy, and the same test episode), the later ones
+/// train it; the run reproduces.
+#[test]
+fn a_critic_warmup_trains_the_critic_alone_first() {
+    let (dir, base, init) = tiny_with_init_log_std("griplimit-warmup");
+    let cfg = dir.join("warmup.toml");
+    std::fs::write(&cfg, base.replace("init_log_std", "critic_warmup_steps = 128\ninit_log_std"))
+        .unwrap();
+    train_ok(&cfg, &dir.join("run"), false, None);
+    // 256 steps in rollouts of 64: updates 1 and 2 begin at steps 0 and 64, inside the warm-up
+    let r = rows(&dir.join("run"));
+    assert_eq!(r.len(), 4);
+    let h0 = 2.0 * (0.5 + 0.5 * (2.0 * std::f64::consts::PI).ln() + init);
+    for row in &r[..2] {
+        assert!(
+            (row.entropy.0 - h0).abs() < 1e-5,
+            "update {}: entropy {}",
+            row.update,
+            row.entropy.0
+        );
+        assert!(
+            row.approx_kl.0.abs() < 1e-6,
+            "update {}: approx_kl {}",
+            row.update,
+            row.approx_kl.0
+        );
+    }
+    assert_eq!(r[0].test_distance_m.0.to_bits(), r[1].test_distance_m.0.to_bits());
+    assert_ne!(r[0].value_loss.0, r[1].value_loss.0);
+    assert!((r[3].entropy.0 - h0).abs() > 1e-5, "the policy did not learn after the warm-up");
+    assert!(r[3].approx_kl.0 > 1e-6, "approx_kl {} after the warm-up", r[3].approx_kl.0);
+    train_ok(&cfg, &dir.join("again"), false, None);
+    let a: Vec<String> = r.iter().map(untimed).collect();
+    let b: Vec<String> = rows(&dir.join("again")).iter().map(untimed).collect();
+    assert_eq!(a, b);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// A floor under the learnt log-std (`ppo.log_std_min`) holds the policy's noise up where it
 /// would shrink, leaves a run whose log-std stays above it bit for bit as it was, and is refused
 /// with a schedule or above the initial log-std.

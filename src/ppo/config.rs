@@ -56,6 +56,14 @@ pub struct PpoConfig {
     /// `lr_anneal_from_steps`.
     #[serde(default)]
     pub lr_after_first_lap: Option<LrAfterFirstLap>,
+    /// Beyond the paper: for this many steps from the start of the run, gradient steps train the
+    /// critic alone and leave the policy as it is (a critic warm-up before fine-tuning a policy
+    /// that already drives, such as `train --init-from` an imitation network, whose value
+    /// function has never been trained: Uchendu et al. 2023, "Jump-Start Reinforcement
+    /// Learning"; without it the first updates follow the advantages of an untrained critic).
+    /// With `critic = "shared"` only the value head on the CNN's features learns; left out: 0.
+    #[serde(default)]
+    pub critic_warmup_steps: u64,
     /// Adam ε.
     pub adam_eps: f64,
     /// Gradient-norm clipping.
@@ -249,6 +257,15 @@ impl PpoConfig {
                 return Err(ck.fail("ppo.lr_after_first_lap.decay_steps", "expected at least 1"));
             }
         }
+        if self.critic_warmup_steps >= self.total_steps {
+            return Err(ck.fail(
+                "ppo.critic_warmup_steps",
+                format!(
+                    "expected fewer steps than ppo.total_steps ({}), got {}",
+                    self.total_steps, self.critic_warmup_steps
+                ),
+            ));
+        }
         ck.range("ppo.adam_eps", self.adam_eps, 1e-12, 1.0)?;
         ck.positive("ppo.max_grad_norm", self.max_grad_norm)?;
         ck.non_negative("ppo.target_kl", self.target_kl)?;
@@ -311,6 +328,12 @@ impl PpoConfig {
     fn decayed_rate(&self, done: u64) -> f64 {
         let decayed = share_of(done, self.lr_decay_steps.unwrap_or(self.total_steps));
         self.lr_start + decayed * (self.lr_end - self.lr_start)
+    }
+
+    /// Whether the gradient steps after `done` steps train the critic alone
+    /// (`critic_warmup_steps`).
+    pub fn policy_frozen(&self, done: u64) -> bool {
+        done < self.critic_warmup_steps
     }
 
     /// Entropy coefficient after `done` of `total` steps: `ent_coef`, or linear to `ent_coef_end`.

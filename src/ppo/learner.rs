@@ -77,6 +77,10 @@ pub trait Learner {
     /// Sets the policy's log standard deviation (both action components) to `log_std` (the
     /// trainer does before every rollout under [`super::PpoConfig::scheduled_log_std`]).
     fn set_log_std(&mut self, log_std: f64);
+    /// While `frozen`, gradient steps leave the policy (its mean and log-std) as it is and train
+    /// the critic alone (the trainer sets it each update from
+    /// [`super::PpoConfig::critic_warmup_steps`]).
+    fn set_policy_frozen(&mut self, frozen: bool);
     /// One gradient step of imitation on `n` observations: the policy's mean towards `targets` by
     /// squared error, action component k weighted by `weights[k]`, averaged over the batch and the
     /// two components (the log-std and the value head untouched); returns the loss.
@@ -92,7 +96,9 @@ pub trait Learner {
     fn save(&self, dir: &Path) -> Result<()>;
     /// Reads what `save` wrote.
     fn load(&mut self, dir: &Path) -> Result<()>;
-    /// Reads only the network of what `save` wrote (the optimiser starts afresh).
+    /// Reads only the network of what `save` wrote (the optimiser starts afresh); a pixel network
+    /// with the asymmetric critic also takes the policy of one with the critic on its CNN, its own
+    /// critic left as initialised.
     fn load_model(&mut self, dir: &Path) -> Result<()>;
     /// The burn backend the network runs on.
     fn backend(&self) -> BackendKind;

@@ -43,6 +43,18 @@ pub trait PolicyNet: Module + Clone + std::fmt::Debug {
     /// Sets both components of the log standard deviation (same parameter id, so the optimiser's
     /// state and the records follow it).
     fn set_log_std_components(&mut self, log_std: [f32; 2]);
+    /// Removes from `grads` the gradient of every parameter the policy's mean and log-std depend
+    /// on, so a step with what is left trains the critic alone (`ppo.critic_warmup_steps`); with a
+    /// value head on the policy's CNN only that head keeps its gradient.
+    fn drop_policy_grads(&self, grads: &mut GradientsParams);
+    /// This network with its policy (the CNN and its mean head, with the log-std) read from
+    /// `path`, a network of another kind, where this kind can take it (`train --init-from` of a
+    /// shared-critic pixel network into the asymmetric critic's; the critic keeps its
+    /// initialisation); `None` where it cannot.
+    fn with_policy_from(&self, path: &Path) -> Option<Result<Self>> {
+        let _ = path;
+        None
+    }
     /// The PPO loss's parameter gradients and diagnostics on one minibatch (`obs_dim` values per
     /// observation): burn's autodiff through [`PolicyNet::forward`], unless the network has a
     /// faster way on `backend` that gives the same gradients.
@@ -197,6 +209,14 @@ impl PolicyNet for CnnPolicy {
     fn set_log_std_components(&mut self, log_std: [f32; 2]) {
         self.log_std = set_log_std_components_param(self.log_std.clone(), log_std);
     }
+    fn drop_policy_grads(&self, grads: &mut GradientsParams) {
+        let mut drop = DropGrads { grads };
+        self.conv1.visit(&mut drop);
+        self.conv2.visit(&mut drop);
+        self.fc.visit(&mut drop);
+        self.pi.visit(&mut drop);
+        self.log_std.visit(&mut drop);
+    }
     fn loss_grads(
         &self,
         mb: &Minibatch,
@@ -262,6 +282,18 @@ impl PolicyNet for CnnStateCritic {
     fn set_log_std_components(&mut self, log_std: [f32; 2]) {
         self.cnn.log_std = set_log_std_components_param(self.cnn.log_std.clone(), log_std);
     }
+    fn drop_policy_grads(&self, grads: &mut GradientsParams) {
+        self.cnn.visit(&mut DropGrads { grads });
+    }
+    fn with_policy_from(&self, path: &Path) -> Option<Result<Self>> {
+        Some(
+            self.cnn
+                .clone()
+                .try_load_file(path)
+                .map(|cnn| Self { cnn, ..self.clone() })
+                .map_err(|e| anyhow::anyhow!("{e:?}")),
+        )
+    }
 }
 
 /// Separate actor and critic MLPs with tanh hidden layers.
@@ -313,6 +345,21 @@ impl PolicyNet for MlpPolicy {
     }
     fn set_log_std_components(&mut self, log_std: [f32; 2]) {
         self.log_std = set_log_std_components_param(self.log_std.clone(), log_std);
+    }
+    fn drop_policy_grads(&self, grads: &mut GradientsParams) {
+        let mut drop = DropGrads { grads };
+        self.actor.visit(&mut drop);
+        self.log_std.visit(&mut drop);
+    }
+}
+
+/// Removes the gradients of the parameters it visits.
+struct DropGrads<'a> {
+    grads: &'a mut GradientsParams,
+}
+impl ModuleVisitor for DropGrads<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let _ = self.grads.remove::<D>(param.id);
     }
 }
 
@@ -379,6 +426,8 @@ pub struct BurnLearner<M: PolicyNet> {
     backend: BackendKind,
     cfg: PpoConfig,
     obs_dim: usize,
+    /// Gradient steps train the critic alone ([`Learner::set_policy_frozen`]).
+    policy_frozen: bool,
 }
 
 impl<M: PolicyNet> BurnLearner<M> {
@@ -397,7 +446,16 @@ impl<M: PolicyNet> BurnLearner<M> {
         model.visit(&mut ForceInit);
         let model = model.map(&mut SequentialIds(0));
         let adam = AdamConfig::new().with_epsilon(cfg.adam_eps as f32);
-        Ok(Self { model, optim: adam.init(), adam, device, backend, cfg: cfg.clone(), obs_dim })
+        Ok(Self {
+            model,
+            optim: adam.init(),
+            adam,
+            device,
+            backend,
+            cfg: cfg.clone(),
+            obs_dim,
+            policy_frozen: false,
+        })
     }
 
     /// The PPO loss's gradients on one minibatch (before clipping) and its diagnostics.
@@ -461,6 +519,9 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
 
     fn update(&mut self, mb: &Minibatch, lr: f64) -> UpdateStats {
         let (mut grads, stats) = self.gradients(mb);
+        if self.policy_frozen {
+            self.model.drop_policy_grads(&mut grads);
+        }
         clip_grad_norm(&self.model, &mut grads, self.cfg.max_grad_norm);
         self.model = self.optim.step(lr, self.model.clone(), grads);
         if let Some(floor) = self.cfg.log_std_min {
@@ -475,6 +536,10 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
 
     fn set_log_std(&mut self, log_std: f64) {
         self.model = self.model.clone().with_log_std(log_std as f32);
+    }
+
+    fn set_policy_frozen(&mut self, frozen: bool) {
+        self.policy_frozen = frozen;
     }
 
     fn imitate(
@@ -532,7 +597,18 @@ impl<M: PolicyNet> Learner for BurnLearner<M> {
     }
 
     fn load_model(&mut self, dir: &Path) -> Result<()> {
-        self.model = self.read_model(dir)?;
+        self.model = match self.read_model(dir) {
+            Ok(m) => m,
+            Err(whole) => match self.model.with_policy_from(&dir.join("model.bpk")) {
+                Some(Ok(m)) => m,
+                Some(Err(part)) => {
+                    return Err(anyhow::anyhow!(
+                        "{whole:#}; nor as the policy of a network with its critic on the CNN: {part}"
+                    ));
+                }
+                None => return Err(whole),
+            },
+        };
         self.optim = self.adam.init();
         Ok(())
     }

@@ -440,6 +440,7 @@ pub fn train_with_budget(
         let t_update = Instant::now();
         let lr = cfg.learning_rate(state.global_step, state.first_lap_step);
         let ent_coef = cfg.entropy_coef(state.global_step);
+        let policy_frozen = cfg.policy_frozen(state.global_step);
         if run.training_track_index(state.update) != track_index {
             // the next track: fresh episodes on it, seeded as a restart at this update would be
             track_index = run.training_track_index(state.update);
@@ -483,6 +484,7 @@ pub fn train_with_budget(
         // optimise: epochs of shuffled minibatches
         learner.set_phase(Phase::Learn);
         learner.set_ent_coef(ent_coef);
+        learner.set_policy_frozen(policy_frozen);
         let t_learn = Instant::now();
         let stats = optimise(learner, &buf, &adv, &ret, cfg, lr, &mut rng);
         let learn_s = t_learn.elapsed().as_secs_f64();
