@@ -237,17 +237,7 @@ fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value(bk: BackendKind) {
     assert_eq!(a.actions, b.actions);
     assert_ne!(a.values[0], a.values[1]);
     // one update runs and changes the policy
-    let acts = vec![[0.5f32, -0.5]; 2];
-    let mb = Minibatch {
-        obs: &obs,
-        n: 2,
-        actions: &acts,
-        old_logp: &[-2.0, -2.0],
-        advantages: &[1.0, -1.0],
-        returns: &[1.0, 0.0],
-        old_values: &[0.0, 0.0],
-        next_of: &[],
-    };
+    let mb = one_step_on(&obs);
     l.update(&mb, 1e-3);
     assert_ne!(l.act(&obs, 2, &mut r, true).actions, a.actions);
     let _ = l.model.log_std();
@@ -295,7 +285,21 @@ fn the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels(bk:
     assert_eq!(after.actions, base.actions, "the value loss reached the policy's CNN");
 }
 
-/// Every check above, on each backend compiled in: flex always, libtorch on the CPU with `--features tch`.
+/// One update's minibatch on two observations `obs`: the action (0.5, −0.5) in both, advantages
+/// +1 and −1, returns 1 and 0 against values of 0, so a step moves the policy and the value.
+fn one_step_on(obs: &[f32]) -> Minibatch<'_> {
+    Minibatch {
+        obs,
+        n: 2,
+        actions: &[[0.5, -0.5], [0.5, -0.5]],
+        old_logp: &[-2.0, -2.0],
+        advantages: &[1.0, -1.0],
+        returns: &[1.0, 0.0],
+        old_values: &[0.0, 0.0],
+        next_of: &[],
+    }
+}
+
 /// Two samples with their old log-probabilities, advantages, returns and values, for the tests of
 /// the loss's extra terms (which leave the clipped losses of these samples alone).
 fn two_samples() -> Minibatch<'static> {
@@ -538,17 +542,7 @@ fn the_asymmetric_critic_takes_the_policy_of_a_shared_critic_network(bk: Backend
     let mut shared =
         BurnLearner::new(&c, bk, px, |d| CnnPolicy::new(4, 84, 84, -1.0, s2d, d)).unwrap();
     let obs: Vec<f32> = (0..2 * px).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
-    let acts = vec![[0.5f32, -0.5]; 2];
-    let mb = Minibatch {
-        obs: &obs,
-        n: 2,
-        actions: &acts,
-        old_logp: &[-2.0, -2.0],
-        advantages: &[1.0, -1.0],
-        returns: &[1.0, 0.0],
-        old_values: &[0.0, 0.0],
-        next_of: &[],
-    };
+    let mb = one_step_on(&obs);
     shared.update(&mb, 1e-3);
     let dir = std::env::temp_dir().join(format!(
         "griplimit-init-asym-{}-{}",
@@ -590,46 +584,34 @@ fn the_asymmetric_critic_takes_the_policy_of_a_shared_critic_network(bk: Backend
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// Every check above, on each backend compiled in: flex always, libtorch on the CPU with `--features tch`.
 macro_rules! on_backend {
     ($modname:ident, $b:expr) => {
+        on_backend!(
+            $modname,
+            $b,
+            [
+                clipped_losses_match_hand_computed_values,
+                checkpoint_round_trip_gives_the_same_actions,
+                ppo_solves_a_small_continuous_control_task,
+                the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels,
+                the_smoothness_term_is_the_mean_squared_change_of_the_mean_and_smooths_the_policy,
+                the_bounds_loss_penalises_only_the_mean_beyond_the_bound_and_pulls_it_in,
+                a_frozen_policy_leaves_the_policy_and_trains_the_critic,
+                the_asymmetric_critic_takes_the_policy_of_a_shared_critic_network,
+                the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value,
+            ]
+        );
+    };
+    ($modname:ident, $b:expr, [$($check:ident),* $(,)?]) => {
         mod $modname {
             use super::*;
-            #[test]
-            fn clipped_losses_match_hand_computed_values() {
-                super::clipped_losses_match_hand_computed_values($b)
-            }
-            #[test]
-            fn checkpoint_round_trip_gives_the_same_actions() {
-                super::checkpoint_round_trip_gives_the_same_actions($b)
-            }
-            #[test]
-            fn ppo_solves_a_small_continuous_control_task() {
-                super::ppo_solves_a_small_continuous_control_task($b)
-            }
-            #[test]
-            fn the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels() {
-                super::the_asymmetric_critic_reads_only_the_state_and_the_policy_only_the_pixels($b)
-            }
-            #[test]
-            fn the_smoothness_term_is_the_mean_squared_change_of_the_mean_and_smooths_the_policy() {
-                super::the_smoothness_term_is_the_mean_squared_change_of_the_mean_and_smooths_the_policy($b)
-            }
-            #[test]
-            fn the_bounds_loss_penalises_only_the_mean_beyond_the_bound_and_pulls_it_in() {
-                super::the_bounds_loss_penalises_only_the_mean_beyond_the_bound_and_pulls_it_in($b)
-            }
-            #[test]
-            fn a_frozen_policy_leaves_the_policy_and_trains_the_critic() {
-                super::a_frozen_policy_leaves_the_policy_and_trains_the_critic($b)
-            }
-            #[test]
-            fn the_asymmetric_critic_takes_the_policy_of_a_shared_critic_network() {
-                super::the_asymmetric_critic_takes_the_policy_of_a_shared_critic_network($b)
-            }
-            #[test]
-            fn the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value() {
-                super::the_paper_cnn_maps_stacked_frames_to_two_means_and_a_value($b)
-            }
+            $(
+                #[test]
+                fn $check() {
+                    super::$check($b)
+                }
+            )*
         }
     };
 }
@@ -650,17 +632,7 @@ fn a_libtorch_checkpoint_loads_on_flex() {
     })
     .unwrap();
     let obs: Vec<f32> = (0..2 * 4 * 84 * 84).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
-    let acts = vec![[0.5f32, -0.5]; 2];
-    let mb = Minibatch {
-        obs: &obs,
-        n: 2,
-        actions: &acts,
-        old_logp: &[-2.0, -2.0],
-        advantages: &[1.0, -1.0],
-        returns: &[1.0, 0.0],
-        old_values: &[0.0, 0.0],
-        next_of: &[],
-    };
+    let mb = one_step_on(&obs);
     a.update(&mb, 1e-3);
     let dir = std::env::temp_dir().join(format!("griplimit-ck-cross-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -909,6 +881,12 @@ fn the_learning_rate_decays_over_lr_decay_steps_then_holds() {
     assert!(e.contains("paper.toml") && e.contains("ppo.lr_decay_steps"), "{e}");
 }
 
+/// A run file `text` (read as paper.toml) is refused with an error naming the file and `key`.
+fn assert_refused(text: &str, key: &str) {
+    let e = RunFile::from_toml_str(text, Path::new("paper.toml")).unwrap_err().to_string();
+    assert!(e.contains("paper.toml") && e.contains(key), "{key}: {e}");
+}
+
 #[test]
 fn the_learning_rate_anneals_again_from_lr_anneal_from_steps() {
     let mut c = cfg();
@@ -938,9 +916,7 @@ fn the_learning_rate_anneals_again_from_lr_anneal_from_steps() {
         ("lr_anneal_from_steps = 20_000_000\nlr_final = 1e-5", "ppo.lr_anneal_from_steps"),
         ("lr_anneal_from_steps = 5_000_000\nlr_final = -1.0", "ppo.lr_final"),
     ] {
-        let e = RunFile::from_toml_str(&with(extra), Path::new("paper.toml")).unwrap_err();
-        let e = e.to_string();
-        assert!(e.contains("paper.toml") && e.contains(key), "{extra}: {e}");
+        assert_refused(&with(extra), key);
     }
 }
 
@@ -976,9 +952,7 @@ fn the_learning_rate_follows_lr_after_first_lap_from_the_first_test_lap() {
         ("lr_start = 1e-4\nlr_end = 1e-5", "decay_steps"),
         ("lr_start = 1e-4\nlr_end = 1e-5\ndecay_steps = 10\nlr = 1", "lr"),
     ] {
-        let e = RunFile::from_toml_str(&with(table), Path::new("paper.toml")).unwrap_err();
-        let e = e.to_string();
-        assert!(e.contains("paper.toml") && e.contains(key), "{table}: {e}");
+        assert_refused(&with(table), key);
     }
     let both = paper.replace("lr_end", "lr_anneal_from_steps = 5_000_000\nlr_final = 1e-5\nlr_end");
     let both = format!(
@@ -1000,11 +974,8 @@ fn the_critic_warmup_covers_the_updates_before_its_step() {
     let c = RunFile::from_toml_str(&with("50_000"), Path::new("paper.toml")).unwrap().ppo;
     assert!(c.policy_frozen(0) && c.policy_frozen(49_999));
     assert!(!c.policy_frozen(50_000) && !c.policy_frozen(1_000_000));
-    let e = RunFile::from_toml_str(&with("10_000_000"), Path::new("paper.toml")).unwrap_err();
-    let e = e.to_string();
-    assert!(e.contains("paper.toml") && e.contains("ppo.critic_warmup_steps"), "{e}");
-    let e = RunFile::from_toml_str(&with("-1"), Path::new("paper.toml")).unwrap_err().to_string();
-    assert!(e.contains("critic_warmup_steps"), "{e}");
+    assert_refused(&with("10_000_000"), "ppo.critic_warmup_steps");
+    assert_refused(&with("-1"), "critic_warmup_steps");
 }
 
 #[test]
