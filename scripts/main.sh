@@ -31,4 +31,4 @@ $g bench physics --steps 1000
 $g bench render --views 640
 $g bench env --steps 100
 $g bench ppo --steps 3 --updates 1
-echo "main job done: runs/main/ (training run with learning.png and test_lap.png, baseline and racing telemetry, lap plots, camera frames, studies/*/summary.md)"
+echo "main job done: runs/main/ (training run with learning.png, test_lap.png and best_test_lap.png, baseline and racing telemetry, lap plots, camera frames, studies/*/summary.md)"

@@ -258,6 +258,9 @@ fn train_logs_checkpoints_resumes_and_reproduces() {
     let tests = std::fs::read_dir(run.join("tests")).unwrap().count();
     assert!(tests >= 8, "{tests} test files");
     assert!(run.join("learning.png").exists() && run.join("test_lap.png").exists());
+    // no test lap finished in this run, so there is no fastest lap to plot
+    assert!(rows(&run).iter().all(|r| !r.test_lap_time_s.0.is_finite()));
+    assert!(!run.join("best_test_lap.png").exists());
     // the learning plot from the recorded run, as SVG; and a run folder without progress is refused
     let svg = dir.join("learning.svg");
     let out = bin()
@@ -919,6 +922,8 @@ fn the_fastest_test_lap_keeps_its_policy() {
             .unwrap();
     assert_eq!(state["best_lap_s"].as_f64(), Some(best));
     assert!(run.join("best_lap/model.bpk").exists());
+    // the fastest lap plotted beside the latest test
+    assert!(run.join("best_test_lap.png").is_file() && run.join("test_lap.png").is_file());
     // every finished test lap has its time lost per corner, against the QSS lap on the line
     let mut finished = 0;
     for e in std::fs::read_dir(run.join("tests")).unwrap() {

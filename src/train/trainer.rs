@@ -509,16 +509,24 @@ pub fn train_with_budget(
                 state.first_lap_step = Some(state.global_step);
                 state.first_lap_wall_s = Some(wall0 + t_start.elapsed().as_secs_f64());
             }
-            // the plot of the latest test lap, in the paper's layout
+            // the plot of the latest test lap in the paper's layout, and of the fastest one
+            let new_best = ep.lap_time_s.is_some_and(|t| state.best_lap_s.is_none_or(|b| t < b));
             if let Ok(samples) = crate::telemetry::read_csv(
                 &tests_dir.join(format!("test_{:010}.csv", state.global_step)),
             ) {
-                crate::plot::laps::episode(
-                    &samples,
-                    &shared.track,
-                    shared.car.tire.radius_m,
-                    &out.join("test_lap.png"),
-                )?;
+                let plots: &[&str] = if new_best {
+                    &["test_lap.png", "best_test_lap.png"]
+                } else {
+                    &["test_lap.png"]
+                };
+                for name in plots {
+                    crate::plot::laps::episode(
+                        &samples,
+                        &shared.track,
+                        shared.car.tire.radius_m,
+                        &out.join(name),
+                    )?;
+                }
             }
             // a finished lap's time lost per corner against the QSS lap on the line
             if ep.lap_time_s.is_some() {
@@ -533,7 +541,7 @@ pub fn train_with_budget(
             }
             // the fastest lap's policy, for `eval --checkpoint runs/NAME/best_lap`
             if let Some(t) = ep.lap_time_s
-                && state.best_lap_s.is_none_or(|b| t < b)
+                && new_best
             {
                 state.best_lap_s = Some(t);
                 state.best_lap_step = Some(state.global_step);
