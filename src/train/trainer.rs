@@ -509,24 +509,22 @@ pub fn train_with_budget(
                 state.first_lap_step = Some(state.global_step);
                 state.first_lap_wall_s = Some(wall0 + t_start.elapsed().as_secs_f64());
             }
-            // the plot of the latest test lap in the paper's layout, and of the fastest one
+            // the plot of the latest test lap in the paper's layout, from the samples in hand;
+            // a new fastest lap's plot is a copy of that file
             let new_best = ep.lap_time_s.is_some_and(|t| state.best_lap_s.is_none_or(|b| t < b));
-            if let Ok(samples) = crate::telemetry::read_csv(
-                &tests_dir.join(format!("test_{:010}.csv", state.global_step)),
-            ) {
-                let plots: &[&str] = if new_best {
-                    &["test_lap.png", "best_test_lap.png"]
-                } else {
-                    &["test_lap.png"]
-                };
-                for name in plots {
-                    crate::plot::laps::episode(
-                        &samples,
-                        &shared.track,
-                        shared.car.tire.radius_m,
-                        &out.join(name),
-                    )?;
-                }
+            let latest_png = out.join("test_lap.png");
+            crate::plot::laps::episode(
+                &test.samples,
+                &shared.track,
+                shared.car.tire.radius_m,
+                &latest_png,
+            )?;
+            if new_best {
+                let png = std::fs::read(&latest_png)
+                    .with_context(|| format!("cannot read {}", latest_png.display()))?;
+                let best_png = out.join("best_test_lap.png");
+                write_atomic(&best_png, &png)
+                    .with_context(|| format!("cannot write {}", best_png.display()))?;
             }
             // a finished lap's time lost per corner against the QSS lap on the line
             if ep.lap_time_s.is_some() {
