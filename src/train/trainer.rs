@@ -509,9 +509,7 @@ pub fn train_with_budget(
                 state.first_lap_step = Some(state.global_step);
                 state.first_lap_wall_s = Some(wall0 + t_start.elapsed().as_secs_f64());
             }
-            // the plot of the latest test lap in the paper's layout, from the samples in hand;
-            // a new fastest lap's plot is a copy of that file
-            let new_best = ep.lap_time_s.is_some_and(|t| state.best_lap_s.is_none_or(|b| t < b));
+            // the plot of the latest test lap in the paper's layout, from the samples in hand
             let latest_png = out.join("test_lap.png");
             crate::plot::laps::episode(
                 &test.samples,
@@ -519,13 +517,6 @@ pub fn train_with_budget(
                 shared.car.tire.radius_m,
                 &latest_png,
             )?;
-            if new_best {
-                let png = std::fs::read(&latest_png)
-                    .with_context(|| format!("cannot read {}", latest_png.display()))?;
-                let best_png = out.join("best_test_lap.png");
-                write_atomic(&best_png, &png)
-                    .with_context(|| format!("cannot write {}", best_png.display()))?;
-            }
             // a finished lap's time lost per corner against the QSS lap on the line
             if ep.lap_time_s.is_some() {
                 let reference = qss_reference.get_or_insert_with(|| {
@@ -537,10 +528,16 @@ pub fn train_with_budget(
                 write_csv_atomic(&path, &losses)
                     .with_context(|| format!("cannot write {}", path.display()))?;
             }
-            // the fastest lap's policy, for `eval --checkpoint runs/NAME/best_lap`
+            // a new fastest lap: its plot (a copy of the latest's) and its policy, for
+            // `eval --checkpoint runs/NAME/best_lap`
             if let Some(t) = ep.lap_time_s
-                && new_best
+                && state.best_lap_s.is_none_or(|b| t < b)
             {
+                let png = std::fs::read(&latest_png)
+                    .with_context(|| format!("cannot read {}", latest_png.display()))?;
+                let best_png = out.join("best_test_lap.png");
+                write_atomic(&best_png, &png)
+                    .with_context(|| format!("cannot write {}", best_png.display()))?;
                 state.best_lap_s = Some(t);
                 state.best_lap_step = Some(state.global_step);
                 checkpoint(learner, &venv.snapshot(), &state, &rng, &out.join("best_lap"))?;
