@@ -881,7 +881,8 @@ fn finishes_as_truncations_bootstrap_the_critic() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The fastest test lap's policy is kept in `best_lap/`, which `eval --checkpoint` reads.
+/// The fastest test lap's policy is kept in `best_lap/`, which `eval --checkpoint` reads, and the
+/// fastest clean lap's in `best_clean_lap/`.
 #[test]
 fn the_fastest_test_lap_keeps_its_policy() {
     let dir = std::env::temp_dir().join(format!("griplimit-best-{}", std::process::id()));
@@ -925,7 +926,7 @@ fn the_fastest_test_lap_keeps_its_policy() {
     // the fastest lap plotted beside the latest test
     assert!(run.join("best_test_lap.png").is_file() && run.join("test_lap.png").is_file());
     // every finished test lap has its time lost per corner, against the QSS lap on the line
-    let mut finished = 0;
+    let (mut finished, mut fastest_clean) = (0, None);
     for e in std::fs::read_dir(run.join("tests")).unwrap() {
         let p = e.unwrap().path();
         if p.extension().is_none_or(|x| x != "json") {
@@ -940,6 +941,12 @@ fn the_fastest_test_lap_keeps_its_policy() {
             continue;
         }
         finished += 1;
+        let (pos, damage) =
+            (summary["max_abs_track_pos"].as_f64().unwrap(), summary["damage"].as_f64().unwrap());
+        if pos <= 1.0 && damage == 0.0 {
+            let t = summary["lap_time_s"].as_f64().unwrap();
+            fastest_clean = Some(fastest_clean.map_or(t, |b: f64| b.min(t)));
+        }
         let mut rd = csv::Reader::from_path(&corners).unwrap();
         let rows: Vec<(String, f64, f64, f64)> = rd
             .records()
@@ -963,6 +970,9 @@ fn the_fastest_test_lap_keeps_its_policy() {
         }
     }
     assert!(finished >= 1);
+    // the fastest clean lap (|track_pos| <= 1, no damage) and its policy, kept apart
+    assert_eq!(state["best_clean_lap_s"].as_f64(), fastest_clean);
+    assert_eq!(run.join("best_clean_lap/model.bpk").exists(), fastest_clean.is_some());
     let out = bin()
         .args(["eval", "--checkpoint"])
         .arg(run.join("best_lap"))

@@ -99,7 +99,7 @@ pub fn train(a: TrainArgs) -> Result<()> {
         train_with_budget(&run, &text, learner.as_mut(), &a.out, a.resume, &stop, a.max_steps)?;
     griplimit::plot::laps::learning(&a.out, &a.out.join("learning.png"))?;
     println!(
-        "{} steps in {} updates, {:.0} s; best test distance {:.0} m; first full lap: {}; fastest: {}",
+        "{} steps in {} updates, {:.0} s; best test distance {:.0} m; first full lap: {}; fastest: {}; fastest clean: {}",
         state.global_step,
         state.update,
         state.wall_s,
@@ -107,6 +107,10 @@ pub fn train(a: TrainArgs) -> Result<()> {
         state.first_lap_step.map(|s| format!("at {s} steps")).unwrap_or_else(|| "not yet".into()),
         match (state.best_lap_s, state.best_lap_step) {
             (Some(t), Some(s)) => format!("{t:.2} s at {s} steps (policy in best_lap/)"),
+            _ => "none".into(),
+        },
+        match (state.best_clean_lap_s, state.best_clean_lap_step) {
+            (Some(t), Some(s)) => format!("{t:.2} s at {s} steps (policy in best_clean_lap/)"),
             _ => "none".into(),
         }
     );

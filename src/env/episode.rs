@@ -20,7 +20,9 @@ pub struct EpisodeSummary {
     pub truncated: bool,
     /// Sum of the rewards.
     pub episode_return: f64,
+    /// Largest |lateral offset / half width| of the car centre (1 at an edge).
     pub max_abs_track_pos: f64,
+    /// Damage at the end (TORCS's damage points, cumulative).
     pub damage: f64,
 }
 
@@ -28,5 +30,11 @@ impl EpisodeSummary {
     /// The termination's name, or `truncated`.
     pub fn end_name(&self) -> &'static str {
         self.termination.map(Termination::name).unwrap_or("truncated")
+    }
+
+    /// A finished lap whose car centre stayed within the track edges (|track_pos| <= 1) and that
+    /// took no damage: the laps the lap-time goals count.
+    pub fn clean_lap(&self) -> bool {
+        self.lap_time_s.is_some() && self.max_abs_track_pos <= 1.0 && self.damage == 0.0
     }
 }

@@ -33,6 +33,12 @@ pub struct TrainState {
     pub best_lap_s: Option<f64>,
     #[serde(default)]
     pub best_lap_step: Option<u64>,
+    /// The fastest clean test lap so far (|track_pos| <= 1, no damage), s, and its step (its
+    /// policy in `best_clean_lap/`; none in a checkpoint from a build before it).
+    #[serde(default)]
+    pub best_clean_lap_s: Option<f64>,
+    #[serde(default)]
+    pub best_clean_lap_step: Option<u64>,
     pub first_lap_wall_s: Option<f64>,
     pub wall_s: f64,
     /// Lengths of `progress.csv` and of the TensorBoard event file when the checkpoint was taken,
@@ -86,6 +92,8 @@ impl TrainState {
             first_lap_step: None,
             best_lap_s: None,
             best_lap_step: None,
+            best_clean_lap_s: None,
+            best_clean_lap_step: None,
             first_lap_wall_s: None,
             wall_s: 0.0,
             progress_bytes: 0,

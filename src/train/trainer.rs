@@ -542,6 +542,16 @@ pub fn train_with_budget(
                 state.best_lap_step = Some(state.global_step);
                 checkpoint(learner, &venv.snapshot(), &state, &rng, &out.join("best_lap"))?;
             }
+            // a new fastest clean lap (|track_pos| <= 1, no damage: the laps the goals count),
+            // kept apart in `best_clean_lap/` because the fastest lap may have cut a corner
+            if let Some(t) = ep.lap_time_s
+                && ep.clean_lap()
+                && state.best_clean_lap_s.is_none_or(|b| t < b)
+            {
+                state.best_clean_lap_s = Some(t);
+                state.best_clean_lap_step = Some(state.global_step);
+                checkpoint(learner, &venv.snapshot(), &state, &rng, &out.join("best_clean_lap"))?;
+            }
             state.last_test = Some(TestRecord { summary: test.summary, metrics: test.metrics });
             while state.next_test_step <= state.global_step {
                 state.next_test_step += cfg.test_every_steps;
