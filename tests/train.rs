@@ -985,5 +985,23 @@ fn the_fastest_test_lap_keeps_its_policy() {
     assert!(text.contains(&format!("lap time {best:.2} s")), "{text}");
     // recorded beside the run's own eval/, not over it
     assert!(run.join("eval_best_lap/test_0000000000.json").is_file());
+    // and the fastest clean lap's policy drives its lap again (whether its folder was written or
+    // linked from best_lap/, when that lap was also the fastest)
+    if let Some(clean) = fastest_clean {
+        let state: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(run.join("best_clean_lap/state.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(state["best_clean_lap_s"].as_f64(), Some(clean));
+        let out = bin()
+            .args(["eval", "--checkpoint"])
+            .arg(run.join("best_clean_lap"))
+            .args(["--episodes", "1"])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains(&format!("lap time {clean:.2} s")), "{text}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -249,7 +249,7 @@ pub fn eval(a: EvalArgs) -> Result<()> {
             let Some(lap) = lap_between(&test.samples, first_m, length_m) else {
                 anyhow::bail!("episode {k} finished two laps but its second lap has no split");
             };
-            let clean = lap.max_abs_track_pos <= 1.0 && lap.damage_added == 0.0;
+            let clean = lap.clean();
             println!(
                 "  flying lap {:.2} s (the second, from {first_m:.0} m of the episode), max |track_pos| {:.2}, damage {:.0}{}",
                 lap.lap_time_s,

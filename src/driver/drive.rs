@@ -3,7 +3,7 @@
 
 use super::Driver;
 use crate::sim::{LapEvent, Sample, Sim};
-use crate::telemetry::Recorder;
+use crate::telemetry::{Recorder, is_clean};
 use serde::{Deserialize, Serialize};
 
 /// |track_pos| beyond which a drive has left the track. Looser than the environment's
@@ -44,7 +44,9 @@ pub struct DriveSummary {
     pub distance_m: f64,
     /// Time of every completed lap, s.
     pub lap_times_s: Vec<f64>,
+    /// Largest |track_pos| of any control step (1 with the car centre at an edge).
     pub max_abs_track_pos: f64,
+    /// Damage at the end (TORCS's damage points, cumulative).
     pub damage: f64,
     /// Barrier impacts.
     pub impacts: u32,
@@ -54,9 +56,9 @@ pub struct DriveSummary {
 }
 
 impl DriveSummary {
-    /// Clean: |track_pos| ≤ 1 throughout (all four wheels' centre within the road) and no damage.
+    /// Clean throughout ([`is_clean`]: the car centre within the road, no damage).
     pub fn clean(&self) -> bool {
-        self.max_abs_track_pos <= 1.0 && self.damage == 0.0
+        is_clean(self.max_abs_track_pos, self.damage)
     }
 
     /// What went wrong, in words (`None` when the laps were done).

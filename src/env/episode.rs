@@ -2,6 +2,7 @@
 //! episode's telemetry.
 
 use super::reward::Termination;
+use crate::telemetry::is_clean;
 use serde::{Deserialize, Serialize};
 
 /// How far an episode got and how it ended.
@@ -32,9 +33,9 @@ impl EpisodeSummary {
         self.termination.map(Termination::name).unwrap_or("truncated")
     }
 
-    /// A finished lap whose car centre stayed within the track edges (|track_pos| <= 1) and that
-    /// took no damage: the laps the lap-time goals count.
+    /// A finished lap that was clean ([`is_clean`]: within the track edges, no damage): the laps
+    /// the lap-time goals count.
     pub fn clean_lap(&self) -> bool {
-        self.lap_time_s.is_some() && self.max_abs_track_pos <= 1.0 && self.damage == 0.0
+        self.lap_time_s.is_some() && is_clean(self.max_abs_track_pos, self.damage)
     }
 }

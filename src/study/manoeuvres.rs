@@ -12,7 +12,7 @@ use crate::driver::{
 use crate::plot::{Panel, Series, save};
 use crate::sim::{Sample, Sim, SimConfig, StartState};
 use crate::telemetry::CsvF64 as F;
-use crate::telemetry::{CornerLoss, corner_losses, driving_metrics};
+use crate::telemetry::{CornerLoss, corner_losses, driving_metrics, is_clean};
 use crate::track::path;
 use crate::track::{Track, TrackPath};
 use crate::vehicle::qss::{self, Envelope, QssModel, QssResult};
@@ -1105,7 +1105,9 @@ fn second_lap(
     if let Some(why) = summary.failure(&limits) {
         anyhow::bail!("the {name} driver did not complete two laps: {why}");
     }
-    let clean = trace.iter().all(|s| s.track_pos.abs() <= 1.0) && summary.damage == 0.0;
+    // the flying lap's own track positions; the damage of both laps
+    let max_abs_track_pos = trace.iter().map(|s| s.track_pos.abs()).fold(0.0, f64::max);
+    let clean = is_clean(max_abs_track_pos, summary.damage);
     Ok(FlyingLap { name, path, trace, lap_time_s: summary.lap_times_s[1], clean })
 }
 

@@ -17,6 +17,19 @@ pub struct LapSplit {
     pub damage_added: f64,
 }
 
+/// Clean: the car centre stayed within the track edges (`max_abs_track_pos` ≤ 1, where 1 is an
+/// edge) and took no `damage` (TORCS's damage points): the rule every lap-time goal counts by.
+pub fn is_clean(max_abs_track_pos: f64, damage: f64) -> bool {
+    max_abs_track_pos <= 1.0 && damage == 0.0
+}
+
+impl LapSplit {
+    /// Whether the lap was clean ([`is_clean`]).
+    pub fn clean(&self) -> bool {
+        is_clean(self.max_abs_track_pos, self.damage_added)
+    }
+}
+
 /// The time at which the odometer (`Sample::distance_m`) first reached `distance_m`, s, linear
 /// between the control steps either side, with its sample's index; `None` when it never did or
 /// the first sample already had (the episode's start is not a sample).
@@ -69,6 +82,12 @@ mod tests {
         assert_eq!(lap.steps, 5..13);
         assert!((lap.max_abs_track_pos - 1.0).abs() < 1e-12, "{lap:?}");
         assert_eq!(lap.damage_added, 3.0);
+        // at an edge (track_pos 1.0) the lap would be clean, but it took damage
+        assert!(!lap.clean());
+        assert!(LapSplit { damage_added: 0.0, ..lap.clone() }.clean());
+        assert!(
+            !LapSplit { damage_added: 0.0, max_abs_track_pos: 1.0 + 1e-9, ..lap.clone() }.clean()
+        );
         // a lap whose end is not reached, or whose start is before the first sample, has no time
         assert_eq!(lap_between(&s, 101.0, 100.0), None);
         assert_eq!(lap_between(&s, 5.0, 100.0), None);

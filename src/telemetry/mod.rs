@@ -9,7 +9,7 @@ pub mod corners;
 pub mod laps;
 pub mod metrics;
 pub use corners::{CornerLoss, Sector, corner_losses, corner_sectors, lap_start_m, sector_times};
-pub use laps::{LapSplit, lap_between};
+pub use laps::{LapSplit, is_clean, lap_between};
 pub use metrics::{DrivingMetrics, driving_metrics};
 
 use crate::config::ConfigError;

@@ -180,6 +180,55 @@ pub fn checkpoint(
     learner.save(&tmp)?;
     write_atomic(&tmp.join(ENVS_FILE), &rmp_serde::to_vec_named(envs)?)?;
     write_atomic(&tmp.join("state.json"), serde_json::to_string_pretty(&s)?.as_bytes())?;
+    replace_dir(&tmp, dir)
+}
+
+/// Makes `dir` a checkpoint of the same files as the complete checkpoint folder `from`, atomically
+/// like [`checkpoint`]: hard links, since no checkpoint file is ever rewritten in place (a write
+/// makes new files and renames the folder), or copies where the file system cannot link.
+pub fn link_checkpoint(from: &Path, dir: &Path) -> Result<()> {
+    let tmp: PathBuf = dir.with_extension("tmp");
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp)?;
+    }
+    // `state.json` last: its presence marks the folder complete
+    let last = Path::new("state.json");
+    link_tree(from, &tmp, Some(last))
+        .and_then(|()| link_file(&from.join(last), &tmp.join(last)))
+        .with_context(|| {
+            format!("cannot link checkpoint {} into {}", from.display(), tmp.display())
+        })?;
+    replace_dir(&tmp, dir)
+}
+
+/// Links (or copies) every file under `from` into `to`, but `skip`.
+fn link_tree(from: &Path, to: &Path, skip: Option<&Path>) -> std::io::Result<()> {
+    std::fs::create_dir_all(to)?;
+    for entry in std::fs::read_dir(from)? {
+        let entry = entry?;
+        if skip.is_some_and(|s| s.as_os_str() == entry.file_name()) {
+            continue;
+        }
+        let target = to.join(entry.file_name());
+        if entry.file_type()?.is_dir() {
+            link_tree(&entry.path(), &target, None)?;
+        } else {
+            link_file(&entry.path(), &target)?;
+        }
+    }
+    Ok(())
+}
+
+fn link_file(from: &Path, to: &Path) -> std::io::Result<()> {
+    if std::fs::hard_link(from, to).is_err() {
+        std::fs::copy(from, to)?;
+    }
+    Ok(())
+}
+
+/// Renames the complete folder `tmp` over `dir`, keeping the previous `dir` as `dir.old` until the
+/// new one is in place ([`recover`] finishes a rename cut off between the two).
+fn replace_dir(tmp: &Path, dir: &Path) -> Result<()> {
     let old = dir.with_extension("old");
     if dir.exists() {
         if old.exists() {
@@ -187,7 +236,7 @@ pub fn checkpoint(
         }
         std::fs::rename(dir, &old)?;
     }
-    std::fs::rename(&tmp, dir)?;
+    std::fs::rename(tmp, dir)?;
     if old.exists() {
         std::fs::remove_dir_all(&old)?;
     }
@@ -211,4 +260,45 @@ pub fn cut_log(p: &Path, len: u64) -> Result<()> {
     }
     f.set_len(len)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(p: &Path) -> String {
+        std::fs::read_to_string(p).unwrap()
+    }
+
+    /// A linked checkpoint holds the source's files, and keeps them when the source is rewritten.
+    #[test]
+    fn a_linked_checkpoint_outlives_a_rewrite_of_its_source() {
+        let root = std::env::temp_dir().join(format!("griplimit-link-{}", std::process::id()));
+        let (src, dst) = (root.join("best_lap"), root.join("best_clean_lap"));
+        std::fs::create_dir_all(src.join("sub")).unwrap();
+        std::fs::write(src.join("model.bpk"), "weights 1").unwrap();
+        std::fs::write(src.join("sub/opt.bin"), "moments 1").unwrap();
+        std::fs::write(src.join("state.json"), "{}").unwrap();
+        // an older link and a half-written temporary folder are both replaced
+        std::fs::create_dir_all(&dst).unwrap();
+        std::fs::write(dst.join("model.bpk"), "stale").unwrap();
+        std::fs::create_dir_all(dst.with_extension("tmp")).unwrap();
+        link_checkpoint(&src, &dst).unwrap();
+        assert_eq!(read(&dst.join("model.bpk")), "weights 1");
+        assert_eq!(read(&dst.join("sub/opt.bin")), "moments 1");
+        assert_eq!(read(&dst.join("state.json")), "{}");
+        assert!(!dst.with_extension("tmp").exists() && !dst.with_extension("old").exists());
+        // the source rewritten the way `checkpoint` does it: new files, the folder renamed over
+        let tmp = src.with_extension("tmp");
+        std::fs::create_dir_all(&tmp).unwrap();
+        std::fs::write(tmp.join("model.bpk"), "weights 2").unwrap();
+        std::fs::write(tmp.join("state.json"), "{}").unwrap();
+        replace_dir(&tmp, &src).unwrap();
+        assert_eq!(read(&src.join("model.bpk")), "weights 2");
+        assert_eq!(read(&dst.join("model.bpk")), "weights 1");
+        // a source that is not there is an error that names it
+        let err = link_checkpoint(&root.join("missing"), &dst).unwrap_err();
+        assert!(format!("{err:#}").contains("missing"), "{err:#}");
+        std::fs::remove_dir_all(&root).ok();
+    }
 }

@@ -1,7 +1,7 @@
 //! The PPO training loop, top to bottom as in CleanRL's `ppo_continuous_action.py`:
 //! rollout → GAE → epochs of shuffled minibatches → log → test episode → checkpoint.
 
-use super::checkpoint::{TestRecord, TrainState, checkpoint, cut_log, load_envs};
+use super::checkpoint::{TestRecord, TrainState, checkpoint, cut_log, link_checkpoint, load_envs};
 use super::logs::{
     EPISODES_FILE, EpisodeEnds, EpisodeRow, ProgressRow, RunLogs, SessionRow, log_session,
 };
@@ -529,10 +529,15 @@ pub fn train_with_budget(
                     .with_context(|| format!("cannot write {}", path.display()))?;
             }
             // a new fastest lap: its plot (a copy of the latest's) and its policy, for
-            // `eval --checkpoint runs/NAME/best_lap`
-            if let Some(t) = ep.lap_time_s
-                && state.best_lap_s.is_none_or(|b| t < b)
-            {
+            // `eval --checkpoint runs/NAME/best_lap`; a new fastest clean lap (|track_pos| <= 1,
+            // no damage: the laps the goals count) kept apart in `best_clean_lap/`, because the
+            // fastest lap may have cut a corner. Both fields are set before either is written, so
+            // the two folders agree; when one lap is both, the second folder links the first's files.
+            let new_best = ep.lap_time_s.filter(|&t| state.best_lap_s.is_none_or(|b| t < b));
+            let new_clean = ep
+                .lap_time_s
+                .filter(|&t| ep.clean_lap() && state.best_clean_lap_s.is_none_or(|b| t < b));
+            if let Some(t) = new_best {
                 let png = std::fs::read(&latest_png)
                     .with_context(|| format!("cannot read {}", latest_png.display()))?;
                 let best_png = out.join("best_test_lap.png");
@@ -540,17 +545,21 @@ pub fn train_with_budget(
                     .with_context(|| format!("cannot write {}", best_png.display()))?;
                 state.best_lap_s = Some(t);
                 state.best_lap_step = Some(state.global_step);
-                checkpoint(learner, &venv.snapshot(), &state, &rng, &out.join("best_lap"))?;
             }
-            // a new fastest clean lap (|track_pos| <= 1, no damage: the laps the goals count),
-            // kept apart in `best_clean_lap/` because the fastest lap may have cut a corner
-            if let Some(t) = ep.lap_time_s
-                && ep.clean_lap()
-                && state.best_clean_lap_s.is_none_or(|b| t < b)
-            {
+            if let Some(t) = new_clean {
                 state.best_clean_lap_s = Some(t);
                 state.best_clean_lap_step = Some(state.global_step);
-                checkpoint(learner, &venv.snapshot(), &state, &rng, &out.join("best_clean_lap"))?;
+            }
+            if new_best.is_some() {
+                checkpoint(learner, &venv.snapshot(), &state, &rng, &out.join("best_lap"))?;
+            }
+            if new_clean.is_some() {
+                let dir = out.join("best_clean_lap");
+                if new_best.is_some() {
+                    link_checkpoint(&out.join("best_lap"), &dir)?;
+                } else {
+                    checkpoint(learner, &venv.snapshot(), &state, &rng, &dir)?;
+                }
             }
             state.last_test = Some(TestRecord { summary: test.summary, metrics: test.metrics });
             while state.next_test_step <= state.global_step {
