@@ -160,7 +160,7 @@ fn driving_metrics_of_a_scripted_lap_match_the_hand_computed_ones() {
 
 #[test]
 fn practice_keeps_its_fastest_held_run_and_its_margins_reproduce_the_lap() {
-    use griplimit::driver::{CornerMargins, PracticeConfig, practise};
+    use griplimit::driver::{PracticeConfig, practise};
     let (t, spec) = (track("oval"), car());
     let racing = RacingConfig::default();
     let cfg = PracticeConfig::default();
@@ -172,7 +172,7 @@ fn practice_keeps_its_fastest_held_run_and_its_margins_reproduce_the_lap() {
     assert!(!p.runs.is_empty() && p.runs.len() <= cfg.max_runs);
     assert_eq!(seen.len(), p.runs.len());
     // the first run is the driver's uniform margins, and the oval holds it
-    let uniform = CornerMargins::from_config(&t, &racing);
+    let uniform = racing.uniform_margins(&t);
     assert_eq!(p.runs[0].margins, uniform);
     assert!(p.runs[0].held, "{:?}", p.runs[0]);
     // the kept run is held and no held run is faster
@@ -208,11 +208,10 @@ fn practice_keeps_its_fastest_held_run_and_its_margins_reproduce_the_lap() {
 
 #[test]
 fn higher_margins_in_one_corner_raise_the_plan_there_and_only_there() {
-    use griplimit::driver::CornerMargins;
     let (t, spec) = (track("oval"), car());
     let racing = RacingConfig::default();
     let line = RacingDriver::plan_line(&t, &spec, &racing, 9.81);
-    let uniform = CornerMargins::from_config(&t, &racing);
+    let uniform = racing.uniform_margins(&t);
     let mut bolder = uniform.clone();
     bolder.corners[0].lateral_fraction = 1.0;
     let a = RacingDriver::on_line(&t, &spec, racing.clone(), 9.81, line.clone(), &uniform);

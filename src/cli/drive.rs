@@ -173,7 +173,7 @@ fn racing_driver(
             margins
         }
         (None, Some(path)) => CornerMargins::load(path, track)?,
-        (None, None) => CornerMargins::from_config(track, &racing),
+        (None, None) => racing.uniform_margins(track),
     };
     if let Some(p) = &a.save_margins {
         margins

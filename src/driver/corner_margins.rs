@@ -4,7 +4,6 @@
 //! longitudinal peak friction its speed profile is planned with. Uniform margins are the driver's
 //! defaults; [`super::practise`] learns them lap by lap; a CSV file keeps them.
 
-use super::racing::RacingConfig;
 use crate::config::ConfigError;
 use crate::files::write_csv_atomic;
 use crate::telemetry::{Sector, corner_sectors, read_rows};
@@ -59,17 +58,6 @@ impl CornerMargins {
             })
             .collect();
         Self { corners }
-    }
-
-    /// The racing driver's config's margins (its two grip fractions and its preview) in every
-    /// corner of `track`.
-    pub fn from_config(track: &Track, config: &RacingConfig) -> Self {
-        Self::uniform(
-            track,
-            config.grip_fraction,
-            config.longitudinal_grip_fraction,
-            config.preview_s,
-        )
     }
 
     /// The corner whose sector holds lap distance `s_m` (m).

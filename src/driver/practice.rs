@@ -254,7 +254,7 @@ pub fn practise(
     }
     let mut runs: Vec<PracticeRun> = Vec::new();
     let mut best = 0;
-    let mut margins = CornerMargins::from_config(track, racing);
+    let mut margins = racing.uniform_margins(track);
     for knob in &knobs {
         if runs.len() >= practice.max_runs {
             break;

@@ -188,10 +188,22 @@ pub struct RacingDriver {
     road_friction: f64,
 }
 
+impl RacingConfig {
+    /// This config's margins (its two grip fractions and its preview) in every corner of `track`.
+    pub fn uniform_margins(&self, track: &Track) -> CornerMargins {
+        CornerMargins::uniform(
+            track,
+            self.grip_fraction,
+            self.longitudinal_grip_fraction,
+            self.preview_s,
+        )
+    }
+}
+
 impl RacingDriver {
     /// The driver with the config's margins in every corner.
     pub fn new(track: &Track, car: &CarSpec, config: RacingConfig, g: f64) -> Self {
-        let margins = CornerMargins::from_config(track, &config);
+        let margins = config.uniform_margins(track);
         let line = Self::plan_line(track, car, &config, g);
         Self::on_line(track, car, config, g, line, &margins)
     }
