@@ -17,6 +17,30 @@ fn tiny_config(dir: &Path, seed: u64) -> PathBuf {
     p
 }
 
+/// [`tiny_config`] with `total_steps` steps, the reward scaling on and the pedal noise correlated
+/// in time (their state, the return statistics and each instance's noise, is what an exact resume
+/// or branch must carry); the file and its text.
+fn tiny_scaled_config(dir: &Path, seed: u64, total_steps: u64) -> (PathBuf, String) {
+    let cfg = tiny_config(dir, seed);
+    let text = std::fs::read_to_string(&cfg)
+        .unwrap()
+        .replace("total_steps = 256", &format!("total_steps = {total_steps}"))
+        .replace("reward_scaling = \"none\"", "reward_scaling = \"return_std\"")
+        .replace("init_log_std", "action_noise_correlation = [0.9, 0.0]\ninit_log_std");
+    assert!(text.contains("return_std") && text.contains("[0.9, 0.0]"));
+    assert!(text.contains(&format!("total_steps = {total_steps}")));
+    std::fs::write(&cfg, &text).unwrap();
+    (cfg, text)
+}
+
+/// Two runs' rows are the same bits but for their timings.
+fn assert_same_rows(a: &[ProgressRow], b: &[ProgressRow]) {
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!(untimed(x), untimed(y), "update {}", x.update);
+    }
+}
+
 fn rows(run: &Path) -> Vec<ProgressRow> {
     read_progress(&run.join("progress.csv")).unwrap()
 }
@@ -769,16 +793,9 @@ fn training_on_generated_tracks_changes_track_every_few_updates_and_reproduces()
 fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
     let dir = std::env::temp_dir().join(format!("griplimit-kill-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let cfg = tiny_config(&dir, 9);
     // with the reward scaling on and the pedal noise correlated in time: their state (the
     // return statistics, each instance's noise) must come back bit for bit too
-    let text = std::fs::read_to_string(&cfg)
-        .unwrap()
-        .replace("total_steps = 256", "total_steps = 1024")
-        .replace("reward_scaling = \"none\"", "reward_scaling = \"return_std\"")
-        .replace("init_log_std", "action_noise_correlation = [0.9, 0.0]\ninit_log_std");
-    assert!(text.contains("return_std") && text.contains("[0.9, 0.0]"));
-    std::fs::write(&cfg, text).unwrap();
+    let (cfg, text) = tiny_scaled_config(&dir, 9, 1024);
     let run = dir.join("run");
     // on flex, whatever the build: bit for bit (libtorch rounds differently after a load)
     let mut child = bin()
@@ -814,10 +831,7 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
     train_ok_with(&cfg, &straight, false, None, &["--backend", "flex"]);
     let (a, b) = (rows(&run), rows(&straight));
     assert_eq!(a.len(), 16);
-    assert_eq!(a.len(), b.len());
-    for (x, y) in a.iter().zip(&b) {
-        assert_eq!(untimed(x), untimed(y), "update {}", x.update);
-    }
+    assert_same_rows(&a, &b);
     assert_same_model(&run, &straight);
     // the episodes the killed run logged after its checkpoint were cut, then logged again once
     assert!(!read_episodes(&straight.join("episodes.csv")).unwrap().is_empty());
@@ -825,7 +839,6 @@ fn a_run_killed_and_resumed_matches_an_uninterrupted_one() {
     assert!(std::fs::read(&x).unwrap() == std::fs::read(&y).unwrap(), "{x:?} differs from {y:?}");
     // and the scaling is on: without it the first update's value loss is another
     let plain = dir.join("plain.toml");
-    let text = std::fs::read_to_string(&cfg).unwrap();
     std::fs::write(&plain, text.replace("\"return_std\"", "\"none\"")).unwrap();
     let p = dir.join("unscaled");
     train_ok_with(&plain, &p, false, Some(64), &["--backend", "flex"]);
@@ -973,35 +986,109 @@ fn the_fastest_test_lap_keeps_its_policy() {
     // the fastest clean lap (|track_pos| <= 1, no damage) and its policy, kept apart
     assert_eq!(state["best_clean_lap_s"].as_f64(), fastest_clean);
     assert_eq!(run.join("best_clean_lap/model.bpk").exists(), fastest_clean.is_some());
-    let out = bin()
-        .args(["eval", "--checkpoint"])
-        .arg(run.join("best_lap"))
-        .args(["--episodes", "1"])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    // its first episode is the test episode's start and seed: the same lap again
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains(&format!("lap time {best:.2} s")), "{text}");
+    // a policy folder's first eval episode is the test episode's start and seed: its lap again
+    let eval_lap = |folder: &str, lap_s: f64| {
+        let out = bin()
+            .args(["eval", "--checkpoint"])
+            .arg(run.join(folder))
+            .args(["--episodes", "1"])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains(&format!("lap time {lap_s:.2} s")), "{folder}: {text}");
+    };
+    eval_lap("best_lap", best);
     // recorded beside the run's own eval/, not over it
     assert!(run.join("eval_best_lap/test_0000000000.json").is_file());
-    // and the fastest clean lap's policy drives its lap again (whether its folder was written or
-    // linked from best_lap/, when that lap was also the fastest)
+    // and the fastest clean lap's (whether its folder was written or linked from best_lap/, when
+    // that lap was also the fastest)
     if let Some(clean) = fastest_clean {
         let state: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string(run.join("best_clean_lap/state.json")).unwrap(),
         )
         .unwrap();
         assert_eq!(state["best_clean_lap_s"].as_f64(), Some(clean));
-        let out = bin()
-            .args(["eval", "--checkpoint"])
-            .arg(run.join("best_clean_lap"))
-            .args(["--episodes", "1"])
+        eval_lap("best_clean_lap", clean);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `train --branch-from`: with the run file unchanged, a branch from a checkpoint trains exactly as
+/// the source run went on (network, optimiser, reward scaler, environments and noise carried
+/// over); with another rate it holds the source's rows to the checkpoint and its own after.
+#[test]
+fn a_branch_continues_a_run_from_its_checkpoint() {
+    let dir = std::env::temp_dir().join(format!("griplimit-branch-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (cfg, text) = tiny_scaled_config(&dir, 5, 512);
+    let flex = ["--backend", "flex"];
+    let straight = dir.join("straight");
+    train_ok_with(&cfg, &straight, false, None, &flex);
+    let source = dir.join("source");
+    train_ok_with(&cfg, &source, false, Some(256), &flex);
+    let checkpoint = source.join("checkpoint");
+    let from = ["--backend", "flex", "--branch-from", checkpoint.to_str().unwrap()];
+    // unchanged: the uninterrupted run's rows, episodes and model, bit for bit
+    let same = dir.join("same");
+    train_ok_with(&cfg, &same, false, None, &from);
+    let (a, b) = (rows(&same), rows(&straight));
+    assert_eq!(a.len(), 8);
+    assert_same_rows(&a, &b);
+    assert_same_model(&same, &straight);
+    let (x, y) = (same.join("episodes.csv"), straight.join("episodes.csv"));
+    assert!(std::fs::read(&x).unwrap() == std::fs::read(&y).unwrap(), "{x:?} differs from {y:?}");
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(same.join("branched_from.json")).unwrap())
+            .unwrap();
+    assert_eq!(record["global_step"].as_u64(), Some(256));
+    // the source's tests to the checkpoint are there, and the branch's own after it
+    let tests = |run: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(run.join("tests"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(tests(&same), tests(&straight));
+    // another rate: the same rows to the checkpoint, then the branch's rate
+    let lr_cfg = dir.join("lr.toml");
+    std::fs::write(&lr_cfg, text.replace("lr_start = 1e-3", "lr_start = 2e-3")).unwrap();
+    let other = dir.join("other");
+    train_ok_with(&lr_cfg, &other, false, None, &from);
+    let c = rows(&other);
+    assert_eq!(c.len(), 8);
+    assert_same_rows(&c[..4], &b[..4]);
+    for (x, y) in c[4..].iter().zip(&b[4..]) {
+        assert!(x.learning_rate.0 > y.learning_rate.0, "update {}: {x:?}", x.update);
+    }
+    assert!(std::fs::read_to_string(other.join("config.toml")).unwrap().contains("2e-3"));
+    assert_eq!(c.last().unwrap().global_step, 512);
+    // the source is untouched by its branches: resumed, it ends as the uninterrupted run too
+    train_ok_with(&cfg, &source, true, None, &flex);
+    assert_same_model(&source, &straight);
+    // refused: a changed [env], an --out that holds a run, a folder that is not a run's
+    let env_cfg = dir.join("env.toml");
+    std::fs::write(&env_cfg, text.replace("instances = 2", "instances = 3")).unwrap();
+    let fail = |cfg: &Path, out: &Path, src: &Path| {
+        let o = bin()
+            .args(["train", "--backend", "flex", "--config"])
+            .arg(cfg)
+            .arg("--out")
+            .arg(out)
+            .arg("--branch-from")
+            .arg(src)
             .output()
             .unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        let text = String::from_utf8_lossy(&out.stdout);
-        assert!(text.contains(&format!("lap time {clean:.2} s")), "{text}");
-    }
+        assert!(!o.status.success(), "expected a failure");
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let err = fail(&env_cfg, &dir.join("bad_env"), &checkpoint);
+    assert!(err.contains("[env]") && err.contains("--branch-from"), "{err}");
+    let err = fail(&cfg, &same, &checkpoint);
+    assert!(err.contains("already holds a run"), "{err}");
+    let err = fail(&cfg, &dir.join("bad_src"), &dir);
+    assert!(err.contains("config.toml"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -7,7 +7,7 @@ use griplimit::ppo::{BackendKind, TestAction};
 use griplimit::study::manoeuvres::qss_laps;
 use griplimit::telemetry::{corner_losses, driving_metrics, lap_between, lap_start_m};
 use griplimit::train::{
-    RunFile, imitate as run_imitation, make_learner, test_episode, train_with_budget,
+    RunFile, branch_run, imitate as run_imitation, make_learner, test_episode, train_with_budget,
 };
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -31,6 +31,11 @@ pub struct TrainArgs {
     /// a run's `best_lap/`); its optimiser state is not taken.
     #[arg(long)]
     init_from: Option<PathBuf>,
+    /// Start a new run that continues another from its checkpoint folder (`runs/NAME/checkpoint`):
+    /// its network, optimiser, reward scaler, environments, step count and logs to there, under
+    /// this run file, which may change `[ppo]` and `[reward]` (docs/training.md, "Branches").
+    #[arg(long, value_name = "CHECKPOINT", conflicts_with_all = ["resume", "init_from"])]
+    branch_from: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -94,9 +99,14 @@ pub fn train(a: TrainArgs) -> Result<()> {
         anyhow::ensure!(!a.resume, "--init-from starts a new run: not with --resume");
         learner.load_model(dir).context("--init-from")?;
     }
+    if let Some(source) = &a.branch_from {
+        branch_run(source, &a.out, &run, &text)?;
+        eprintln!("train: branched {} into {}", source.display(), a.out.display());
+    }
+    let resume = a.resume || a.branch_from.is_some();
     let stop = stop_on_ctrl_c()?;
     let state =
-        train_with_budget(&run, &text, learner.as_mut(), &a.out, a.resume, &stop, a.max_steps)?;
+        train_with_budget(&run, &text, learner.as_mut(), &a.out, resume, &stop, a.max_steps)?;
     griplimit::plot::laps::learning(&a.out, &a.out.join("learning.png"))?;
     println!(
         "{} steps in {} updates, {:.0} s; best test distance {:.0} m; first full lap: {}; fastest: {}; fastest clean: {}",

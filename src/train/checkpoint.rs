@@ -219,7 +219,8 @@ fn link_tree(from: &Path, to: &Path, skip: Option<&Path>) -> std::io::Result<()>
     Ok(())
 }
 
-fn link_file(from: &Path, to: &Path) -> std::io::Result<()> {
+/// Hard-links `from` at `to`, or copies it where the file system cannot link.
+pub(crate) fn link_file(from: &Path, to: &Path) -> std::io::Result<()> {
     if std::fs::hard_link(from, to).is_err() {
         std::fs::copy(from, to)?;
     }

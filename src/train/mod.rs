@@ -1,8 +1,10 @@
 //! Training runs: the run file, the training loop (rollout → GAE → PPO update → logs → test
 //! episode → checkpoint), and what a run folder holds: `config.toml`, `progress.csv`,
-//! `sessions.csv`, TensorBoard events, `tests/` and `checkpoint/`; and [`imitation`], DAgger from a
+//! `sessions.csv`, TensorBoard events, `tests/` and `checkpoint/`; [`branch`], a new run from another's
+//! checkpoint under a changed `[ppo]`; and [`imitation`], DAgger from a
 //! classical driver, the labelled pre-training variant.
 
+pub mod branch;
 pub mod checkpoint;
 pub mod imitation;
 pub mod logs;
@@ -10,6 +12,7 @@ pub mod run_file;
 pub mod tensorboard;
 pub mod trainer;
 
+pub use branch::branch_run;
 pub use checkpoint::TrainState;
 pub use imitation::{ImitationConfig, RoundRow, imitate};
 pub use run_file::{RunFile, TrackSchedule};
