@@ -1011,6 +1011,18 @@ fn the_fastest_test_lap_keeps_its_policy() {
         assert_eq!(state["best_clean_lap_s"].as_f64(), Some(clean));
         eval_lap("best_clean_lap", clean);
     }
+    // a best_lap/ folder is a snapshot between checkpoints: no branch starts from it
+    let o = bin()
+        .args(["train", "--backend", "flex", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(dir.join("from_best"))
+        .arg("--branch-from")
+        .arg(run.join("best_lap"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("best_lap/"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

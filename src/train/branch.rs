@@ -76,7 +76,7 @@ pub fn branch_run(source: &Path, out: &Path, run: &RunFile, run_text: &str) -> R
         at_checkpoint,
         "{}",
         ctx(format!(
-            "{} does not end at the checkpoint's step {} after its first {} bytes (a log rewritten since?)",
+            "{} does not end at the checkpoint's step {} after its first {} bytes: branch from a run's checkpoint/ (a best_lap/ folder is a snapshot taken between checkpoints) whose logs are as the run wrote them",
             progress.display(),
             state.global_step,
             state.progress_bytes
