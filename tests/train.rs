@@ -1023,6 +1023,7 @@ fn the_fastest_test_lap_keeps_its_policy() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("best_lap/"), "{err}");
+    assert!(!dir.join("from_best").exists(), "a refused branch wrote its folder");
     std::fs::remove_dir_all(&dir).ok();
 }
 

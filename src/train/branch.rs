@@ -61,13 +61,12 @@ pub fn branch_run(source: &Path, out: &Path, run: &RunFile, run_text: &str) -> R
         "{} already holds a run; a branch needs a new --out",
         out.display()
     );
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-
-    // the logs to the checkpoint: progress.csv must end there on a whole row
+    // the logs to the checkpoint: progress.csv must end there on a whole row (checked before
+    // anything is written)
     let progress = src_run.join("progress.csv");
     anyhow::ensure!(progress.is_file(), "{}", ctx(format!("{} is missing", progress.display())));
-    copy_cut(&progress, &out.join("progress.csv"), state.progress_bytes)?;
-    let text = std::fs::read_to_string(out.join("progress.csv"))?;
+    let rows = cut_bytes(&progress, state.progress_bytes)?;
+    let text = String::from_utf8_lossy(&rows);
     let last_step = text.lines().last().and_then(|l| l.split(',').nth(1)).map(str::to_owned);
     let at_checkpoint = text.ends_with('\n')
         && text.lines().next().is_some_and(|h| h.split(',').nth(1) == Some("global_step"))
@@ -82,6 +81,9 @@ pub fn branch_run(source: &Path, out: &Path, run: &RunFile, run_text: &str) -> R
             state.progress_bytes
         ))
     );
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let to = out.join("progress.csv");
+    write_atomic(&to, &rows).with_context(|| format!("cannot write {}", to.display()))?;
     let episodes = src_run.join(EPISODES_FILE);
     if episodes.is_file() {
         copy_cut(&episodes, &out.join(EPISODES_FILE), state.episodes_bytes)?;
@@ -154,17 +156,24 @@ pub fn branch_run(source: &Path, out: &Path, run: &RunFile, run_text: &str) -> R
     Ok(())
 }
 
-/// Copies the first `len` bytes of `from` to `to`, atomically.
-fn copy_cut(from: &Path, to: &Path, len: u64) -> Result<()> {
-    let bytes = std::fs::read(from).with_context(|| format!("cannot read {}", from.display()))?;
+/// The first `len` bytes of `from` (its length at the checkpoint).
+fn cut_bytes(from: &Path, len: u64) -> Result<Vec<u8>> {
+    let mut bytes =
+        std::fs::read(from).with_context(|| format!("cannot read {}", from.display()))?;
     anyhow::ensure!(
         bytes.len() as u64 >= len,
         "{} is shorter ({} bytes) than at the checkpoint ({len})",
         from.display(),
         bytes.len()
     );
-    write_atomic(to, &bytes[..len as usize])
-        .with_context(|| format!("cannot write {}", to.display()))
+    bytes.truncate(len as usize);
+    Ok(bytes)
+}
+
+/// Copies the first `len` bytes of `from` to `to`, atomically.
+fn copy_cut(from: &Path, to: &Path, len: u64) -> Result<()> {
+    let bytes = cut_bytes(from, len)?;
+    write_atomic(to, &bytes).with_context(|| format!("cannot write {}", to.display()))
 }
 
 /// The source's `sessions.csv` rows of the sessions that began by `step`.
