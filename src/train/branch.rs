@@ -137,12 +137,6 @@ pub fn branch_run(source: &Path, out: &Path, run: &RunFile, run_text: &str) -> R
         (s.gamma, s.clip) = (run.ppo.gamma, run.ppo.reward_clip);
     }
 
-    // the checkpoint itself (its files linked), then its state as amended
-    let tmp = out.join("checkpoint.branch");
-    link_checkpoint(source, &tmp)?;
-    write_atomic(&tmp.join("state.json"), serde_json::to_string_pretty(&state)?.as_bytes())?;
-    std::fs::rename(&tmp, &ck_dir)
-        .with_context(|| format!("cannot rename {} to {}", tmp.display(), ck_dir.display()))?;
     write_atomic(&out.join("config.toml"), run_text.as_bytes())?;
     let record = BranchRecord {
         source_checkpoint: source.to_path_buf(),
@@ -153,6 +147,13 @@ pub fn branch_run(source: &Path, out: &Path, run: &RunFile, run_text: &str) -> R
         &out.join("branched_from.json"),
         serde_json::to_string_pretty(&record)?.as_bytes(),
     )?;
+    // last, the checkpoint itself (its files linked, its state as amended), renamed into place:
+    // a branch cut off before it is no run, and the branch can be made again
+    let tmp = out.join("checkpoint.branch");
+    link_checkpoint(source, &tmp)?;
+    write_atomic(&tmp.join("state.json"), serde_json::to_string_pretty(&state)?.as_bytes())?;
+    std::fs::rename(&tmp, &ck_dir)
+        .with_context(|| format!("cannot rename {} to {}", tmp.display(), ck_dir.display()))?;
     Ok(())
 }
 
